@@ -1,0 +1,3 @@
+//! Robot description formats: text in, [`crate::model::ModelBuilder`] out.
+
+pub mod urdf;

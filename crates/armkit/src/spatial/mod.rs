@@ -1,0 +1,18 @@
+//! Spatial algebra: rotations, rigid transforms (SE(3)), twists ([`Motion`]), wrenches ([`Force`]) and
+//! rigid-body inertias ([`Inertia`]).
+//!
+//! Conventions (used everywhere in armkit):
+//! - a 6-vector is `[linear; angular]`: a twist `[v; w]`, a wrench `[f; n]`;
+//! - a transform `a_from_b` maps coordinates in frame `b` to frame `a`, and transforms compose right to
+//!   left: `world_from_tool = world_from_link * link_from_tool`;
+//! - a twist expressed in frame `b` has `v` = the velocity of the point at `b`'s origin and `w` the angular
+//!   velocity, both in `b`'s axes; a wrench in frame `b` has the moment about `b`'s origin.
+
+pub mod inertia;
+pub mod motion;
+pub mod rotation;
+pub mod se3;
+
+pub use inertia::Inertia;
+pub use motion::{Force, Motion};
+pub use se3::Se3;
