@@ -1,0 +1,26 @@
+//! `armkit._core`: the compiled half of the `armkit` Python package.
+//!
+//! One concern per file: `convert` (numpy <-> core), `errors` (core errors -> Python exceptions),
+//! `batch` (the parallel, GIL-free evaluation over a leading batch axis), `robot` (the `Robot` class and
+//! its kinematics), `spatial` (rotation and rigid-motion helpers). Other method families add
+//! `#[pymethods] impl Robot` blocks in their own files (pyo3's `multiple-pymethods`).
+
+use pyo3::prelude::*;
+
+pub mod batch;
+pub mod convert;
+pub mod errors;
+pub mod robot;
+pub mod spatial;
+
+/// The extension module `armkit._core`.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<robot::Robot>()?;
+    m.add_function(wrap_pyfunction!(robot::load_model, m)?)?;
+    m.add_function(wrap_pyfunction!(robot::model_names, m)?)?;
+    spatial::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,603 @@
+//! The `armkit.Robot` class: a shared immutable model plus a scratch `Data` for single calls, and its
+//! kinematics methods. Dynamics and inverse kinematics add their methods in their own `#[pymethods]`
+//! blocks (`dynamics.rs`, `ik.rs`) with the helpers of the `impl Robot` block below.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, TryLockError};
+
+use numpy::PyArrayDyn;
+use pyo3::exceptions::{PyFileNotFoundError, PyIndexError, PyTypeError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+use armkit::algo::{self, Euler, Reference};
+use armkit::math::{Mat3, Real, Vec3};
+use armkit::model::{DhConvention, DhRow};
+use armkit::{Data, Model};
+
+use crate::batch::{self, In, Out};
+use crate::convert::{self, Batch};
+use crate::errors::{to_py, value_err, IntoPyResult, ModelError, UnknownNameError};
+
+/// A robot: an immutable kinematic/dynamic model (shared, `Arc`) and a scratch `Data` for single calls.
+///
+/// Every method accepts a configuration `q` of shape `(nq,)` or a batch `(n, nq)` and returns results
+/// with the same leading axis. Frames are named by string (see `frame_names`), by index, or `None` for
+/// the end effector.
+#[pyclass(module = "armkit", name = "Robot")]
+pub struct Robot {
+    model: Arc<Model>,
+    data: Mutex<Data>,
+    frame_lookup: HashMap<String, usize>,
+}
+
+/// Helpers for the `#[pymethods]` blocks of every binding file.
+impl Robot {
+    /// A robot owning `model`.
+    pub fn new(model: Model) -> Self {
+        let data = Mutex::new(Data::new(&model));
+        let frame_lookup = model.frames.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
+        Robot { model: Arc::new(model), data, frame_lookup }
+    }
+
+    /// The model.
+    #[inline]
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// A shared handle on the model (for work that outlives the call, e.g. a simulator).
+    pub fn model_arc(&self) -> Arc<Model> {
+        self.model.clone()
+    }
+
+    /// Runs `f` on the robot's scratch `Data`; when another thread holds it, on a fresh one.
+    pub fn with_data<R>(&self, f: impl FnOnce(&mut Data) -> R) -> R {
+        match self.data.try_lock() {
+            Ok(mut guard) => f(&mut guard),
+            Err(TryLockError::WouldBlock) => f(&mut Data::new(&self.model)),
+            Err(TryLockError::Poisoned(p)) => {
+                // a panic left the Data half-written: start from a clean one
+                let mut guard = p.into_inner();
+                *guard = Data::new(&self.model);
+                self.data.clear_poison();
+                f(&mut guard)
+            }
+        }
+    }
+
+    /// The frame index named by a Python `frame` argument: `None` (the end effector), a name, or an
+    /// index (negative counts from the end).
+    pub fn frame_arg(&self, frame: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+        let Some(frame) = frame else { return Ok(self.model.end_effector) };
+        if let Ok(s) = frame.cast::<PyString>() {
+            let name = s.to_str()?;
+            return match self.frame_lookup.get(name) {
+                Some(&i) => Ok(i),
+                None => Err(to_py(self.model.frame_index(name).unwrap_err())),
+            };
+        }
+        if let Ok(i) = frame.extract::<i64>() {
+            let n = self.model.frames.len() as i64;
+            let k = if i < 0 { i + n } else { i };
+            if (0..n).contains(&k) {
+                return Ok(k as usize);
+            }
+            return Err(PyIndexError::new_err(format!("frame index {i} out of range for {n} frames")));
+        }
+        Err(PyTypeError::new_err(format!(
+            "frame must be a frame name (str), an index (int) or None, not {}",
+            frame.get_type().name()?
+        )))
+    }
+
+    /// Reads a joint-space input (`q`, `qd`, `qdd`, `tau`): shape `(nq,)` or `(n, nq)`, finite.
+    pub fn joint_input<'py>(&self, x: &Bound<'py, PyAny>, what: &str) -> PyResult<Batch<'py>> {
+        convert::batch(x, what, &[self.model.nq])
+    }
+
+    /// Evaluates `f` over the items of joint-space inputs `xs` (see [`batch::run`]) into one new output
+    /// array of item shape `item_shape`, batched when any input is.
+    pub fn map<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        xs: [(&Batch<'py>, &str); K],
+        item_shape: &[usize],
+        min_parallel: usize,
+        f: F,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+    where
+        F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
+    {
+        let (n, batched) = convert::common_batch(&xs)?;
+        let out = convert::output(py, batched.then_some(n), item_shape);
+        let stride: usize = item_shape.iter().product();
+        {
+            // SAFETY: `out` is fresh and not yet visible to Python.
+            let buf = unsafe { convert::output_slice(&out) };
+            let ins: [In<'_>; K] = std::array::from_fn(|k| In::of(xs[k].0));
+            batch::run(py, self, n, ins, [Out::of(buf, stride)], min_parallel, |m, d, x, [o]| f(m, d, x, o))?;
+        }
+        Ok(out)
+    }
+
+    fn model_mut(&mut self) -> &mut Model {
+        Arc::make_mut(&mut self.model)
+    }
+
+    fn refresh(&mut self) {
+        self.data = Mutex::new(Data::new(&self.model));
+        self.frame_lookup = self.model.frames.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
+    }
+}
+
+/// A `reference=` argument: `"world"` (default), `"local"` or `"spatial"`.
+pub fn reference_arg(s: &str) -> PyResult<Reference> {
+    s.parse::<Reference>().py()
+}
+
+/// An `euler=` argument: `"rpy"` (default) or `"zyz"`.
+pub fn euler_arg(s: &str) -> PyResult<Euler> {
+    match s {
+        "rpy" => Ok(Euler::Rpy),
+        "zyz" => Ok(Euler::Zyz),
+        _ => Err(value_err(format!("euler: '{s}': expected 'rpy' or 'zyz'"))),
+    }
+}
+
+/// Reads a URDF argument: XML text (starts with `<` after whitespace) or a path (str or os.PathLike).
+fn urdf_text(arg: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = arg.cast::<PyString>() {
+        let s = s.to_str()?;
+        if s.trim_start().starts_with('<') {
+            return Ok(s.to_string());
+        }
+    }
+    let path: std::path::PathBuf = arg.extract().map_err(|_| {
+        PyTypeError::new_err("from_urdf expects the URDF XML text or a path to a .urdf file (str or os.PathLike)")
+    })?;
+    std::fs::read_to_string(&path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            PyFileNotFoundError::new_err(format!(
+                "URDF file not found: '{}' (from_urdf takes a path or the XML text itself)",
+                path.display()
+            ))
+        } else {
+            pyo3::exceptions::PyOSError::new_err(format!("cannot read URDF file '{}': {e}", path.display()))
+        }
+    })
+}
+
+/// One DH row from a Python sequence `(a, alpha, d, theta)` or a dict.
+fn dh_row(row: &Bound<'_, PyAny>, index: usize) -> PyResult<DhRow> {
+    let el = format!("DH row {}", index + 1);
+    let bad = |msg: String| ModelError::new_err(format!("model error at {el}: {msg}"));
+    let Ok(dict) = row.cast::<PyDict>() else {
+        let v: Vec<Real> =
+            row.extract().map_err(|_| bad("expected a sequence (a, alpha, d, theta) or a dict".into()))?;
+        if v.len() != 4 {
+            return Err(bad(format!("expected 4 numbers (a, alpha, d, theta), got {}", v.len())));
+        }
+        return Ok(DhRow::revolute(v[0], v[1], v[2], v[3]));
+    };
+    const KEYS: [&str; 12] =
+        ["a", "alpha", "d", "theta", "type", "lower", "upper", "velocity", "effort", "mass", "com", "inertia"];
+    for k in dict.keys() {
+        let k: String = k.extract().map_err(|_| bad("keys must be strings".into()))?;
+        if !KEYS.contains(&k.as_str()) {
+            return Err(bad(format!("unknown key '{k}' (known: {})", KEYS.join(", "))));
+        }
+    }
+    let num = |key: &str, default: Real| -> PyResult<Real> {
+        match dict.get_item(key)? {
+            None => Ok(default),
+            Some(v) if v.is_none() => Ok(default),
+            Some(v) => v.extract::<Real>().map_err(|_| bad(format!("'{key}' must be a number"))),
+        }
+    };
+    let mut r = DhRow::revolute(num("a", 0.0)?, num("alpha", 0.0)?, num("d", 0.0)?, num("theta", 0.0)?);
+    r.prismatic = match dict.get_item("type")? {
+        None => false,
+        Some(t) => match t.extract::<String>().map_err(|_| bad("'type' must be a string".into()))?.as_str() {
+            "revolute" => false,
+            "prismatic" => true,
+            other => return Err(bad(format!("type '{other}': expected 'revolute' or 'prismatic'"))),
+        },
+    };
+    let (lo, hi) = (num("lower", Real::NEG_INFINITY)?, num("upper", Real::INFINITY)?);
+    if lo.is_finite() || hi.is_finite() {
+        r.limits = Some((lo, hi));
+    }
+    r.velocity = num("velocity", Real::INFINITY)?;
+    r.effort = num("effort", Real::INFINITY)?;
+    if let Some(m) = dict.get_item("mass")? {
+        let mass: Real = m.extract().map_err(|_| bad("'mass' must be a number".into()))?;
+        let com: Vec3 = match dict.get_item("com")? {
+            None => Vec3::zeros(),
+            Some(c) => {
+                let c: Vec<Real> = c.extract().map_err(|_| bad("'com' must be 3 numbers".into()))?;
+                if c.len() != 3 {
+                    return Err(bad(format!("'com' must be 3 numbers, got {}", c.len())));
+                }
+                Vec3::new(c[0], c[1], c[2])
+            }
+        };
+        let inertia = match dict.get_item("inertia")? {
+            None => Mat3::zeros(),
+            Some(i) => inertia_arg(&i).map_err(&bad)?,
+        };
+        r.inertial = Some((mass, com, inertia));
+    } else if dict.contains("com")? || dict.contains("inertia")? {
+        return Err(bad("'com' and 'inertia' need a 'mass'".into()));
+    }
+    Ok(r)
+}
+
+/// A rotational inertia: a 3x3 matrix, or 6 numbers `(ixx, ixy, ixz, iyy, iyz, izz)` (URDF's order).
+fn inertia_arg(i: &Bound<'_, PyAny>) -> Result<Mat3, String> {
+    if let Ok(m) = i.extract::<Vec<Vec<Real>>>() {
+        if m.len() == 3 && m.iter().all(|r| r.len() == 3) {
+            return Ok(Mat3::from_fn(|r, c| m[r][c]));
+        }
+        return Err("'inertia' must be a 3x3 matrix or 6 numbers (ixx, ixy, ixz, iyy, iyz, izz)".into());
+    }
+    let v: Vec<Real> = i
+        .extract()
+        .map_err(|_| "'inertia' must be a 3x3 matrix or 6 numbers (ixx, ixy, ixz, iyy, iyz, izz)".to_string())?;
+    if v.len() != 6 {
+        return Err(format!(
+            "'inertia' as a flat list needs 6 numbers (ixx, ixy, ixz, iyy, iyz, izz), got {}",
+            v.len()
+        ));
+    }
+    Ok(Mat3::new(v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5]))
+}
+
+/// splitmix64: a small, good, seedable generator for `random_configurations`.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `[0, 1)`.
+    fn uniform(&mut self) -> Real {
+        (self.next_u64() >> 11) as Real * (1.0 / (1u64 << 53) as Real)
+    }
+}
+
+#[pymethods]
+impl Robot {
+    /// Robot.from_urdf(urdf, base=None, tip=None)
+    ///
+    /// Builds a robot from a URDF: `urdf` is the XML text (a string starting with `<`) or a path.
+    /// `base`/`tip` (link names) extract the chain between them; every joint off that chain is locked at
+    /// its neutral position. Raises UrdfError/ModelError (ValueError) on a bad document, FileNotFoundError
+    /// for a missing file.
+    #[staticmethod]
+    #[pyo3(signature = (urdf, base=None, tip=None))]
+    fn from_urdf(urdf: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
+        let xml = urdf_text(urdf)?;
+        let model = armkit::io::urdf::parse_urdf(&xml).and_then(|b| b.build_chain(base, tip)).py()?;
+        Ok(Robot::new(model))
+    }
+
+    /// Robot.from_dh(rows, convention="standard", name="dh_robot")
+    ///
+    /// Builds a serial robot from a Denavit-Hartenberg table. Each row is `(a, alpha, d, theta)` (a
+    /// revolute joint without limits) or a dict with keys `a, alpha, d, theta` (m, rad; default 0),
+    /// `type` ('revolute' or 'prismatic'), `lower, upper, velocity, effort`, and `mass` (kg), `com` (3, m, in
+    /// the DH frame F_i), `inertia` (3x3 about the com, or 6 numbers ixx, ixy, ixz, iyy, iyz, izz).
+    /// `convention`: 'standard' (Rz(theta) Tz(d) Tx(a) Rx(alpha)) or 'modified' (Craig's
+    /// Rx(alpha) Tx(a) Rz(theta) Tz(d)). Frames are `base, link1 .. linkN`; the end effector is `linkN`.
+    #[staticmethod]
+    #[pyo3(signature = (rows, convention="standard", name="dh_robot"))]
+    fn from_dh(rows: &Bound<'_, PyAny>, convention: &str, name: &str) -> PyResult<Self> {
+        let convention = match convention {
+            "standard" => DhConvention::Standard,
+            "modified" => DhConvention::Modified,
+            other => return Err(value_err(format!("convention '{other}': expected 'standard' or 'modified'"))),
+        };
+        let mut parsed = Vec::new();
+        for (i, row) in rows.try_iter()?.enumerate() {
+            parsed.push(dh_row(&row?, i)?);
+        }
+        let model = armkit::model::dh::builder_from_dh(name, &parsed, convention).and_then(|b| b.build()).py()?;
+        Ok(Robot::new(model))
+    }
+
+    /// Number of independent joint coordinates (the length of `q`).
+    #[getter]
+    fn nq(&self) -> usize {
+        self.model.nq
+    }
+
+    /// The robot's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.model.name.clone()
+    }
+
+    /// Names of the coordinates, in the order of `q` (a mimic joint has no coordinate of its own).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.coord_names.clone()
+    }
+
+    /// Names of every frame (one per kept link, then added frames), in frame-index order.
+    #[getter]
+    fn frame_names(&self) -> Vec<String> {
+        self.model.frame_names()
+    }
+
+    /// Lower position limits `(nq,)` (rad or m), `-inf` where unbounded.
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        convert::vector_to_py(py, &self.model.lower)
+    }
+
+    /// Upper position limits `(nq,)` (rad or m), `+inf` where unbounded.
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        convert::vector_to_py(py, &self.model.upper)
+    }
+
+    /// Velocity limits `(nq,)` (rad/s or m/s), `+inf` where not given.
+    #[getter]
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        convert::vector_to_py(py, &self.model.velocity_limits)
+    }
+
+    /// Effort limits `(nq,)` (N m or N), `+inf` where not given.
+    #[getter]
+    fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        convert::vector_to_py(py, &self.model.effort_limits)
+    }
+
+    /// The name of the default frame of `fk`/`jacobian` (settable by frame name).
+    #[getter]
+    fn get_end_effector(&self) -> String {
+        self.model.frames[self.model.end_effector].name.clone()
+    }
+
+    #[setter]
+    fn set_end_effector(&mut self, name: &str) -> PyResult<()> {
+        self.model.frame_index(name).py()?;
+        self.model_mut().set_end_effector(name).py()
+    }
+
+    /// The index of the frame called `name` (raises UnknownNameError).
+    fn frame_index(&self, name: &str) -> PyResult<usize> {
+        match self.frame_lookup.get(name) {
+            Some(&i) => Ok(i),
+            None => Err(to_py(self.model.frame_index(name).unwrap_err())),
+        }
+    }
+
+    /// The neutral configuration `(nq,)`: 0 where the limits allow it, else the mid-limit.
+    fn neutral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        convert::vector_to_py(py, &self.model.neutral())
+    }
+
+    /// random_configurations(n, seed=0) -> (n, nq)
+    ///
+    /// Uniform samples within the joint limits (an unbounded joint in [-pi, pi]; a joint bounded on one
+    /// side only in a 2 pi window from its bound). Deterministic for a given seed.
+    #[pyo3(signature = (n, seed=0))]
+    fn random_configurations<'py>(&self, py: Python<'py>, n: usize, seed: u64) -> Bound<'py, PyArrayDyn<f64>> {
+        let m = &self.model;
+        let out = convert::output(py, Some(n), &[m.nq]);
+        // SAFETY: fresh array.
+        let buf = unsafe { convert::output_slice(&out) };
+        let mut rng = SplitMix(seed ^ 0x6A09_E667_F3BC_C908);
+        let tau = 2.0 * std::f64::consts::PI;
+        for row in buf.chunks_exact_mut(m.nq.max(1)).take(n) {
+            for (k, x) in row.iter_mut().enumerate() {
+                let (lo, hi) = match (m.lower[k].is_finite(), m.upper[k].is_finite()) {
+                    (true, true) => (m.lower[k], m.upper[k]),
+                    (true, false) => (m.lower[k], m.lower[k] + tau),
+                    (false, true) => (m.upper[k] - tau, m.upper[k]),
+                    (false, false) => (-std::f64::consts::PI, std::f64::consts::PI),
+                };
+                *x = lo + (hi - lo) * rng.uniform();
+            }
+        }
+        out
+    }
+
+    /// add_frame(name, parent, transform) -> int
+    ///
+    /// Attaches a new frame `name` rigidly to the existing frame `parent`; `transform` (4x4 homogeneous) is
+    /// `parent_from_frame`. Returns the new frame's index.
+    fn add_frame(&mut self, name: &str, parent: &str, transform: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let t = convert::batch(transform, "transform", &[4, 4])?;
+        if t.batched {
+            return Err(crate::errors::shape_err("transform: expected shape (4, 4), got a batch"));
+        }
+        let x = convert::read_se3(t.as_slice()).py()?;
+        let index = self.model_mut().add_frame(name, parent, x).py()?;
+        self.refresh();
+        Ok(index)
+    }
+
+    fn __repr__(&self) -> String {
+        let m = &self.model;
+        format!(
+            "Robot('{}', nq={}, joints=[{}], frames={}, end_effector='{}')",
+            m.name,
+            m.nq,
+            m.coord_names.join(", "),
+            m.frames.len(),
+            m.frames[m.end_effector].name
+        )
+    }
+
+    /// fk(q, frame=None) -> (4, 4) or (n, 4, 4)
+    ///
+    /// The pose `world_from_frame` of one frame (default: the end effector) as a homogeneous matrix.
+    #[pyo3(signature = (q, frame=None))]
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let q = self.joint_input(q, "q")?;
+        self.map(py, [(&q, "q")], &[4, 4], batch::CHEAP, |m, d, [q], o| {
+            algo::forward_kinematics(m, d, q);
+            convert::write_se3(&algo::frame_placement(m, d, f), o);
+            Ok(())
+        })
+    }
+
+    /// fk_all(q) -> (nframes, 4, 4) or (n, nframes, 4, 4)
+    ///
+    /// The pose `world_from_frame` of every frame, in `frame_names` order.
+    fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let q = self.joint_input(q, "q")?;
+        let nf = self.model.frames.len();
+        self.map(py, [(&q, "q")], &[nf, 4, 4], batch::CHEAP, |m, d, [q], o| {
+            algo::forward_kinematics_frames(m, d, q);
+            for (x, out) in d.world_from_frame.iter().zip(o.chunks_exact_mut(16)) {
+                convert::write_se3(x, out);
+            }
+            Ok(())
+        })
+    }
+
+    /// jacobian(q, frame=None, reference="world") -> (6, nq) or (n, 6, nq)
+    ///
+    /// The frame Jacobian, rows `[linear; angular]`. reference: 'world' (origin velocity and angular
+    /// velocity in world axes, Pinocchio's LOCAL_WORLD_ALIGNED), 'local' (the body twist in the frame's
+    /// axes, LOCAL) or 'spatial' (the Plücker twist in world axes, WORLD).
+    #[pyo3(signature = (q, frame=None, reference="world"))]
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.joint_input(q, "q")?;
+        self.map(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
+            algo::frame_jacobian(m, d, q, f, r);
+            convert::write_mat6x(&d.jacobian, o);
+            Ok(())
+        })
+    }
+
+    /// jacobian_dot(q, qd, frame=None, reference="world") -> (6, nq) or (n, 6, nq)
+    ///
+    /// The time derivative of `jacobian(q, frame, reference)` along the joint velocity `qd`.
+    #[pyo3(signature = (q, qd, frame=None, reference="world"))]
+    fn jacobian_dot<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.joint_input(q, "q")?;
+        let qd = self.joint_input(qd, "qd")?;
+        self.map(py, [(&q, "q"), (&qd, "qd")], &[6, self.model.nq], batch::CHEAP, |m, d, [q, qd], o| {
+            algo::frame_jacobian_dot(m, d, q, qd, f, r);
+            convert::write_mat6x(&d.jacobian_dot, o);
+            Ok(())
+        })
+    }
+
+    /// frame_velocity(q, qd, frame=None, reference="world") -> (6,) or (n, 6)
+    ///
+    /// The frame's twist `[v; w] = J(q) qd` in `reference`.
+    #[pyo3(signature = (q, qd, frame=None, reference="world"))]
+    fn frame_velocity<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.joint_input(q, "q")?;
+        let qd = self.joint_input(qd, "qd")?;
+        self.map(py, [(&q, "q"), (&qd, "qd")], &[6], batch::CHEAP, |m, d, [q, qd], o| {
+            convert::write_motion(&algo::frame_velocity(m, d, q, qd, f, r), o);
+            Ok(())
+        })
+    }
+
+    /// frame_acceleration(q, qd, qdd, frame=None, reference="world") -> (6,) or (n, 6)
+    ///
+    /// `J qdd + Jdot qd` in `reference`: for 'world' the classical acceleration of the frame's origin and
+    /// the angular acceleration in world axes; for 'local'/'spatial' the spatial acceleration.
+    #[pyo3(signature = (q, qd, qdd, frame=None, reference="world"))]
+    fn frame_acceleration<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.joint_input(q, "q")?;
+        let qd = self.joint_input(qd, "qd")?;
+        let qdd = self.joint_input(qdd, "qdd")?;
+        self.map(py, [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")], &[6], batch::CHEAP, |m, d, [q, qd, qdd], o| {
+            convert::write_motion(&algo::frame_acceleration(m, d, q, qd, qdd, f, r), o);
+            Ok(())
+        })
+    }
+
+    /// analytic_jacobian(q, frame=None, euler="rpy") -> (6, nq) or (n, 6, nq)
+    ///
+    /// `J_A = [I 0; 0 T(phi)^-1] J_world`: rows are the origin's velocity (world axes) and the rates of
+    /// the Euler angles `phi` of the frame's orientation ('rpy': R = Rz(y) Ry(p) Rx(r), rates of (r, p, y);
+    /// 'zyz': R = Rz(a) Ry(b) Rz(c)). Raises ArmkitError at a representation singularity.
+    #[pyo3(signature = (q, frame=None, euler="rpy"))]
+    fn analytic_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        euler: &str,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let e = euler_arg(euler)?;
+        let q = self.joint_input(q, "q")?;
+        self.map(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
+            algo::analytic_jacobian(m, d, q, f, e)?;
+            convert::write_mat6x(&d.jacobian, o);
+            Ok(())
+        })
+    }
+}
+
+/// load_model(name) -> Robot: an embedded robot (see `model_names()`).
+#[pyfunction]
+pub fn load_model(name: &str) -> PyResult<Robot> {
+    armkit::models::load(name).map(Robot::new).map_err(|e| match e {
+        armkit::Error::UnknownName { .. } => UnknownNameError::new_err(e.to_string()),
+        e => to_py(e),
+    })
+}
+
+/// model_names() -> list[str]: the names of the embedded robots.
+#[pyfunction]
+pub fn model_names() -> Vec<&'static str> {
+    armkit::models::names()
+}

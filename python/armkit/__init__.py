@@ -1,0 +1,33 @@
+"""armkit: robot manipulators from Python, on a Rust core.
+
+    >>> import armkit
+    >>> robot = armkit.models.load("planar2r")
+    >>> robot.fk(robot.neutral()).shape
+    (4, 4)
+
+Every `Robot` method takes a configuration `q` of shape `(nq,)` or a batch `(n, nq)` and returns
+float64 arrays with the same leading axis. Errors are `ArmkitError` (a ValueError) subclasses.
+"""
+
+from armkit._core import (
+    ArmkitError,
+    ModelError,
+    Robot,
+    ShapeError,
+    UnknownNameError,
+    UrdfError,
+    __version__,
+)
+from armkit import models, spatial
+
+__all__ = [
+    "Robot",
+    "ArmkitError",
+    "UrdfError",
+    "ModelError",
+    "ShapeError",
+    "UnknownNameError",
+    "models",
+    "spatial",
+    "__version__",
+]
