@@ -66,6 +66,7 @@ impl<'a> In<'a> {
 /// One output of a batched call: item `i` owns `buf[i * stride .. (i + 1) * stride]`.
 pub struct Out<'a> {
     ptr: *mut f64,
+    len: usize,
     stride: usize,
     _buf: std::marker::PhantomData<&'a mut [f64]>,
 }
@@ -77,7 +78,7 @@ unsafe impl Sync for Out<'_> {}
 impl<'a> Out<'a> {
     /// `buf` split into items of `stride` scalars (`buf.len()` must be `n * stride`).
     pub fn of(buf: &'a mut [f64], stride: usize) -> Self {
-        Out { ptr: buf.as_mut_ptr(), stride, _buf: std::marker::PhantomData }
+        Out { ptr: buf.as_mut_ptr(), len: buf.len(), stride, _buf: std::marker::PhantomData }
     }
 
     /// Item `i`'s slice.
@@ -90,11 +91,20 @@ impl<'a> Out<'a> {
     }
 }
 
-fn check_sizes<const K: usize>(n: usize, inputs: &[In<'_>; K]) {
-    for x in inputs.iter() {
-        assert!(x.stride == 0 || x.data.len() >= n * x.stride, "batch input shorter than n items");
-        assert!(x.data.len() >= x.len, "batch input shorter than one item");
+/// Checks that every input holds its `n` items (a binding bug otherwise, reported as such).
+fn check_sizes<const K: usize, const M: usize>(n: usize, inputs: &[In<'_>; K], outputs: &[Out<'_>; M]) -> PyResult<()> {
+    for o in outputs.iter() {
+        if o.len < n * o.stride {
+            return Err(internal_err(&format!("batch output holds {} scalars, {} needed", o.len, n * o.stride)));
+        }
     }
+    for x in inputs.iter() {
+        let needed = if n == 0 { 0 } else { (n - 1) * x.stride + x.len };
+        if x.data.len() < needed {
+            return Err(internal_err(&format!("batch input holds {} scalars, {needed} needed", x.data.len())));
+        }
+    }
+    Ok(())
 }
 
 /// Runs `f` on items `0..n`. See the module docs. `outputs[j]` must hold `n * stride_j` scalars.
@@ -110,7 +120,10 @@ pub fn run<const K: usize, const M: usize, F>(
 where
     F: Fn(&Model, &mut Data, [&[f64]; K], [&mut [f64]; M]) -> armkit::Result<()> + Sync,
 {
-    check_sizes(n, &inputs);
+    check_sizes(n, &inputs, &outputs)?;
+    if n == 0 {
+        return Ok(());
+    }
     let model: Arc<Model> = robot.model_arc();
     let one = |data: &mut Data, i: usize| -> armkit::Result<()> {
         let ins: [&[f64]; K] = std::array::from_fn(|k| inputs[k].item(i));

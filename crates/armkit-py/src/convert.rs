@@ -3,7 +3,7 @@
 //!
 //! Inputs: any array-like convertible to float64 is accepted. A C-contiguous float64 ndarray is read in
 //! place (no copy, no dynamic borrow tracking: these reads are on the hot path); anything else goes
-//! through `numpy.ascontiguousarray(x, dtype=float64)` once. Every input is checked for shape (an item
+//! through `numpy.asarray(x, dtype=float64, order="C")` once. Every input is checked for shape (an item
 //! shape, optionally preceded by one batch axis) and for NaN/infinity, with a message naming the
 //! argument, the expected shape and the shape given.
 //!
@@ -62,12 +62,11 @@ impl<'py> Batch<'py> {
     }
 }
 
-fn ascontiguousarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+/// `numpy.asarray` (cached).
+fn asarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
     static F: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
-    Ok(F.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
-        Ok(py.import("numpy")?.getattr("ascontiguousarray")?.unbind())
-    })?
-    .bind(py))
+    Ok(F.get_or_try_init(py, || -> PyResult<Py<PyAny>> { Ok(py.import("numpy")?.getattr("asarray")?.unbind()) })?
+        .bind(py))
 }
 
 /// `obj` as a C-contiguous float64 array: itself when it already is one, else a converted copy.
@@ -80,7 +79,8 @@ pub fn f64_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py
     let py = obj.py();
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", "float64")?;
-    let converted = ascontiguousarray(py)?
+    kwargs.set_item("order", "C")?;
+    let converted = asarray(py)?
         .call((obj,), Some(&kwargs))
         .map_err(|e| shape_err(format!("{what}: cannot be read as a float64 array ({e})")))?;
     converted
@@ -125,7 +125,7 @@ pub fn batch<'py>(obj: &Bound<'py, PyAny>, what: &str, item_shape: &[usize]) -> 
     };
     let n = if batched { shape[0] } else { 1 };
     let item_len: usize = item_shape.iter().product();
-    // SAFETY: the array is C-contiguous float64 (checked or produced by ascontiguousarray); the slice is
+    // SAFETY: the array is C-contiguous float64 (checked, or produced by asarray); the slice is
     // only used while `array` is alive.
     let slice = unsafe { array.as_slice() }.map_err(|_| shape_err(format!("{what}: array is not contiguous")))?;
     if let Some(bad) = slice.iter().position(|v| !v.is_finite()) {

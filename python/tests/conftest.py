@@ -1,0 +1,145 @@
+"""Shared fixtures: the robots under test (embedded ones, DH arms, example-robot-data URDFs) and
+finite-difference oracles built only from `fk`."""
+
+import os
+import sysconfig
+
+import numpy as np
+import pytest
+
+import armkit
+
+ERD_ROBOTS = os.path.join(
+    sysconfig.get_paths()["purelib"], "cmeel.prefix", "share", "example-robot-data", "robots"
+)
+
+# Fixed-base arms of example-robot-data: (id, relative path, tip or None). panda and ur5 must load.
+ERD_ARMS = [
+    ("panda", "panda_description/urdf/panda.urdf", None),
+    ("panda_tcp", "panda_description/urdf/panda.urdf", "panda_hand_tcp"),
+    ("ur5", "ur_description/urdf/ur5_robot.urdf", None),
+    ("ur3", "ur_description/urdf/ur3_robot.urdf", None),
+    ("ur10", "ur_description/urdf/ur10_robot.urdf", None),
+    ("kinova", "kinova_description/robots/kinova.urdf", None),
+    ("xarm7", "xarm_description/urdf/xarm7.urdf", None),
+    ("z1", "z1_description/urdf/z1.urdf", None),
+    ("so100", "so_arm_description/urdf/so100.urdf", None),
+    ("double_pendulum", "double_pendulum_description/urdf/double_pendulum.urdf", None),
+    ("talos_left_arm", "talos_data/robots/talos_left_arm.urdf", None),
+]
+REQUIRED = {"panda", "panda_tcp", "ur5"}
+
+
+def urdf_parser_available():
+    try:
+        armkit.Robot.from_urdf("<robot name='x'><link name='a'/></robot>")
+        return True
+    except armkit.ArmkitError as e:
+        return "not implemented" not in str(e) and "not supported" not in str(e)
+
+
+URDF_OK = urdf_parser_available()
+
+
+def load_erd(case_id):
+    """The armkit robot of an ERD_ARMS entry, or a pytest skip (parser missing, optional arm unloadable)."""
+    _, rel, tip = next(c for c in ERD_ARMS if c[0] == case_id)
+    path = os.path.join(ERD_ROBOTS, rel)
+    if not URDF_OK:
+        pytest.skip("the URDF parser has not landed in the core yet")
+    if not os.path.exists(path):
+        if case_id in REQUIRED:
+            pytest.fail(f"example-robot-data file missing: {path}")
+        pytest.skip(f"{path} not installed")
+    try:
+        return armkit.Robot.from_urdf(path, tip=tip), path, tip
+    except armkit.ArmkitError as e:
+        if case_id in REQUIRED:
+            raise
+        pytest.skip(f"armkit does not load {rel}: {e}")
+
+
+def planar3r():
+    return armkit.Robot.from_dh(
+        [(0.5, 0.0, 0.0, 0.0), (0.4, 0.0, 0.0, 0.0), (0.3, 0.0, 0.0, 0.0)], name="planar3r"
+    )
+
+
+def dh_arms():
+    """DH arms covering both conventions, prismatic joints, offsets and limits."""
+    puma_like = [
+        dict(a=0.0, alpha=np.pi / 2, d=0.67, theta=0.0, lower=-2.8, upper=2.8),
+        dict(a=0.43, alpha=0.0, d=0.0, theta=0.1, lower=-2.0, upper=2.0),
+        dict(a=0.02, alpha=-np.pi / 2, d=0.15, theta=0.0),
+        dict(a=0.0, alpha=np.pi / 2, d=0.43, theta=0.0),
+        dict(a=0.0, alpha=-np.pi / 2, d=0.0, theta=0.0),
+        dict(a=0.0, alpha=0.0, d=0.06, theta=0.3),
+    ]
+    scara = [
+        dict(a=0.35, alpha=0.0, d=0.4, theta=0.0),
+        dict(a=0.3, alpha=np.pi, d=0.0, theta=0.0),
+        dict(a=0.0, alpha=0.0, d=0.1, theta=0.0, type="prismatic", lower=0.0, upper=0.3),
+        dict(a=0.0, alpha=0.0, d=0.05, theta=0.0),
+    ]
+    craig = [
+        dict(a=0.0, alpha=0.0, d=0.3, theta=0.0),
+        dict(a=0.1, alpha=-np.pi / 2, d=0.0, theta=-0.2),
+        dict(a=0.45, alpha=0.0, d=0.05, theta=0.0),
+        dict(a=0.05, alpha=-np.pi / 2, d=0.4, theta=0.0),
+        dict(a=0.0, alpha=np.pi / 2, d=0.0, theta=0.0),
+        dict(a=0.0, alpha=-np.pi / 2, d=0.0, theta=0.0, type="prismatic", lower=-0.1, upper=0.1),
+    ]
+    return [
+        armkit.Robot.from_dh(puma_like, name="puma_like"),
+        armkit.Robot.from_dh(scara, name="scara"),
+        armkit.Robot.from_dh(craig, convention="modified", name="craig_like"),
+        planar3r(),
+    ]
+
+
+def embedded_robots():
+    return [armkit.models.load(n) for n in armkit.models.names()]
+
+
+def all_model_robots():
+    """Embedded robots and DH arms (no file needed)."""
+    return embedded_robots() + dh_arms()
+
+
+def robot_id(r):
+    return r.name
+
+
+def unskew(s):
+    return 0.5 * np.array([s[2, 1] - s[1, 2], s[0, 2] - s[2, 0], s[1, 0] - s[0, 1]])
+
+
+def fd_jacobian_world(robot, q, frame=None, h=1e-6):
+    """[d p / dq; w per unit qd] from central differences of fk (world axes, origin velocity)."""
+    jac = np.zeros((6, robot.nq))
+    for k in range(robot.nq):
+        dq = np.zeros(robot.nq)
+        dq[k] = h
+        tp, tm = robot.fk(q + dq, frame), robot.fk(q - dq, frame)
+        jac[:3, k] = (tp[:3, 3] - tm[:3, 3]) / (2 * h)
+        rdot = (tp[:3, :3] - tm[:3, :3]) / (2 * h)
+        r = robot.fk(q, frame)[:3, :3]
+        jac[3:, k] = unskew(rdot @ r.T)
+    return jac
+
+
+def world_to_reference(jac_world, pose, reference):
+    """Re-expresses a world-reference Jacobian (or twist) in 'local' or 'spatial'."""
+    r, p = pose[:3, :3], pose[:3, 3]
+    lin, ang = jac_world[:3], jac_world[3:]
+    if reference == "world":
+        return jac_world
+    if reference == "local":
+        return np.concatenate([r.T @ lin, r.T @ ang])
+    # spatial: velocity of the body point at the world origin, v_0 = v_p - w x p = v_p + p x w
+    return np.concatenate([lin + np.cross(p, ang.T).T, ang])
+
+
+@pytest.fixture(scope="session")
+def rng():
+    return np.random.default_rng(20261213)
