@@ -29,9 +29,9 @@ def _limit(x, unit):
     return "unbounded" if not np.isfinite(x) else f"{x:+.4f} {unit}"
 
 
-def info(robot, out=sys.stdout):
-    """Writes the summary of `robot` to `out`."""
-    w = out.write
+def info(robot, out=None):
+    """Writes the summary of `robot` to `out` (default: standard output)."""
+    w = (out or sys.stdout).write
     w(f"robot {robot.name}: nq = {robot.nq}, {len(robot.frame_names)} frames\n")
     w("coordinates (lower, upper, velocity limit, effort limit):\n")
     width = max((len(n) for n in robot.joint_names), default=4)
