@@ -2,6 +2,7 @@
 finite-difference oracles built only from `fk`."""
 
 import os
+import sys
 import sysconfig
 
 import numpy as np
@@ -9,9 +10,18 @@ import pytest
 
 import armkit
 
-ERD_ROBOTS = os.path.join(
-    sysconfig.get_paths()["purelib"], "cmeel.prefix", "share", "example-robot-data", "robots"
-)
+
+
+def find_erd_robots():
+    """example-robot-data's robots/ folder (under cmeel.prefix in a site-packages directory)."""
+    for base in [sysconfig.get_paths()["purelib"], *sys.path]:
+        d = os.path.join(base, "cmeel.prefix", "share", "example-robot-data", "robots")
+        if os.path.isdir(d):
+            return d
+    return os.path.join(sysconfig.get_paths()["purelib"], "cmeel.prefix", "share", "example-robot-data", "robots")
+
+
+ERD_ROBOTS = find_erd_robots()
 
 # Fixed-base arms of example-robot-data: (id, relative path, tip or None). panda and ur5 must load.
 ERD_ARMS = [

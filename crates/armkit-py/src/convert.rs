@@ -167,10 +167,27 @@ pub fn common_batch(inputs: &[(&Batch<'_>, &str)]) -> PyResult<(usize, bool)> {
 
 /// A zeroed C-ordered float64 array of shape `(lead?, item_shape..)`.
 pub fn output<'py>(py: Python<'py>, lead: Option<usize>, item_shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
-    let mut dims: Vec<usize> = Vec::with_capacity(item_shape.len() + 1);
-    dims.extend(lead);
-    dims.extend_from_slice(item_shape);
-    PyArrayDyn::<f64>::zeros(py, dims, false)
+    let (dims, k) = output_dims(lead, item_shape);
+    PyArrayDyn::<f64>::zeros(py, &dims[..k], false)
+}
+
+/// An uninitialised C-ordered float64 array of shape `(lead?, item_shape..)`: the caller must write every
+/// scalar before the array reaches Python (the kinematics closures do; on an error the array is dropped).
+pub fn output_uninit<'py>(py: Python<'py>, lead: Option<usize>, item_shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
+    let (dims, k) = output_dims(lead, item_shape);
+    // SAFETY: float64 has no invalid bit patterns; every element is written before Python sees it.
+    unsafe { PyArrayDyn::<f64>::new(py, &dims[..k], false) }
+}
+
+/// The dimensions `(lead?, item..)` on the stack (ndarray keeps up to 4 inline: no allocation).
+fn output_dims(lead: Option<usize>, item_shape: &[usize]) -> ([usize; 8], usize) {
+    let mut dims = [0usize; 8];
+    let mut k = 0;
+    for d in lead.iter().chain(item_shape) {
+        dims[k] = *d;
+        k += 1;
+    }
+    (dims, k)
 }
 
 /// The mutable buffer of an array made by [`output`].

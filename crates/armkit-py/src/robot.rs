@@ -97,7 +97,7 @@ impl Robot {
     }
 
     /// Evaluates `f` over the items of joint-space inputs `xs` (see [`batch::run`]) into one new output
-    /// array of item shape `item_shape`, batched when any input is.
+    /// array of item shape `item_shape` (zero-initialised), batched when any input is.
     pub fn map<'py, const K: usize, F>(
         &self,
         py: Python<'py>,
@@ -109,8 +109,44 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
     {
+        self.map_impl(py, xs, item_shape, min_parallel, false, f)
+    }
+
+    /// [`Robot::map`] into an uninitialised output, for closures that write every scalar of their item
+    /// (saves the zeroing on the per-call hot path).
+    pub fn map_overwrite<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        xs: [(&Batch<'py>, &str); K],
+        item_shape: &[usize],
+        min_parallel: usize,
+        f: F,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+    where
+        F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
+    {
+        self.map_impl(py, xs, item_shape, min_parallel, true, f)
+    }
+
+    fn map_impl<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        xs: [(&Batch<'py>, &str); K],
+        item_shape: &[usize],
+        min_parallel: usize,
+        overwrite: bool,
+        f: F,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+    where
+        F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
+    {
         let (n, batched) = convert::common_batch(&xs)?;
-        let out = convert::output(py, batched.then_some(n), item_shape);
+        let lead = batched.then_some(n);
+        let out = if overwrite {
+            convert::output_uninit(py, lead, item_shape)
+        } else {
+            convert::output(py, lead, item_shape)
+        };
         let stride: usize = item_shape.iter().product();
         {
             // SAFETY: `out` is fresh and not yet visible to Python.
@@ -448,7 +484,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
         let q = self.joint_input(q, "q")?;
-        self.map(py, [(&q, "q")], &[4, 4], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[4, 4], batch::CHEAP, |m, d, [q], o| {
             algo::forward_kinematics(m, d, q);
             convert::write_se3(&algo::frame_placement(m, d, f), o);
             Ok(())
@@ -461,7 +497,7 @@ impl Robot {
     fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
         let nf = self.model.frames.len();
-        self.map(py, [(&q, "q")], &[nf, 4, 4], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[nf, 4, 4], batch::CHEAP, |m, d, [q], o| {
             algo::forward_kinematics_frames(m, d, q);
             for (x, out) in d.world_from_frame.iter().zip(o.chunks_exact_mut(16)) {
                 convert::write_se3(x, out);
@@ -486,7 +522,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
-        self.map(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
             algo::frame_jacobian(m, d, q, f, r);
             convert::write_mat6x(&d.jacobian, o);
             Ok(())
@@ -509,7 +545,7 @@ impl Robot {
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
-        self.map(py, [(&q, "q"), (&qd, "qd")], &[6, self.model.nq], batch::CHEAP, |m, d, [q, qd], o| {
+        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[6, self.model.nq], batch::CHEAP, |m, d, [q, qd], o| {
             algo::frame_jacobian_dot(m, d, q, qd, f, r);
             convert::write_mat6x(&d.jacobian_dot, o);
             Ok(())
@@ -532,7 +568,7 @@ impl Robot {
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
-        self.map(py, [(&q, "q"), (&qd, "qd")], &[6], batch::CHEAP, |m, d, [q, qd], o| {
+        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[6], batch::CHEAP, |m, d, [q, qd], o| {
             convert::write_motion(&algo::frame_velocity(m, d, q, qd, f, r), o);
             Ok(())
         })
@@ -557,7 +593,7 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
         let qdd = self.joint_input(qdd, "qdd")?;
-        self.map(py, [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")], &[6], batch::CHEAP, |m, d, [q, qd, qdd], o| {
+        self.map_overwrite(py, [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")], &[6], batch::CHEAP, |m, d, [q, qd, qdd], o| {
             convert::write_motion(&algo::frame_acceleration(m, d, q, qd, qdd, f, r), o);
             Ok(())
         })
@@ -579,7 +615,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let e = euler_arg(euler)?;
         let q = self.joint_input(q, "q")?;
-        self.map(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
             algo::analytic_jacobian(m, d, q, f, e)?;
             convert::write_mat6x(&d.jacobian, o);
             Ok(())
