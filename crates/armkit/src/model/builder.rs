@@ -219,6 +219,15 @@ impl ModelBuilder {
             Some(b) => find_link(b)?,
             None => roots[0],
         };
+        // The joints below the chosen base (the others are dropped with their links).
+        let mut in_subtree = vec![false; self.joints.len()];
+        let mut stack = vec![root];
+        while let Some(l) = stack.pop() {
+            for &j in &children[l] {
+                in_subtree[j] = true;
+                stack.push(link_index[self.joints[j].child.as_str()]);
+            }
+        }
         // The role of every joint: moving, or rigid at a locked position.
         let mut role: Vec<Role> =
             self.joints.iter().map(|j| if j.is_moving() { Role::Moving } else { Role::Rigid(0.0) }).collect();
@@ -287,7 +296,10 @@ impl ModelBuilder {
         for j in 0..self.joints.len() {
             if let Some((m, mult, off)) = ultimate[j] {
                 // (a mimic joint locked by chain extraction while its master moves stays locked)
-                if let Role::Rigid(qm) = role[m] {
+                if !in_subtree[m] {
+                    // the master was cut away with the links above the base: follow its neutral value
+                    role[j] = Role::Rigid(mult * neutral_of(&self.joints[m]) + off);
+                } else if let Role::Rigid(qm) = role[m] {
                     role[j] = Role::Rigid(mult * qm + off);
                 }
             }
