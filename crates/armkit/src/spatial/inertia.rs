@@ -1,6 +1,6 @@
 //! Rigid-body inertia, stored by its moments about the expressing frame's origin.
 
-use crate::math::{skew, Mat3, Mat6, Real, Vec3};
+use crate::math::{skew, Mat3, Mat4, Mat6, Real, Vec3};
 use crate::spatial::{Force, Motion, Se3};
 
 /// The spatial inertia of a rigid body, expressed in some frame `F`.
@@ -89,6 +89,40 @@ impl Inertia {
         m.fixed_view_mut::<3, 3>(3, 0).copy_from(&sh);
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.i_o);
         m
+    }
+
+    /// The pseudo-inertia `J = [[S, h], [h^T, m]]` (4x4, in `F`), `S = tr(I_o)/2 1 - I_o` the second moment
+    /// of mass `int p p^T dm` about `F`'s origin: `J = int [p; 1][p; 1]^T dm`. Linear in the inertia and
+    /// positive semidefinite exactly for a physically realisable body (Wensing, Kim and Slotine, "Linear
+    /// matrix inequalities for physically consistent inertial parameter identification", RA-L 2017).
+    pub fn pseudo_inertia(&self) -> Mat4 {
+        let s = Mat3::identity() * (0.5 * self.i_o.trace()) - self.i_o;
+        let mut j = Mat4::zeros();
+        j.fixed_view_mut::<3, 3>(0, 0).copy_from(&s);
+        j.fixed_view_mut::<3, 1>(0, 3).copy_from(&self.h);
+        j.fixed_view_mut::<1, 3>(3, 0).copy_from(&self.h.transpose());
+        j[(3, 3)] = self.mass;
+        j
+    }
+
+    /// Whether some mass distribution with non-negative density has this inertia: finite, `m >= 0`, and the
+    /// rotational inertia about the centre of mass positive semidefinite with principal moments obeying the
+    /// triangle inequality (`I1 + I2 >= I3`). Equivalently, [`Inertia::pseudo_inertia`] is positive
+    /// semidefinite (and `I_o` symmetric), which is what is checked, to a relative tolerance of `1e-9` of its largest entry (so a
+    /// point mass or a thin rod, on the boundary, is physical). A massless body is physical only if it
+    /// is all zero. A query for diagnostics: model loading does not reject non-physical inertias.
+    pub fn is_physical(&self) -> bool {
+        let j = self.pseudo_inertia();
+        if j.iter().any(|v| !v.is_finite()) {
+            return false;
+        }
+        let scale = j.abs().max();
+        if scale == 0.0 {
+            return true;
+        }
+        let tol = 1e-9 * scale;
+        let symmetric = (self.i_o - self.i_o.transpose()).abs().max() <= tol;
+        symmetric && self.mass >= -tol && j.symmetric_eigenvalues().min() >= -tol
     }
 
     /// The kinetic energy `1/2 v^T I v` of a body moving with twist `v` (in `F`).

@@ -10,6 +10,7 @@
 
 pub mod inertia;
 pub mod motion;
+pub mod pose_error;
 pub mod rotation;
 pub mod se3;
 

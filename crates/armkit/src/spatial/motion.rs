@@ -1,6 +1,6 @@
 //! Twists ([`Motion`]) and wrenches ([`Force`]) as pairs of 3-vectors, with the spatial cross products.
 
-use crate::math::{Real, Vec3, Vec6};
+use crate::math::{skew, Mat6, Real, Vec3, Vec6};
 
 /// A spatial motion vector (twist) `[v; w]`: `v` the linear velocity of the point at the expressing
 /// frame's origin, `w` the angular velocity. Also used for spatial accelerations.
@@ -108,9 +108,39 @@ impl Motion {
         Force { lin: self.ang.cross(&f.lin), ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin) }
     }
 
+    /// The 6x6 matrix of [`Motion::cross_motion`] (Featherstone's `crm`): `[[w]x, [v]x; 0, [w]x]`, so that
+    /// `self.cross_motion(m).to_vec() == self.cross_motion_matrix() * m.to_vec()`. It is `ad_xi`, the
+    /// derivative of the adjoint: `d/dt Ad(exp(t xi)) = Ad(exp(t xi)) ad_xi`.
+    pub fn cross_motion_matrix(&self) -> Mat6 {
+        let sw = skew(&self.ang);
+        let mut m = Mat6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&sw);
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&sw);
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&skew(&self.lin));
+        m
+    }
+
+    /// The 6x6 matrix of [`Motion::cross_force`] (Featherstone's `crf`): `[[w]x, 0; [v]x, [w]x] = -crm^T`.
+    pub fn cross_force_matrix(&self) -> Mat6 {
+        let sw = skew(&self.ang);
+        let mut m = Mat6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&sw);
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&sw);
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&skew(&self.lin));
+        m
+    }
+
     /// The pairing `<self, f> = v . f + w . n` (power, in W).
     #[inline]
     pub fn dot(&self, f: &Force) -> Real {
         self.lin.dot(&f.lin) + self.ang.dot(&f.ang)
+    }
+}
+
+impl Force {
+    /// The pairing `<v, self> = v . f + w . n` (power, in W), the same as [`Motion::dot`].
+    #[inline]
+    pub fn dot(&self, v: &Motion) -> Real {
+        v.dot(self)
     }
 }

@@ -180,6 +180,86 @@ impl Se3 {
         Vec6::new(v.x, v.y, v.z, w.x, w.y, w.z)
     }
 
+    /// The inverse adjoint `Ad^-1 = Ad(self^-1) = [R^T, -R^T [t]x; 0, R^T]` (twists in `a` to twists in `b`).
+    pub fn adjoint_inv(&self) -> Mat6 {
+        let rt = self.rot.transpose();
+        let mut a = Mat6::zeros();
+        a.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
+        a.fixed_view_mut::<3, 3>(3, 3).copy_from(&rt);
+        a.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-(rt * skew(&self.trans))));
+        a
+    }
+
+    /// The 6x6 wrench transform (the "forces transformation"), `Ad^-T = [R, 0; [t]x R, R]` acting on
+    /// `[f; n]`: `(self.act_force(f)).to_vec() == self.force_adjoint() * f.to_vec()`. It is the matrix that
+    /// keeps power invariant: `<Ad v, Ad^-T f> = <v, f>`.
+    pub fn force_adjoint(&self) -> Mat6 {
+        let mut a = Mat6::zeros();
+        a.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rot);
+        a.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.rot);
+        a.fixed_view_mut::<3, 3>(3, 0).copy_from(&(skew(&self.trans) * self.rot));
+        a
+    }
+
+    /// [`Se3::act_motion`] on a 6-vector twist `[v; w]` in `b`, returning it in `a`: `Ad * xi`.
+    #[inline]
+    pub fn act_motion_vec(&self, xi: &Vec6) -> Vec6 {
+        self.act_motion(&Motion::from_vec(xi)).to_vec()
+    }
+
+    /// [`Se3::inv_act_motion`] on a 6-vector twist in `a`, returning it in `b`: `Ad^-1 * xi`.
+    #[inline]
+    pub fn inv_act_motion_vec(&self, xi: &Vec6) -> Vec6 {
+        self.inv_act_motion(&Motion::from_vec(xi)).to_vec()
+    }
+
+    /// [`Se3::act_force`] on a 6-vector wrench `[f; n]` in `b`, returning it in `a`: `Ad^-T * w`.
+    #[inline]
+    pub fn act_force_vec(&self, w: &Vec6) -> Vec6 {
+        self.act_force(&Force::from_vec(w)).to_vec()
+    }
+
+    /// [`Se3::inv_act_force`] on a 6-vector wrench in `a`, returning it in `b`: `Ad^T * w`.
+    #[inline]
+    pub fn inv_act_force_vec(&self, w: &Vec6) -> Vec6 {
+        self.inv_act_force(&Force::from_vec(w)).to_vec()
+    }
+
+    /// The geodesic (constant body twist, a screw motion) from `a` (`t = 0`) to `b` (`t = 1`):
+    /// `a * exp(t log(a^-1 b))`. Values of `t` outside `[0, 1]` extrapolate along the same screw. When the
+    /// relative rotation is a half turn the direction is the one chosen by [`rotation::log_so3`].
+    pub fn interpolate(a: &Se3, b: &Se3, t: Real) -> Se3 {
+        a.compose(&Se3::exp(&(a.inv_compose(b).log() * t)))
+    }
+
+    /// A transform from six uniform samples in `[0, 1)`: a uniformly distributed rotation from `u[0..3]`
+    /// ([`rotation::quat_from_uniform`]) and a translation uniform in the cube `[-half_extent, half_extent]^3`
+    /// from `u[3..6]`. For tests and sampling (armkit itself has no random number generator).
+    pub fn from_uniform(u: [Real; 6], half_extent: Real) -> Se3 {
+        let rot = rotation::unit_quat_to_matrix(rotation::quat_from_uniform([u[0], u[1], u[2]]));
+        let trans = Vec3::new(u[3], u[4], u[5]).map(|x| (2.0 * x - 1.0) * half_extent);
+        Se3 { rot, trans }
+    }
+
+    /// From a translation and a quaternion `[w, x, y, z]` (normalised first; errors as
+    /// [`rotation::quat_to_matrix`]).
+    pub fn from_trans_quat(trans: Vec3, quat: [Real; 4]) -> crate::Result<Se3> {
+        crate::error::check_finite("translation", trans.as_slice())?;
+        Ok(Se3 { rot: rotation::quat_to_matrix(quat)?, trans })
+    }
+
+    /// The rotation as a unit quaternion `[w, x, y, z]` in canonical sign ([`rotation::matrix_to_quat`]).
+    pub fn quat(&self) -> [Real; 4] {
+        rotation::matrix_to_quat(&self.rot)
+    }
+
+    /// The Jacobian of the SE(3) log under a body-side perturbation (Pinocchio's `Jlog6`):
+    /// `log(self * exp(d)) ~ log(self) + J_r^-1(log self) d`, see [`right_jacobian_inv_se3`]. Singular
+    /// at a rotation by a half turn.
+    pub fn jlog6(&self) -> Mat6 {
+        right_jacobian_inv_se3(&self.log())
+    }
+
     /// True when both parts are within `tol` (max abs entry) of `other`.
     pub fn approx_eq(&self, other: &Se3, tol: Real) -> bool {
         (self.rot - other.rot).abs().max() <= tol && (self.trans - other.trans).abs().max() <= tol
@@ -200,4 +280,70 @@ impl std::ops::Mul<&Se3> for &Se3 {
     fn mul(self, rhs: &Se3) -> Se3 {
         self.compose(rhs)
     }
+}
+
+/// The coefficients of Barfoot's `Q(rho, phi)` (State Estimation for Robotics, 2017, eq. 7.86), with
+/// their series near `phi = 0`: `(t - sin t)/t^3`, `(t^2 + 2 cos t - 2)/(2 t^4)`,
+/// `(2 t - 3 sin t + t cos t)/(2 t^5)`.
+fn q_coefficients(t: Real) -> (Real, Real, Real) {
+    let t2 = t * t;
+    if t < 1e-2 {
+        (
+            1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0,
+            1.0 / 24.0 - t2 / 720.0 + t2 * t2 / 40320.0,
+            1.0 / 120.0 - t2 / 2520.0 + t2 * t2 / 120960.0,
+        )
+    } else {
+        let (s, c) = t.sin_cos();
+        ((t - s) / (t2 * t), (t2 + 2.0 * c - 2.0) / (2.0 * t2 * t2), (2.0 * t - 3.0 * s + t * c) / (2.0 * t2 * t2 * t))
+    }
+}
+
+/// Barfoot's `Q(rho, phi)`: the upper-right block of the SE(3) left Jacobian,
+/// `Q = [rho]/2 + c1 ([phi][rho] + [rho][phi] + [phi][rho][phi]) + c2 ([phi]^2[rho] + [rho][phi]^2
+/// - 3 [phi][rho][phi]) + c3 ([phi][rho][phi]^2 + [phi]^2[rho][phi])`.
+fn q_block(xi: &Vec6) -> Mat3 {
+    let rho = skew(&Vec3::new(xi[0], xi[1], xi[2]));
+    let w = Vec3::new(xi[3], xi[4], xi[5]);
+    let phi = skew(&w);
+    let (c1, c2, c3) = q_coefficients(w.norm());
+    let prp = phi * rho * phi;
+    let pp = phi * phi;
+    rho * 0.5 + (phi * rho + rho * phi + prp) * c1 + (pp * rho + rho * pp - prp * 3.0) * c2 + (prp * phi + pp * rho * phi) * c3
+}
+
+/// The left Jacobian of SE(3) for `xi = [v; w]`: `exp(xi + d) ~ exp(J_l(xi) d) exp(xi)`,
+/// `J_l = [J_l(w), Q; 0, J_l(w)]` (Barfoot 2017, eq. 7.85; `J_l(w)` = [`rotation::left_jacobian_so3`]).
+pub fn left_jacobian_se3(xi: &Vec6) -> Mat6 {
+    let j = rotation::left_jacobian_so3(&Vec3::new(xi[3], xi[4], xi[5]));
+    let mut m = Mat6::zeros();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&j);
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&j);
+    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&q_block(xi));
+    m
+}
+
+/// The inverse of [`left_jacobian_se3`]: `[J^-1, -J^-1 Q J^-1; 0, J^-1]`. It is the Jacobian of the SE(3)
+/// log under a world-side perturbation: `log(exp(d) T) ~ log(T) + J_l^-1(log T) d`. Singular at `|w| = 2 pi`
+/// (never reached by [`Se3::log`], whose `|w| <= pi`).
+pub fn left_jacobian_inv_se3(xi: &Vec6) -> Mat6 {
+    let ji = rotation::left_jacobian_inv_so3(&Vec3::new(xi[3], xi[4], xi[5]));
+    let mut m = Mat6::zeros();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&ji);
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&ji);
+    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-(ji * q_block(xi) * ji)));
+    m
+}
+
+/// The right Jacobian of SE(3): `J_r(xi) = J_l(-xi)`, `exp(xi + d) ~ exp(xi) exp(J_r(xi) d)`.
+#[inline]
+pub fn right_jacobian_se3(xi: &Vec6) -> Mat6 {
+    left_jacobian_se3(&(-xi))
+}
+
+/// The inverse of [`right_jacobian_se3`], `J_l^-1(-xi)`: the Jacobian of the SE(3) log under a body-side
+/// perturbation, `log(T exp(d)) ~ log(T) + J_r^-1(log T) d` (see [`Se3::jlog6`]).
+#[inline]
+pub fn right_jacobian_inv_se3(xi: &Vec6) -> Mat6 {
+    left_jacobian_inv_se3(&(-xi))
 }
