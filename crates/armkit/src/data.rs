@@ -1,7 +1,8 @@
 //! [`Data`]: every buffer that one evaluation of an algorithm writes, sized once from a [`Model`].
 //! One `Data` per thread; algorithms take `(&Model, &mut Data, inputs)` and allocate nothing.
 
-use crate::math::{DMat, DVec, Mat6X, Real};
+use crate::algo::aba::ArticulatedInertia;
+use crate::math::{DMat, DVec, Mat6, Mat6X, Real, Vec3};
 use crate::model::Model;
 use crate::spatial::{Force, Inertia, Motion, Se3};
 
@@ -26,6 +27,9 @@ pub struct Data {
     pub world_from_frame: Vec<Se3>,
     /// Body twists, in each joint's frame (`forward_velocity`, dynamics).
     pub v: Vec<Motion>,
+    /// Spatial twists in world axes (linear part at the world origin), `njoints` entries
+    /// (`coriolis_matrix`).
+    pub v_world: Vec<Motion>,
     /// Body accelerations (spatial, in each joint's frame; RNEA includes `-gravity` at the base).
     pub a: Vec<Motion>,
     /// Body wrenches, in each joint's frame (RNEA's backward pass).
@@ -36,28 +40,58 @@ pub struct Data {
     pub jacobian: Mat6X,
     /// Its time derivative, `6 x nq` (`frame_jacobian_dot`).
     pub jacobian_dot: Mat6X,
-    /// Joint torques of every joint (before folding onto coordinates), `njoints` entries.
+    /// Joint torques of every joint (before folding onto coordinates), `njoints` entries
+    /// (`inverse_dynamics`, `gravity_torques`, `nonlinear_effects`).
     pub tau_joint: Vec<Real>,
     /// Generalised forces, `nq` (`inverse_dynamics`, `gravity_torques`, `nonlinear_effects`).
     pub tau: DVec,
-    /// The joint-space mass matrix `H`, `nq x nq`, symmetric (`mass_matrix`).
+    /// The joint-space mass matrix `H`, `nq x nq`, symmetric, armature on the diagonal (`mass_matrix`).
     pub mass_matrix: DMat,
-    /// The mass matrix over all moving joints, `(njoints-1) x (njoints-1)` (used with mimic joints).
+    /// The mass matrix over all moving joints, `(njoints-1) x (njoints-1)` (reserved; the algorithms fold
+    /// mimic joints straight onto `mass_matrix`).
     pub mass_matrix_joint: DMat,
-    /// Composite-body inertias, in each joint's frame (`mass_matrix`).
+    /// Its inverse `H^-1`, `nq x nq` (`inverse_mass_matrix`).
+    pub mass_matrix_inv: DMat,
+    /// The Coriolis matrix `C(q, qd)`, `nq x nq`, with `Hdot - 2C` skew-symmetric (`coriolis_matrix`).
+    pub coriolis: DMat,
+    /// Composite-body inertias, `njoints` entries: in each joint's frame (`mass_matrix`), or in world
+    /// axes about the world origin (`coriolis_matrix`).
     pub composite: Vec<Inertia>,
+    /// Composite Coriolis factors `sum_k B(I_k, v_k)` over each joint's subtree, 6x6 in world spatial
+    /// coordinates, `njoints` entries (`coriolis_matrix`).
+    pub composite_b: Vec<Mat6>,
+    /// Time derivative of `s_world` along the motion, `v_i x s_i` (world spatial), `njoints` entries
+    /// (`coriolis_matrix`).
+    pub s_dot_world: Vec<Motion>,
     /// Joint accelerations, `nq` (`forward_dynamics`).
     pub qdd: DVec,
-    /// Scratch for articulated-body inertias (6x6 per joint, column-major, `forward_dynamics`).
-    pub articulated: Vec<nalgebra::Matrix6<Real>>,
-    /// Scratch for articulated-body bias forces (`forward_dynamics`).
+    /// Articulated-body inertias, in each joint's frame, `njoints` entries (`forward_dynamics`).
+    pub articulated: Vec<ArticulatedInertia>,
+    /// Articulated-body bias forces `p^A_i`, in each joint's frame (`forward_dynamics`).
     pub bias: Vec<Force>,
-    /// Scratch `U_i = I^A_i S_i` (`forward_dynamics`).
+    /// Velocity-product accelerations `c_i = v_i x S_i qd_i`, in each joint's frame (`forward_dynamics`).
+    pub bias_acc: Vec<Motion>,
+    /// `U_i = I^A_i S_i`, in each joint's frame (`forward_dynamics`).
     pub u: Vec<Force>,
-    /// Scratch `D_i = S_i^T U_i` (`forward_dynamics`).
+    /// `D_i = S_i^T U_i + armature_i` (`forward_dynamics`).
     pub d: Vec<Real>,
-    /// Scratch `u_i = tau_i - S_i^T p^A_i` (`forward_dynamics`).
+    /// `u_i = tau_i - S_i^T p^A_i` (`forward_dynamics`).
     pub u_bias: Vec<Real>,
+    /// Mass of each joint's subtree (kg), `njoints` entries (`center_of_mass`; entry 0 = total mass).
+    pub subtree_mass: Vec<Real>,
+    /// First moment `sum m_k c_k` of each joint's subtree, world axes (kg m), `njoints` entries
+    /// (`center_of_mass`).
+    pub subtree_moment: Vec<Vec3>,
+    /// The centre-of-mass Jacobian, `3 x nq`, world axes (`center_of_mass_jacobian`).
+    pub com_jacobian: nalgebra::Matrix3xX<Real>,
+    /// The task-space inertia `Lambda`: the top-left `m x m` block for an `m`-row task, zero elsewhere
+    /// (`task_space_inertia`).
+    pub task_inertia: Mat6,
+    /// The dynamically consistent inverse `J-bar = H^-1 J^T Lambda`, `nq x 6`, the first `m` columns used
+    /// (`task_space_inertia`).
+    pub jacobian_bar: DMat,
+    /// Scratch `nq x 6` (`task_space_inertia`: `L^-1 J^T`).
+    pub scratch_q6: DMat,
     /// The joints from the base to a frame's joint (scratch of the Jacobian algorithms).
     pub support: Vec<usize>,
     /// A general `nq` scratch vector.
@@ -79,6 +113,7 @@ impl Data {
             world_from_joint: vec![Se3::identity(); nj],
             world_from_frame: vec![Se3::identity(); model.frames.len()],
             v: vec![Motion::zero(); nj],
+            v_world: vec![Motion::zero(); nj],
             a: vec![Motion::zero(); nj],
             f: vec![Force::zero(); nj],
             s_world: vec![Motion::zero(); nj],
@@ -88,13 +123,24 @@ impl Data {
             tau: DVec::zeros(nq),
             mass_matrix: DMat::zeros(nq, nq),
             mass_matrix_joint: DMat::zeros(nj - 1, nj - 1),
+            mass_matrix_inv: DMat::zeros(nq, nq),
+            coriolis: DMat::zeros(nq, nq),
             composite: vec![Inertia::zero(); nj],
+            composite_b: vec![Mat6::zeros(); nj],
+            s_dot_world: vec![Motion::zero(); nj],
             qdd: DVec::zeros(nq),
-            articulated: vec![nalgebra::Matrix6::zeros(); nj],
+            articulated: vec![ArticulatedInertia::zero(); nj],
             bias: vec![Force::zero(); nj],
+            bias_acc: vec![Motion::zero(); nj],
             u: vec![Force::zero(); nj],
             d: vec![0.0; nj],
             u_bias: vec![0.0; nj],
+            subtree_mass: vec![0.0; nj],
+            subtree_moment: vec![Vec3::zeros(); nj],
+            com_jacobian: nalgebra::Matrix3xX::zeros(nq),
+            task_inertia: Mat6::zeros(),
+            jacobian_bar: DMat::zeros(nq, 6),
+            scratch_q6: DMat::zeros(nq, 6),
             support: Vec::with_capacity(nj),
             scratch_q: DVec::zeros(nq),
             scratch_qq: DMat::zeros(nq, nq),

@@ -1,7 +1,19 @@
 //! Algorithms as free functions over `(&Model, &mut Data, inputs)`, one family per file.
 
+pub mod aba;
+pub mod coriolis;
+pub mod crba;
+pub mod energy;
 pub mod jacobian;
 pub mod kinematics;
+pub mod rnea;
+pub mod task_space;
 
+pub use aba::*;
+pub use coriolis::*;
+pub use crba::*;
+pub use energy::*;
 pub use jacobian::*;
 pub use kinematics::*;
+pub use rnea::*;
+pub use task_space::*;

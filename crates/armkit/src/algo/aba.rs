@@ -1,0 +1,217 @@
+//! Forward dynamics by the articulated-body algorithm (ABA), O(n).
+//!
+//! Featherstone, *Rigid Body Dynamics Algorithms*, 2008, ch. 7.3, in the joints' own frames. A model
+//! with mimic joints is not a tree of independent joints, so for it [`forward_dynamics`] solves
+//! `H qdd = tau - C qd - g + J^T F` with a Cholesky factorisation of the CRBA mass matrix instead.
+
+use crate::algo::crba::{cholesky_in_place, cholesky_solve_in_place, mass_matrix};
+use crate::algo::kinematics::{joint_positions, joint_rates};
+use crate::algo::rnea::{rnea_passes, subtract_external_wrenches, ExternalWrench};
+use crate::data::Data;
+use crate::math::{skew, DVec, Mat3, Real, Vec3};
+use crate::model::Model;
+use crate::spatial::{Force, Inertia, Motion, Se3};
+
+/// A symmetric 6x6 spatial inertia (rigid or articulated) acting on twists `[v; w]`, stored as 3x3
+/// blocks: `[f; n] = [[ll, la], [la^T, aa]] [v; w]`, `ll` and `aa` symmetric.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArticulatedInertia {
+    /// The linear-linear block (a rigid body's `m 1`).
+    pub ll: Mat3,
+    /// The linear-angular block (a rigid body's `-[h]x`).
+    pub la: Mat3,
+    /// The angular-angular block (a rigid body's `I_o`).
+    pub aa: Mat3,
+}
+
+impl Default for ArticulatedInertia {
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl ArticulatedInertia {
+    /// The zero inertia.
+    #[inline]
+    pub fn zero() -> Self {
+        ArticulatedInertia { ll: Mat3::zeros(), la: Mat3::zeros(), aa: Mat3::zeros() }
+    }
+
+    /// The 6x6 form of a rigid-body inertia: `[[m 1, -[h]x], [[h]x, I_o]]`.
+    #[inline]
+    pub fn from_rigid(i: &Inertia) -> Self {
+        ArticulatedInertia { ll: Mat3::identity() * i.mass, la: -skew(&i.h), aa: i.i_o }
+    }
+
+    /// `[f; n] = M [v; w]`.
+    #[inline]
+    pub fn mul_motion(&self, m: &Motion) -> Force {
+        Force { lin: self.ll * m.lin + self.la * m.ang, ang: self.la.tr_mul(&m.lin) + self.aa * m.ang }
+    }
+
+    /// `self -= u u^T / d` (the articulated inertia a joint passes to its parent).
+    #[inline]
+    pub fn sub_rank_one(&mut self, u: &Force, d: Real) {
+        let inv = 1.0 / d;
+        let ul = u.lin * inv;
+        self.ll -= ul * u.lin.transpose();
+        self.la -= ul * u.ang.transpose();
+        self.aa -= u.ang * inv * u.ang.transpose();
+    }
+
+    /// The same inertia expressed in `a`, for `self` in `b` and `a_from_b = (R, t)`:
+    /// `M_a = X* M_b X^-1`. With `A, B, C` the rotated blocks `R (.) R^T` and `T = [t]x`:
+    /// `ll = A`, `la = B - A T`, `aa = C - T A T + T B - B^T T`.
+    #[inline]
+    pub fn transform(&self, a_from_b: &Se3) -> Self {
+        let r = &a_from_b.rot;
+        let rt = r.transpose();
+        let a = r * self.ll * rt;
+        let b = r * self.la * rt;
+        let c = r * self.aa * rt;
+        let t = skew(&a_from_b.trans);
+        let at = a * t;
+        let tb = t * b;
+        ArticulatedInertia { ll: a, la: b - at, aa: c - t * at + tb + tb.transpose() }
+    }
+}
+
+impl std::ops::AddAssign for ArticulatedInertia {
+    #[inline]
+    fn add_assign(&mut self, o: ArticulatedInertia) {
+        self.ll += o.ll;
+        self.la += o.la;
+        self.aa += o.aa;
+    }
+}
+
+/// Forward dynamics: the joint accelerations at state `(q, qd)` under the generalised forces `tau` and
+/// external wrenches `f_ext` (world axes, at each frame's origin, see [`ExternalWrench`]):
+///
+/// `qdd = H(q)^-1 (tau - C(q, qd) qd - g(q) + sum_f J_f^T F_f)`,
+///
+/// with `H` including the armature, so that `inverse_dynamics(q, qd, qdd, f_ext) = tau`. Joint damping
+/// and friction are not included (they belong to the simulator).
+///
+/// `q`, `qd`, `tau` have `nq` entries; returns `data.qdd` (`nq`). Without mimic joints this is the O(n)
+/// articulated-body algorithm; it fills `data.parent_from_joint`, `data.world_from_joint`, `data.v`,
+/// `data.a` (body accelerations including `-g` at the base), `data.articulated`, `data.bias`,
+/// `data.bias_acc`, `data.u`, `data.d`, `data.u_bias`. With mimic joints it solves
+/// `H qdd = tau - nle` by a Cholesky factorisation (O(n^3); `data.mass_matrix`, `data.tau` and
+/// `data.scratch_qq` are overwritten). A singular `H` (a massless subtree without armature) gives
+/// non-finite accelerations.
+pub fn forward_dynamics<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[Real],
+    qd: &[Real],
+    tau: &[Real],
+    f_ext: &[ExternalWrench],
+) -> &'a DVec {
+    debug_assert!(q.len() == model.nq && qd.len() == model.nq && tau.len() == model.nq && data.fits(model));
+    if model.has_mimic() {
+        return forward_dynamics_cholesky(model, data, q, qd, tau, f_ext);
+    }
+    let n = model.njoints();
+    joint_positions(model, data, q);
+    joint_rates(model, qd, &mut data.qd_joint);
+    // Pass 1: v_i = X_i^-1 v_p + S_i qd_i, c_i = v_i x S_i qd_i, I^A_i = I_i, p^A_i = v_i x* I_i v_i
+    data.v[0] = Motion::zero();
+    for i in 1..n {
+        let p = model.parents[i];
+        let x = model.parent_from_joint[i] * model.kinds[i].transform(data.q_joint[i]);
+        data.parent_from_joint[i] = x;
+        data.world_from_joint[i] = data.world_from_joint[p] * x;
+        let vj = model.kinds[i].motion_subspace() * data.qd_joint[i];
+        let v = x.inv_act_motion(&data.v[p]) + vj;
+        data.v[i] = v;
+        data.bias_acc[i] = v.cross_motion(&vj);
+        let inertia = &model.inertias[i];
+        data.articulated[i] = ArticulatedInertia::from_rigid(inertia);
+        data.bias[i] = v.cross_force(&inertia.mul_motion(&v));
+    }
+    // p^A_i -= f_ext_i (the external wrenches, in their joint frames, through data.f)
+    if !f_ext.is_empty() {
+        for i in 1..n {
+            data.f[i] = Force::zero();
+        }
+        subtract_external_wrenches(model, data, f_ext);
+        for i in 1..n {
+            let fi = data.f[i];
+            data.bias[i] += fi;
+        }
+    }
+    // Pass 2 (leaves to root): U_i = I^A_i S_i, D_i = S_i^T U_i + armature, u_i = tau_i - S_i^T p^A_i;
+    // the parent receives I^a = I^A - U U^T / D and p^a = p^A + I^a c + U u / D.
+    for i in (1..n).rev() {
+        let s = model.kinds[i].motion_subspace();
+        let k = model.coord[i];
+        let u = data.articulated[i].mul_motion(&s);
+        let d = s.dot(&u) + model.armature[k];
+        let ub = tau[k] - s.dot(&data.bias[i]);
+        data.u[i] = u;
+        data.d[i] = d;
+        data.u_bias[i] = ub;
+        let p = model.parents[i];
+        if p > 0 {
+            let c = data.bias_acc[i];
+            let ia = &data.articulated[i];
+            // p^a = p^A + I^A c + U (u - U^T c) / D
+            let pa = data.bias[i] + ia.mul_motion(&c) + u * ((ub - c.dot(&u)) / d);
+            let mut ia_child = *ia;
+            ia_child.sub_rank_one(&u, d);
+            let x = &data.parent_from_joint[i];
+            let moved = ia_child.transform(x);
+            data.articulated[p] += moved;
+            let pf = x.act_force(&pa);
+            data.bias[p] += pf;
+        }
+    }
+    // Pass 3 (root to leaves): a' = X_i^-1 a_p + c_i, qdd_i = (u_i - U_i^T a') / D_i, a_i = a' + S_i qdd_i
+    data.a[0] = Motion::new(-model.gravity, Vec3::zeros());
+    for i in 1..n {
+        let a_in = data.parent_from_joint[i].inv_act_motion(&data.a[model.parents[i]]) + data.bias_acc[i];
+        let qdd = (data.u_bias[i] - a_in.dot(&data.u[i])) / data.d[i];
+        data.qdd_joint[i] = qdd;
+        data.qdd[model.coord[i]] = qdd;
+        data.a[i] = a_in + model.kinds[i].motion_subspace() * qdd;
+    }
+    &data.qdd
+}
+
+/// The textbook name of [`forward_dynamics`] (articulated-body algorithm).
+#[inline]
+pub fn aba<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[Real],
+    qd: &[Real],
+    tau: &[Real],
+    f_ext: &[ExternalWrench],
+) -> &'a DVec {
+    forward_dynamics(model, data, q, qd, tau, f_ext)
+}
+
+/// `H qdd = tau - nle(q, qd, f_ext)` by Cholesky (the path for models with mimic joints).
+fn forward_dynamics_cholesky<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[Real],
+    qd: &[Real],
+    tau: &[Real],
+    f_ext: &[ExternalWrench],
+) -> &'a DVec {
+    // rhs = tau - (C qd + g - J^T F): inverse dynamics at qdd = 0 (data.qdd as the zero vector)
+    rnea_passes(model, data, q, qd, None, f_ext);
+    for k in 0..model.nq {
+        data.qdd[k] = tau[k] - data.tau[k];
+    }
+    mass_matrix(model, data, q);
+    data.scratch_qq.copy_from(&data.mass_matrix);
+    if cholesky_in_place(&mut data.scratch_qq) {
+        cholesky_solve_in_place(&data.scratch_qq, data.qdd.as_mut_slice());
+    } else {
+        data.qdd.fill(Real::NAN);
+    }
+    &data.qdd
+}

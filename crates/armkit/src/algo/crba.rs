@@ -1,0 +1,149 @@
+//! The joint-space mass matrix by the composite rigid body algorithm (CRBA), its inverse, and the
+//! small dense Cholesky factorisation the dynamics algorithms share.
+//!
+//! Featherstone, *Rigid Body Dynamics Algorithms*, 2008, ch. 6.2: with `I^c_i` the inertia of joint `i`'s
+//! whole subtree, `H_ij = S_i^T X I^c_i S_j` for `j` an ancestor of (or equal to) `i`, and 0 for joints
+//! on different branches.
+
+use crate::algo::kinematics::joint_positions;
+use crate::data::Data;
+use crate::math::{DMat, Real};
+use crate::model::Model;
+
+/// The joint-space mass (inertia) matrix `H(q)`, `nq x nq`, symmetric positive (semi-)definite, with the
+/// joint armature `model.armature` added to its diagonal. The kinetic energy is `1/2 qd^T H qd`.
+///
+/// `q` has `nq` entries; returns `data.mass_matrix`. Fills `data.parent_from_joint` and `data.composite`
+/// (composite inertias in each joint's frame). With mimic joints, `H = G^T H_joint G`.
+pub fn mass_matrix<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a DMat {
+    debug_assert!(q.len() == model.nq && data.fits(model));
+    joint_positions(model, data, q);
+    for i in 1..model.njoints() {
+        data.parent_from_joint[i] = model.parent_from_joint[i] * model.kinds[i].transform(data.q_joint[i]);
+    }
+    mass_matrix_after_placements(model, data);
+    &data.mass_matrix
+}
+
+/// The textbook name of [`mass_matrix`] (composite rigid body algorithm).
+#[inline]
+pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a DMat {
+    mass_matrix(model, data, q)
+}
+
+/// [`mass_matrix`] from the current `data.parent_from_joint`.
+pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
+    let n = model.njoints();
+    data.mass_matrix.fill(0.0);
+    for i in 1..n {
+        data.composite[i] = model.inertias[i];
+    }
+    // Backward pass: when joint i is reached, its subtree's composite inertia is complete.
+    for i in (1..n).rev() {
+        let si = model.kinds[i].motion_subspace();
+        let (ci, mi) = (model.coord[i], model.coord_mult[i]);
+        // F = I^c_i S_i; H_ii = S_i^T F
+        let mut f = data.composite[i].mul_motion(&si);
+        data.mass_matrix[(ci, ci)] += mi * mi * si.dot(&f);
+        // H_ij = S_j^T (X F) for the ancestors j, moving F into each ancestor's frame
+        let mut j = i;
+        while model.parents[j] > 0 {
+            f = data.parent_from_joint[j].act_force(&f);
+            j = model.parents[j];
+            let hij = mi * model.coord_mult[j] * model.kinds[j].motion_subspace().dot(&f);
+            let cj = model.coord[j];
+            data.mass_matrix[(ci, cj)] += hij;
+            data.mass_matrix[(cj, ci)] += hij;
+        }
+        // I^c_p += X_i I^c_i
+        let p = model.parents[i];
+        if p > 0 {
+            let moved = data.composite[i].transform(&data.parent_from_joint[i]);
+            data.composite[p] += moved;
+        }
+    }
+    for k in 0..model.nq {
+        data.mass_matrix[(k, k)] += model.armature[k];
+    }
+}
+
+/// The inverse mass matrix `H(q)^-1`, `nq x nq`: [`mass_matrix`], a Cholesky factorisation
+/// `H = L L^T`, then `H^-1 = L^-T L^-1` column by column (O(nq^3), which for an arm is cheaper than the
+/// bookkeeping of the O(nq^2) articulated-body method).
+///
+/// `q` has `nq` entries; returns `data.mass_matrix_inv` (symmetric). Leaves `L` in the lower triangle
+/// of `data.scratch_qq`. When `H` is singular (a massless subtree without armature) the result is
+/// filled with NaN.
+pub fn inverse_mass_matrix<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a DMat {
+    mass_matrix(model, data, q);
+    data.scratch_qq.copy_from(&data.mass_matrix);
+    let nq = model.nq;
+    if !cholesky_in_place(&mut data.scratch_qq) {
+        data.mass_matrix_inv.fill(Real::NAN);
+        return &data.mass_matrix_inv;
+    }
+    data.mass_matrix_inv.fill(0.0);
+    for k in 0..nq {
+        data.mass_matrix_inv[(k, k)] = 1.0;
+        let col = &mut data.mass_matrix_inv.as_mut_slice()[k * nq..(k + 1) * nq];
+        cholesky_solve_in_place(&data.scratch_qq, col);
+    }
+    &data.mass_matrix_inv
+}
+
+/// Cholesky factorisation `A = L L^T` in place: the lower triangle of `a` becomes `L` (the strict upper
+/// triangle is left as it was). Returns false when `a` is not positive definite.
+pub(crate) fn cholesky_in_place(a: &mut DMat) -> bool {
+    let n = a.nrows();
+    for j in 0..n {
+        // L_jj = sqrt(A_jj - sum_k L_jk^2)
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let ljj = d.sqrt();
+        a[(j, j)] = ljj;
+        // L_ij = (A_ij - sum_k L_ik L_jk) / L_jj
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / ljj;
+        }
+    }
+    true
+}
+
+/// Solves `L y = b` in place (`b` becomes `y`), `L` the lower triangle of `l`.
+pub(crate) fn forward_substitute(l: &DMat, b: &mut [Real]) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// Solves `L^T x = y` in place (`y` becomes `x`), `L` the lower triangle of `l`.
+pub(crate) fn back_substitute(l: &DMat, y: &mut [Real]) {
+    let n = l.nrows();
+    for i in (0..n).rev() {
+        let mut s = y[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * y[k];
+        }
+        y[i] = s / l[(i, i)];
+    }
+}
+
+/// Solves `L L^T x = b` in place.
+pub(crate) fn cholesky_solve_in_place(l: &DMat, b: &mut [Real]) {
+    forward_substitute(l, b);
+    back_substitute(l, b);
+}
