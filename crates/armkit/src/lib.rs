@@ -19,6 +19,7 @@
 
 pub mod algo;
 pub mod data;
+pub mod ik;
 pub mod error;
 pub mod io;
 pub mod math;

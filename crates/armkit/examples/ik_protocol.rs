@@ -1,0 +1,78 @@
+//! The TRAC-IK evaluation protocol (Beeson and Ames, "TRAC-IK: An open-source library for improved
+//! solving of generic inverse kinematics", Humanoids 2015): sample `N` configurations uniformly within
+//! the joint limits, compute their end-effector pose by FK, and solve the full 6-D pose back to `1e-5`
+//! (m and rad) with a 5 ms budget, once from the mid-limit seed and once from a random seed. Every solve,
+//! failures included, counts in the timings.
+//!
+//! `cargo run --release -p armkit --example ik_protocol -- panda 10000` (robots: panda, iiwa14, ur5,
+//! puma560, kuka_kr, or a path to a URDF file).
+
+#[path = "../tests/ik_common/mod.rs"]
+mod ik_common;
+
+use armkit::ik::{self, IkOptions, IkWorkspace, SplitMix64};
+use armkit::{algo, Data, Model};
+use std::time::{Duration, Instant};
+
+fn load(name: &str) -> Model {
+    match name {
+        "panda" => ik_common::panda(),
+        "iiwa14" => ik_common::iiwa14(),
+        "ur5" => ik_common::ur5(),
+        "puma560" => ik_common::puma560(),
+        "kuka_kr" => ik_common::kuka_kr(),
+        other => armkit::models::load(other).unwrap_or_else(|e| panic!("{e}")),
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let name = args.get(1).map(String::as_str).unwrap_or("panda");
+    let n: usize = args.get(2).map(|s| s.parse().expect("N must be an integer")).unwrap_or(10_000);
+    let model = load(name);
+    let frame = model.end_effector;
+    let mut data = Data::new(&model);
+    let mut ws = IkWorkspace::new(&model);
+    let opts = IkOptions {
+        position_tolerance: 1e-5,
+        rotation_tolerance: 1e-5,
+        max_time: Duration::from_millis(5),
+        ..IkOptions::default()
+    };
+    let mut rng = SplitMix64::new(42);
+    let mid = ik::mid_limits(&model);
+    let samples: Vec<_> = (0..n).map(|_| ik_common::random_q(&model, &mut rng)).collect();
+    println!("robot {} (nq = {}), {} targets, tolerance 1e-5, budget 5 ms", model.name, model.nq, n);
+    for variant in ["mid-limit seed", "random seed"] {
+        let mut times = Vec::with_capacity(n);
+        let (mut ok, mut violations, mut iters, mut restarts) = (0, 0, 0, 0);
+        for (i, q) in samples.iter().enumerate() {
+            algo::forward_kinematics(&model, &mut data, q);
+            let target = algo::frame_placement(&model, &data, frame);
+            let seed = if variant == "random seed" { ik_common::random_q(&model, &mut rng) } else { mid.clone() };
+            let o = IkOptions { rng_seed: i as u64, ..opts.clone() };
+            let t0 = Instant::now();
+            let s = ik::solve_in_place(&model, &mut ws, &target, frame, Some(&seed), &o).unwrap();
+            times.push(t0.elapsed().as_secs_f64() * 1e6);
+            let sol = ws.solution();
+            if (0..model.nq).any(|k| sol[k] < model.lower[k] || sol[k] > model.upper[k]) {
+                violations += 1;
+            }
+            ok += s.success as usize;
+            iters += s.iterations;
+            restarts += s.restarts;
+        }
+        let mean = times.iter().sum::<f64>() / n as f64;
+        times.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        println!(
+            "  {variant:15}: success {:.2} % ({ok}/{n}), limit violations {violations}, mean {:.1} us, median {:.1} us, \
+             p99 {:.1} us, mean iterations {:.1}, mean restarts {:.2}",
+            100.0 * ok as f64 / n as f64,
+            mean,
+            times[n / 2],
+            times[(n * 99) / 100],
+            iters as f64 / n as f64,
+            restarts as f64 / n as f64
+        );
+    }
+}

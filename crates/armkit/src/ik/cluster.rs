@@ -1,0 +1,1 @@
+//! Every distinct solution: restarts and clustering.
