@@ -39,6 +39,13 @@ fn main() {
         max_time: Duration::from_millis(5),
         ..IkOptions::default()
     };
+    let mut opts = opts;
+    if let Ok(v) = std::env::var("IK_PER_RESTART") {
+        opts.iterations_per_restart = v.parse().unwrap();
+    }
+    if let Ok(v) = std::env::var("IK_DAMPING") {
+        opts.initial_damping = v.parse().unwrap();
+    }
     let mut rng = SplitMix64::new(42);
     let mid = ik::mid_limits(&model);
     let samples: Vec<_> = (0..n).map(|_| ik_common::random_q(&model, &mut rng)).collect();
@@ -57,6 +64,9 @@ fn main() {
             let sol = ws.solution();
             if (0..model.nq).any(|k| sol[k] < model.lower[k] || sol[k] > model.upper[k]) {
                 violations += 1;
+            }
+            if !s.success && std::env::var("IK_VERBOSE").is_ok() {
+                println!("    fail #{i}: q_true {q:.3?} err ({:.1e}, {:.1e}) restarts {}", s.position_error, s.rotation_error, s.restarts);
             }
             ok += s.success as usize;
             iters += s.iterations;

@@ -26,7 +26,7 @@ pub mod numerical;
 pub use numerical::{solve, solve_in_place};
 
 use crate::data::Data;
-use crate::math::{Mat6X, Real, Vec6};
+use crate::math::{Real, Vec6};
 use crate::model::Model;
 use std::time::Duration;
 
@@ -101,7 +101,7 @@ impl Default for IkOptions {
             max_time: Duration::from_millis(5),
             max_iterations: 100_000,
             max_restarts: 1000,
-            iterations_per_restart: 40,
+            iterations_per_restart: 20,
             rng_seed: 0,
             initial_damping: 1e-3,
         }
@@ -206,8 +206,7 @@ pub struct IkWorkspace {
     pub(crate) grad: Vec<Real>,
     pub(crate) free: Vec<bool>,
     /// The weighted Jacobian `W^(1/2) J` of the current iterate, frozen columns zeroed.
-    pub(crate) jw: Mat6X,
-    pub(crate) err: Vec6,
+    pub(crate) jw: Vec<Vec6>,
     pub(crate) rng: SplitMix64,
 }
 
@@ -236,8 +235,7 @@ impl IkWorkspace {
             dq: vec![0.0; nq],
             grad: vec![0.0; nq],
             free: vec![true; nq],
-            jw: Mat6X::zeros(nq),
-            err: Vec6::zeros(),
+            jw: vec![Vec6::zeros(); nq],
             rng: SplitMix64::new(0),
         }
     }

@@ -231,9 +231,7 @@ fn weighted_jacobian(model: &Model, ws: &mut IkWorkspace, frame: usize, w_sqrt: 
     };
     frame_jacobian_after_fk(model, &mut ws.data, frame, reference);
     for k in 0..ws.nq {
-        for i in 0..6 {
-            ws.jw[(i, k)] = w_sqrt[i] * ws.data.jacobian[(i, k)];
-        }
+        ws.jw[k] = ws.data.jacobian.column(k).component_mul(w_sqrt);
     }
 }
 
@@ -273,7 +271,7 @@ fn run(
         let r = e.component_mul(w_sqrt);
         // 1. active set: freeze joints at a bound whose descent direction g = A^T r points outward
         for k in 0..nq {
-            let g = ws.jw.column(k).dot(&r);
+            let g = ws.jw[k].dot(&r);
             ws.grad[k] = g;
             let at_lo = ws.q[k] <= ws.lower[k];
             let at_hi = ws.q[k] >= ws.upper[k];
@@ -282,15 +280,24 @@ fn run(
         }
         // 2. step, clamping free joints that would leave the box and re-solving for the rest
         for _pass in 0..nq {
+            // M = A_F A_F^T + lambda I (lower triangle), rhs = r - A_C dq_C
             let mut m = Mat6::identity() * lambda;
             let mut rhs = r;
             for k in 0..nq {
-                let c = ws.jw.column(k);
+                let c = &ws.jw[k];
                 if ws.free[k] {
-                    m.ger(1.0, &c, &c, 1.0);
+                    for j in 0..6 {
+                        for i in j..6 {
+                            m[(i, j)] += c[i] * c[j];
+                        }
+                    }
                 } else if ws.dq[k] != 0.0 {
-                    // r - A_C dq_C
-                    rhs.axpy(-ws.dq[k], &c, 1.0);
+                    rhs -= c * ws.dq[k];
+                }
+            }
+            for j in 0..6 {
+                for i in j + 1..6 {
+                    m[(j, i)] = m[(i, j)];
                 }
             }
             let y = match nalgebra::Cholesky::new(m) {
@@ -302,7 +309,7 @@ fn run(
                 if !ws.free[k] {
                     continue;
                 }
-                let d = ws.jw.column(k).dot(&y);
+                let d = ws.jw[k].dot(&y);
                 let qn = ws.q[k] + d;
                 if qn < ws.lower[k] {
                     ws.dq[k] = ws.lower[k] - ws.q[k];
