@@ -70,8 +70,9 @@ def load_erd(case_id):
 
 
 def planar3r():
+    """A planar 3R arm from a DH table (links 0.5, 0.4, 0.3 m)."""
     return armkit.Robot.from_dh(
-        [(0.5, 0.0, 0.0, 0.0), (0.4, 0.0, 0.0, 0.0), (0.3, 0.0, 0.0, 0.0)], name="planar3r"
+        [(0.5, 0.0, 0.0, 0.0), (0.4, 0.0, 0.0, 0.0), (0.3, 0.0, 0.0, 0.0)], name="dh_planar3r"
     )
 
 

@@ -6,7 +6,8 @@ import pytest
 import armkit
 from conftest import planar3r
 
-LINKS = {"planar2r": [1.0, 0.8], "planar3r": [0.5, 0.4, 0.3]}
+# link lengths: the embedded arms' (models/planar2r.urdf, planar3r.urdf) and the DH table of conftest
+LINKS = {"planar2r": [1.0, 0.8], "planar3r": [1.0, 0.8, 0.5], "dh_planar3r": [0.5, 0.4, 0.3]}
 
 
 def planar_closed_form(lengths, q):
@@ -26,9 +27,9 @@ def planar_closed_form(lengths, q):
     return pose, jac
 
 
-@pytest.mark.parametrize("name", ["planar2r", "planar3r"])
+@pytest.mark.parametrize("name", ["planar2r", "planar3r", "dh_planar3r"])
 def test_planar_arms(name, rng):
-    robot = armkit.models.load(name) if name in armkit.models.names() else planar3r()
+    robot = planar3r() if name == "dh_planar3r" else armkit.models.load(name)
     lengths = np.array(LINKS[name])
     for q in rng.uniform(-np.pi, np.pi, size=(20, robot.nq)):
         pose, jac = planar_closed_form(lengths, q)

@@ -17,7 +17,7 @@ use armkit::{Data, Model};
 
 use crate::batch::{self, In, Out};
 use crate::convert::{self, Batch};
-use crate::errors::{to_py, value_err, IntoPyResult, ModelError, UnknownNameError};
+use crate::errors::{to_py, value_err, IntoPyResult, ModelError};
 
 /// A robot: an immutable kinematic/dynamic model (shared, `Arc`) and a scratch `Data` for single calls.
 ///
@@ -318,7 +318,7 @@ impl Robot {
     #[pyo3(signature = (urdf, base=None, tip=None))]
     fn from_urdf(urdf: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
         let xml = urdf_text(urdf)?;
-        let model = armkit::io::urdf::parse_urdf(&xml).and_then(|b| b.build_chain(base, tip)).py()?;
+        let model = armkit::io::urdf::model_from_urdf(&xml, base, tip).py()?;
         Ok(Robot::new(model))
     }
 
@@ -626,14 +626,11 @@ impl Robot {
 /// load_model(name) -> Robot: an embedded robot (see `model_names()`).
 #[pyfunction]
 pub fn load_model(name: &str) -> PyResult<Robot> {
-    armkit::models::load(name).map(Robot::new).map_err(|e| match e {
-        armkit::Error::UnknownName { .. } => UnknownNameError::new_err(e.to_string()),
-        e => to_py(e),
-    })
+    armkit::models::load(name).map(Robot::new).map_err(to_py)
 }
 
 /// model_names() -> list[str]: the names of the embedded robots.
 #[pyfunction]
 pub fn model_names() -> Vec<&'static str> {
-    armkit::models::names()
+    armkit::models::names().to_vec()
 }

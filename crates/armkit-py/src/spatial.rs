@@ -87,9 +87,9 @@ fn write_vec(v: &[f64], out: &mut [f64]) {
 /// A row-major 3x3 input checked to be a rotation (orthonormal, det 1, to 1e-6).
 fn read_rotation(x: &[f64]) -> armkit::Result<Mat3> {
     let m = Mat3::from_row_slice(&x[..9]);
-    let ortho = (m.transpose() * m - Mat3::identity()).abs().max();
-    let det = m.determinant();
-    if ortho > 1e-6 || (det - 1.0).abs() > 1e-6 {
+    if !rot::is_rotation(&m, 1e-6) {
+        let ortho = (m.transpose() * m - Mat3::identity()).abs().max();
+        let det = m.determinant();
         return Err(armkit::Error::invalid(
             "rotation matrix",
             format!("not a rotation (|R^T R - I| = {ortho:.2e}, det = {det:.6})"),
@@ -151,6 +151,142 @@ fn matrix_to_zyz<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
 fn axis_angle_to_matrix<'py>(py: Python<'py>, axis: &Bound<'py, PyAny>, angle: &Bound<'py, PyAny>) -> Out<'py> {
     map2(py, (axis, "axis", &[3]), (angle, "angle", &[]), &[3, 3], |a, t, o| {
         write_mat3(&rot::axis_angle_to_matrix(&unit_axis(a)?, t[0]), o);
+        Ok(())
+    })
+}
+
+fn quat(x: &[f64]) -> [f64; 4] {
+    [x[0], x[1], x[2], x[3]]
+}
+
+/// rotvec_to_matrix(w) -> (3, 3): the rotation by `|w|` about `w / |w|` (the same as `exp_so3`).
+#[pyfunction]
+fn rotvec_to_matrix<'py>(py: Python<'py>, w: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, w, "w", &[3], &[3, 3], |x, o| {
+        write_mat3(&rot::rotvec_to_matrix(&vec3(x)), o);
+        Ok(())
+    })
+}
+
+/// matrix_to_rotvec(R) -> (3,): the rotation vector, `|w|` in [0, pi] (the same as `log_so3`).
+#[pyfunction]
+fn matrix_to_rotvec<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, r, "R", &[3, 3], &[3], |x, o| {
+        write_vec(rot::matrix_to_rotvec(&read_rotation(x)?).as_slice(), o);
+        Ok(())
+    })
+}
+
+/// `[axis; angle]` of `R` (the Python wrapper splits it): angle in [0, pi], axis +x at angle 0.
+#[pyfunction]
+fn _matrix_to_axis_angle<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, r, "R", &[3, 3], &[4], |x, o| {
+        let (a, t) = rot::matrix_to_axis_angle(&read_rotation(x)?);
+        write_vec(&[a.x, a.y, a.z, t], o);
+        Ok(())
+    })
+}
+
+/// `[axis; angle]` of a quaternion `[w, x, y, z]` (the Python wrapper splits it).
+#[pyfunction]
+fn _quat_to_axis_angle<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, q, "quat", &[4], &[4], |x, o| {
+        let (a, t) = rot::quat_to_axis_angle(quat(x))?;
+        write_vec(&[a.x, a.y, a.z, t], o);
+        Ok(())
+    })
+}
+
+/// quat_to_matrix(quat) -> (3, 3): the rotation of a quaternion `[w, x, y, z]` (normalised first; the zero
+/// quaternion is an error). `q` and `-q` give the same matrix.
+#[pyfunction]
+fn quat_to_matrix<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, q, "quat", &[4], &[3, 3], |x, o| {
+        write_mat3(&rot::quat_to_matrix(quat(x))?, o);
+        Ok(())
+    })
+}
+
+/// matrix_to_quat(R) -> (4,): the unit quaternion `[w, x, y, z]` of `R`, canonical sign (`w >= 0`).
+#[pyfunction]
+fn matrix_to_quat<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, r, "R", &[3, 3], &[4], |x, o| {
+        write_vec(&rot::quat_canonical(rot::matrix_to_quat(&read_rotation(x)?)), o);
+        Ok(())
+    })
+}
+
+/// quat_multiply(a, b) -> (4,): the Hamilton product `a * b` (`[w, x, y, z]`), the rotation `R(a) R(b)`.
+#[pyfunction]
+fn quat_multiply<'py>(py: Python<'py>, a: &Bound<'py, PyAny>, b: &Bound<'py, PyAny>) -> Out<'py> {
+    map2(py, (a, "a", &[4]), (b, "b", &[4]), &[4], |x, y, o| {
+        write_vec(&rot::quat_mul(quat(x), quat(y)), o);
+        Ok(())
+    })
+}
+
+/// quat_conjugate(quat) -> (4,): `[w, -x, -y, -z]`, the inverse rotation of a unit quaternion.
+#[pyfunction]
+fn quat_conjugate<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, q, "quat", &[4], &[4], |x, o| {
+        write_vec(&rot::quat_conj(quat(x)), o);
+        Ok(())
+    })
+}
+
+/// quat_normalize(quat) -> (4,): `q / |q|` (robust to tiny and huge scales; the zero quaternion is an error).
+#[pyfunction]
+fn quat_normalize<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, q, "quat", &[4], &[4], |x, o| {
+        write_vec(&rot::quat_normalize(quat(x))?, o);
+        Ok(())
+    })
+}
+
+/// axis_angle_to_quat(axis, angle) -> (4,): `[cos(t/2), sin(t/2) a]` (axis normalised here).
+#[pyfunction]
+fn axis_angle_to_quat<'py>(py: Python<'py>, axis: &Bound<'py, PyAny>, angle: &Bound<'py, PyAny>) -> Out<'py> {
+    map2(py, (axis, "axis", &[3]), (angle, "angle", &[]), &[4], |a, t, o| {
+        write_vec(&rot::axis_angle_to_quat(&unit_axis(a)?, t[0]), o);
+        Ok(())
+    })
+}
+
+/// rotvec_to_quat(w) -> (4,): the unit quaternion of the rotation vector `w`.
+#[pyfunction]
+fn rotvec_to_quat<'py>(py: Python<'py>, w: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, w, "w", &[3], &[4], |x, o| {
+        write_vec(&rot::rotvec_to_quat(&vec3(x)), o);
+        Ok(())
+    })
+}
+
+/// quat_to_rotvec(quat) -> (3,): the rotation vector (`|w|` in [0, pi]) of a quaternion.
+#[pyfunction]
+fn quat_to_rotvec<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, q, "quat", &[4], &[3], |x, o| {
+        write_vec(rot::quat_to_rotvec(quat(x))?.as_slice(), o);
+        Ok(())
+    })
+}
+
+/// interpolate_rotation(Ra, Rb, t) -> (3, 3): the geodesic `Ra exp(t log(Ra^T Rb))` (slerp), `t` in [0, 1].
+#[pyfunction]
+fn interpolate_rotation<'py>(py: Python<'py>, ra: &Bound<'py, PyAny>, rb: &Bound<'py, PyAny>, t: f64) -> Out<'py> {
+    if !t.is_finite() {
+        return Err(crate::errors::shape_err("t: must be finite"));
+    }
+    map2(py, (ra, "Ra", &[3, 3]), (rb, "Rb", &[3, 3]), &[3, 3], |a, b, o| {
+        write_mat3(&rot::interpolate_rotation(&read_rotation(a)?, &read_rotation(b)?, t), o);
+        Ok(())
+    })
+}
+
+/// nearest_rotation(M) -> (3, 3): the rotation closest to a 3x3 matrix in the Frobenius norm.
+#[pyfunction]
+fn nearest_rotation<'py>(py: Python<'py>, m: &Bound<'py, PyAny>) -> Out<'py> {
+    map1(py, m, "M", &[3, 3], &[3, 3], |x, o| {
+        write_mat3(&rot::nearest_rotation(&Mat3::from_row_slice(&x[..9]))?, o);
         Ok(())
     })
 }
@@ -281,6 +417,20 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(zyz_to_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(matrix_to_zyz, m)?)?;
     m.add_function(wrap_pyfunction!(axis_angle_to_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(rotvec_to_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(matrix_to_rotvec, m)?)?;
+    m.add_function(wrap_pyfunction!(_matrix_to_axis_angle, m)?)?;
+    m.add_function(wrap_pyfunction!(_quat_to_axis_angle, m)?)?;
+    m.add_function(wrap_pyfunction!(quat_to_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(matrix_to_quat, m)?)?;
+    m.add_function(wrap_pyfunction!(quat_multiply, m)?)?;
+    m.add_function(wrap_pyfunction!(quat_conjugate, m)?)?;
+    m.add_function(wrap_pyfunction!(quat_normalize, m)?)?;
+    m.add_function(wrap_pyfunction!(axis_angle_to_quat, m)?)?;
+    m.add_function(wrap_pyfunction!(rotvec_to_quat, m)?)?;
+    m.add_function(wrap_pyfunction!(quat_to_rotvec, m)?)?;
+    m.add_function(wrap_pyfunction!(interpolate_rotation, m)?)?;
+    m.add_function(wrap_pyfunction!(nearest_rotation, m)?)?;
     m.add_function(wrap_pyfunction!(exp_so3, m)?)?;
     m.add_function(wrap_pyfunction!(log_so3, m)?)?;
     m.add_function(wrap_pyfunction!(left_jacobian_so3, m)?)?;
