@@ -25,8 +25,8 @@ def _load(spec, tip=None):
     return robot
 
 
-def _limit(x, unit):
-    return "unbounded" if not np.isfinite(x) else f"{x:+.4f} {unit}"
+def _limit(x):
+    return "unbounded" if not np.isfinite(x) else f"{x:+.4f}"
 
 
 def info(robot, out=None):
@@ -40,7 +40,7 @@ def info(robot, out=None):
         vel, eff = robot.velocity_limits[k], robot.effort_limits[k]
         vel_s = "-" if not np.isfinite(vel) else f"{vel:.3f}"
         eff_s = "-" if not np.isfinite(eff) else f"{eff:.3f}"
-        w(f"  {k:2d} {name:<{width}}  [{_limit(lo, '')}, {_limit(hi, '')}]  v_max {vel_s}  effort {eff_s}\n")
+        w(f"  {k:2d} {name:<{width}}  [{_limit(lo)}, {_limit(hi)}]  v_max {vel_s}  effort {eff_s}\n")
     w("frames: " + ", ".join(robot.frame_names) + "\n")
     w(f"end effector: {robot.end_effector}\n")
     q0 = robot.neutral()
@@ -49,7 +49,8 @@ def info(robot, out=None):
     for row in pose:
         w("  [" + "  ".join(f"{v:+.6f}" for v in row) + "]\n")
     rpy = armkit.spatial.matrix_to_rpy(pose[:3, :3])
-    w(f"  position {np.array2string(pose[:3, 3], precision=6)} m, rpy {np.array2string(rpy, precision=6)} rad\n")
+    pos = np.array2string(pose[:3, 3], precision=6, suppress_small=True)
+    w(f"  position {pos} m, rpy {np.array2string(rpy, precision=6, suppress_small=True)} rad\n")
     jac = robot.jacobian(q0)
     rank = np.linalg.matrix_rank(jac, tol=1e-9)
     sv = np.linalg.svd(jac, compute_uv=False)
