@@ -5,6 +5,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # The test profile is optimised (opt-level 2, see Cargo.toml): the numerical suites run many states.
-cargo test --workspace
+cargo test --workspace --no-fail-fast
 
 python3 -m pytest python/tests -q
