@@ -6,11 +6,16 @@
 //! (`stride = 0`). The closure sees one item's input slices and output slices and a `Data`:
 //!
 //! ```ignore
-//! batch::run(py, robot, n, [In::of(&q), In::of(&qd)], [Out::of(out, 6)], batch::CHEAP, |m, d, [q, qd], [o]| {
-//!     let v = algo::frame_velocity(m, d, q, qd, frame, reference);
-//!     convert::write_motion(&v, o);
+//! // one output per item: Robot::map allocates it, (n, 6) when any input is batched, else (6,)
+//! let (q, qd) = (robot.joint_input(q, "q")?, robot.joint_input(qd, "qd")?);
+//! robot.map(py, [(&q, "q"), (&qd, "qd")], &[6], batch::CHEAP, |m, d, [q, qd], out| {
+//!     convert::write_motion(&algo::frame_velocity(m, d, q, qd, frame, reference), out);
 //!     Ok(())
 //! })
+//!
+//! // several outputs per item (e.g. a solution and a status): call run directly
+//! batch::run(py, robot, n, [In::of(&q)], [Out::of(q_out, nq), Out::of(status, 1)], batch::EXPENSIVE,
+//!     |m, d, [q], [q_out, status]| { /* ... */ Ok(()) })
 //! ```
 //!
 //! Small batches (fewer than `min_parallel` items) run inline, with the GIL held, on the robot's own
@@ -18,8 +23,6 @@
 //! `Data` per chunk. A core error at item `i` becomes the matching Python exception, prefixed by
 //! `batch item i` when the call was batched; a panic (a bug) becomes a `RuntimeError`, never an unwind
 //! into Python. Results do not depend on the path taken: every item is the same function of its inputs.
-
-use std::sync::Arc;
 
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -124,12 +127,12 @@ where
     if n == 0 {
         return Ok(());
     }
-    let model: Arc<Model> = robot.model_arc();
+    let model: &Model = robot.model();
     let one = |data: &mut Data, i: usize| -> armkit::Result<()> {
         let ins: [&[f64]; K] = std::array::from_fn(|k| inputs[k].item(i));
         // SAFETY: i < n, and each item index is visited once.
         let outs: [&mut [f64]; M] = std::array::from_fn(|k| unsafe { outputs[k].item(i) });
-        f(&model, data, ins, outs)
+        f(model, data, ins, outs)
     };
     let batched_prefix = |i: usize, e: armkit::Error| if n > 1 { to_py_at(e, i) } else { to_py(e) };
 
@@ -158,7 +161,7 @@ where
             (0..n.div_ceil(chunk))
                 .into_par_iter()
                 .map(|c| {
-                    let mut data = Data::new(&model);
+                    let mut data = Data::new(model);
                     for i in c * chunk..((c + 1) * chunk).min(n) {
                         one(&mut data, i).map_err(|e| Failure::Item(i, e))?;
                     }

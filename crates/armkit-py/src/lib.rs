@@ -3,7 +3,9 @@
 //! One concern per file: `convert` (numpy <-> core), `errors` (core errors -> Python exceptions),
 //! `batch` (the parallel, GIL-free evaluation over a leading batch axis), `robot` (the `Robot` class and
 //! its kinematics), `spatial` (rotation and rigid-motion helpers). Other method families add
-//! `#[pymethods] impl Robot` blocks in their own files (pyo3's `multiple-pymethods`).
+//! `#[pymethods] impl Robot` blocks in their own files (pyo3's `multiple-pymethods`), using
+//! `Robot::{model, joint_input, frame_arg, map, with_data}`, `convert::*` and `batch::run`: read every
+//! input through `convert`, raise every core error through `errors`, evaluate every batch through `batch`.
 
 use pyo3::prelude::*;
 
