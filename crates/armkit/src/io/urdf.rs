@@ -30,6 +30,7 @@ use crate::{Error, Result};
 /// `lower`/`upper`. `<mimic>` defaults to multiplier 1, offset 0; `<dynamics>` to damping and friction 0.
 /// Every number must be finite.
 pub fn parse_urdf(xml: &str) -> Result<ModelBuilder> {
+    check_nesting(xml)?;
     let options = ParsingOptions { allow_dtd: false, ..ParsingOptions::default() };
     let doc = Document::parse_with_options(xml, options).map_err(|e| Error::Urdf {
         element: format!("line {}", e.pos().row),
@@ -88,6 +89,70 @@ pub fn parse_urdf(xml: &str) -> Result<ModelBuilder> {
 /// deepest leaf link.
 pub fn model_from_urdf(xml: &str, base: Option<&str>, tip: Option<&str>) -> Result<Model> {
     parse_urdf(xml)?.build_chain(base, tip)
+}
+
+/// The deepest element nesting accepted. URDF needs about 5 levels; the XML parser recurses once per
+/// level, so unbounded nesting would overflow the stack.
+pub const MAX_NESTING: usize = 256;
+
+/// Rejects documents whose elements nest deeper than [`MAX_NESTING`], in one linear pass that follows
+/// XML's lexical rules far enough to count start and end tags (comments, CDATA, processing instructions
+/// and quoted attribute values are skipped). It runs before the recursive XML parser sees the text.
+fn check_nesting(xml: &str) -> Result<()> {
+    let b = xml.as_bytes();
+    // the index just past the first `pat` at or after `from` (the end of the text when there is none)
+    let past = |from: usize, pat: &[u8]| -> usize {
+        let from = from.min(b.len());
+        b[from..].windows(pat.len()).position(|w| w == pat).map_or(b.len(), |p| from + p + pat.len())
+    };
+    let mut depth = 0usize;
+    let mut i = 0;
+    while let Some(p) = b[i..].iter().position(|&c| c == b'<') {
+        let s = i + p;
+        let rest = &b[s..];
+        i = if rest.starts_with(b"<!--") {
+            past(s + 4, b"-->")
+        } else if rest.starts_with(b"<![CDATA[") {
+            past(s + 9, b"]]>")
+        } else if rest.starts_with(b"<?") {
+            past(s + 2, b"?>")
+        } else if rest.starts_with(b"<!") {
+            s + 2 // a declaration (DTDs are rejected by the parser)
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            past(s + 2, b">")
+        } else {
+            // a start tag: up to the first '>' outside quotes; `/>` closes it at once
+            let mut k = s + 1;
+            let mut quote = None;
+            while k < b.len() {
+                let c = b[k];
+                match quote {
+                    Some(q) if c == q => quote = None,
+                    Some(_) => {}
+                    None if c == b'"' || c == b'\'' => quote = Some(c),
+                    None if c == b'>' => break,
+                    None => {}
+                }
+                k += 1;
+            }
+            if !(k < b.len() && b[k - 1] == b'/') {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    let line = 1 + b[..s].iter().filter(|&&c| c == b'\n').count();
+                    return Err(Error::Urdf {
+                        element: format!("line {line}"),
+                        message: format!("elements nest deeper than {MAX_NESTING} levels"),
+                    });
+                }
+            }
+            k + 1
+        };
+        if i >= b.len() {
+            break;
+        }
+    }
+    Ok(())
 }
 
 /// Longest attribute text echoed in an error message (characters).

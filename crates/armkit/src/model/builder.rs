@@ -222,6 +222,22 @@ impl ModelBuilder {
         // The role of every joint: moving, or rigid at a locked position.
         let mut role: Vec<Role> =
             self.joints.iter().map(|j| if j.is_moving() { Role::Moving } else { Role::Rigid(0.0) }).collect();
+        // Joints outside the subtree of `root` are dropped: lock them, so that a mimic of one is locked too.
+        if base.is_some() {
+            let mut in_subtree = vec![false; self.joints.len()];
+            let mut stack = vec![root];
+            while let Some(l) = stack.pop() {
+                for &j in &children[l] {
+                    in_subtree[j] = true;
+                    stack.push(link_index[self.joints[j].child.as_str()]);
+                }
+            }
+            for (j, r) in role.iter_mut().enumerate() {
+                if *r == Role::Moving && !in_subtree[j] {
+                    *r = Role::Rigid(neutral_of(&self.joints[j]));
+                }
+            }
+        }
         let mut tip_link = None;
         if let Some(t) = tip {
             let tl = find_link(t)?;
@@ -260,29 +276,51 @@ impl ModelBuilder {
                 mimic_of[j] = Some((mj, *mult, *off));
             }
         }
-        // Resolve mimic chains to their ultimate master (and detect mimic cycles).
+        // Resolve mimic chains to their ultimate master, each joint once (linear in the number of joints),
+        // detecting mimic cycles. state: 0 = not seen, 1 = on the current walk, 2 = resolved.
         let mut ultimate: Vec<Option<(usize, Real, Real)>> = vec![None; self.joints.len()];
+        let mut state = vec![0u8; self.joints.len()];
+        let mut walk: Vec<usize> = Vec::new();
         for j in 0..self.joints.len() {
-            let Some(first) = mimic_of[j] else { continue };
-            let (mut m, mut mult, mut off) = first;
-            let mut steps = 0;
-            while let Some((m2, mult2, off2)) = mimic_of[m] {
-                // q_j = mult * q_m + off, q_m = mult2 * q_m2 + off2
-                off += mult * off2;
-                mult *= mult2;
-                m = m2;
-                steps += 1;
-                if steps > self.joints.len() {
-                    return Err(model_err(format!("joint '{}'", self.joints[j].name), "mimic joints form a cycle"));
-                }
+            if mimic_of[j].is_none() || state[j] == 2 {
+                continue;
             }
-            if !self.joints[m].is_moving() {
+            let name_j = || format!("joint '{}'", self.joints[j].name);
+            walk.clear();
+            let mut m = j;
+            while let Some((next, _, _)) = mimic_of[m] {
+                if state[m] == 2 {
+                    break;
+                }
+                if state[m] == 1 {
+                    return Err(model_err(name_j(), "mimic joints form a cycle"));
+                }
+                state[m] = 1;
+                walk.push(m);
+                m = next;
+            }
+            // q_m = mult * q_master + off
+            let (master, mut mult, mut off) = match ultimate[m] {
+                Some(u) => u,
+                None => (m, 1.0, 0.0),
+            };
+            if !self.joints[master].is_moving() {
                 return Err(model_err(
-                    format!("joint '{}'", self.joints[j].name),
-                    format!("mimics joint '{}', which does not move", self.joints[m].name),
+                    name_j(),
+                    format!("mimics joint '{}', which does not move", self.joints[master].name),
                 ));
             }
-            ultimate[j] = Some((m, mult, off));
+            // unwind: q_w = mult_w * q_next + off_w = (mult_w * mult) q_master + (mult_w * off + off_w)
+            for &w in walk.iter().rev() {
+                let (_, mult_w, off_w) = mimic_of[w].expect("the walk holds mimic joints");
+                off = mult_w * off + off_w;
+                mult *= mult_w;
+                if !mult.is_finite() || !off.is_finite() {
+                    return Err(model_err(name_j(), "the composed mimic multiplier or offset is not finite"));
+                }
+                ultimate[w] = Some((master, mult, off));
+                state[w] = 2;
+            }
         }
         for j in 0..self.joints.len() {
             if let Some((m, mult, off)) = ultimate[j] {
