@@ -1,6 +1,10 @@
 //! Arbitrary bytes (as text when UTF-8) into the URDF reader and the model builder: nothing may panic.
 //! When the document parses, also build chains between some of its links and run forward kinematics
 //! at the neutral configuration.
+//!
+//! Run (stable toolchain, from `fuzz/`), seeding the corpus with the embedded robots:
+//!     mkdir -p corpus/urdf && cp ../models/*.urdf corpus/urdf/
+//!     RUSTC_BOOTSTRAP=1 cargo fuzz run -O urdf corpus/urdf -- -dict=urdf.dict -max_len=20000 -timeout=10
 #![no_main]
 
 use armkit::{algo, io::urdf, Data};

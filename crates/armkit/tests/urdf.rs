@@ -945,3 +945,34 @@ fn long_attribute_values_are_clipped_in_messages() {
     let (_, message) = urdf_err(parse_urdf(&robot_with_joint(&j)));
     assert!(message.len() < 120, "{}", message.len());
 }
+
+#[test]
+fn every_erd_urdf_loads_or_gives_a_typed_error() {
+    let Some(dir) = erd_dir() else { return eprintln!("skipped: example-robot-data not found") };
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "urdf") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let mut loaded = 0;
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        match model_from_urdf(&text, None, None) {
+            Ok(m) => {
+                loaded += 1;
+                assert!(m.frames.len() > m.nq, "{}", f.display());
+            }
+            Err(e) => eprintln!("{}: {e}", f.strip_prefix(dir).unwrap().display()),
+        }
+    }
+    eprintln!("{loaded} of {} example-robot-data URDFs load", files.len());
+    assert!(loaded >= 20);
+}

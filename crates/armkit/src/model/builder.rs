@@ -528,13 +528,10 @@ impl ModelBuilder {
                 if !n.is_finite() || n < 1e-9 {
                     return Err(model_err(el(), format!("axis {:?} is zero or not finite", joint.axis.as_slice())));
                 }
-                if joint.kind != JointType::Continuous {
-                    if joint.lower.is_nan() || joint.upper.is_nan() || joint.lower > joint.upper {
-                        return Err(model_err(
-                            el(),
-                            format!("limits lower = {} > upper = {}", joint.lower, joint.upper),
-                        ));
-                    }
+                if joint.kind != JointType::Continuous
+                    && (joint.lower.is_nan() || joint.upper.is_nan() || joint.lower > joint.upper)
+                {
+                    return Err(model_err(el(), format!("limits lower = {} > upper = {}", joint.lower, joint.upper)));
                 }
                 for (what, v) in [
                     ("velocity limit", joint.velocity),
