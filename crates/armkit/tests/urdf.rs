@@ -86,10 +86,10 @@ fn random_q(model: &Model, rng: &mut StdRng) -> Vec<Real> {
         .collect()
 }
 
-/// Runs Pinocchio on a URDF file with the given joint positions (joints not listed stay at 0; a
-/// continuous joint's (cos, sin) pair is set from its angle) and returns `world_from_frame` of every
-/// link (BODY) frame. `None` when Python or Pinocchio is missing.
-fn pinocchio_link_placements(path: &Path, joint_values: &[(String, Real)]) -> Option<HashMap<String, Se3>> {
+/// Runs Pinocchio on a URDF file for several configurations, each a list of joint positions by name
+/// (joints not listed stay at 0; a continuous joint's (cos, sin) pair is set from its angle), and returns
+/// `world_from_frame` of every link (BODY) frame for each. `None` when Python or Pinocchio is missing.
+fn pinocchio_link_placements(path: &Path, configurations: &[Vec<(String, Real)>]) -> Option<Vec<HashMap<String, Se3>>> {
     const SCRIPT: &str = r#"
 import sys
 import numpy as np
@@ -97,29 +97,31 @@ try:
     import pinocchio as pin
 except ImportError:
     sys.exit(3)
-lines = sys.stdin.read().split("\n")
-model = pin.buildModelFromUrdf(lines[0])
-q = pin.neutral(model)
-for line in lines[1:]:
-    if not line.strip():
-        continue
-    name, value = line.rsplit(" ", 1)
-    j = model.getJointId(name)
-    if j >= model.njoints:
-        continue
-    i, n = model.joints[j].idx_q, model.joints[j].nq
-    v = float(value)
-    if n == 1:
-        q[i] = v
-    elif n == 2:
-        q[i], q[i + 1] = np.cos(v), np.sin(v)
+blocks = sys.stdin.read().split("---\n")
+model = pin.buildModelFromUrdf(blocks[0].strip())
 data = model.createData()
-pin.framesForwardKinematics(model, data, q)
-for f, frame in enumerate(model.frames):
-    if frame.type == pin.FrameType.BODY:
-        M = data.oMf[f]
-        vals = list(M.translation) + list(M.rotation.reshape(-1))
-        print(frame.name, " ".join(repr(float(x)) for x in vals))
+for block in blocks[1:]:
+    q = pin.neutral(model)
+    for line in block.split("\n"):
+        if not line.strip():
+            continue
+        name, value = line.rsplit(" ", 1)
+        j = model.getJointId(name)
+        if j >= model.njoints:
+            continue
+        i, n = model.joints[j].idx_q, model.joints[j].nq
+        v = float(value)
+        if n == 1:
+            q[i] = v
+        elif n == 2:
+            q[i], q[i + 1] = np.cos(v), np.sin(v)
+    pin.framesForwardKinematics(model, data, q)
+    for f, frame in enumerate(model.frames):
+        if frame.type == pin.FrameType.BODY:
+            M = data.oMf[f]
+            vals = list(M.translation) + list(M.rotation.reshape(-1))
+            print(frame.name, " ".join(repr(float(x)) for x in vals))
+    print("---")
 "#;
     let mut child = Command::new("python3")
         .args(["-c", SCRIPT])
@@ -129,8 +131,11 @@ for f, frame in enumerate(model.frames):
         .spawn()
         .ok()?;
     let mut input = format!("{}\n", path.display());
-    for (name, v) in joint_values {
-        input.push_str(&format!("{name} {v:e}\n"));
+    for config in configurations {
+        input.push_str("---\n");
+        for (name, v) in config {
+            input.push_str(&format!("{name} {v:e}\n"));
+        }
     }
     child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
     let out = child.wait_with_output().unwrap();
@@ -139,8 +144,13 @@ for f, frame in enumerate(model.frames):
         return None;
     }
     assert!(out.status.success(), "pinocchio script failed: {}", String::from_utf8_lossy(&out.stderr));
+    let mut all = Vec::new();
     let mut frames = HashMap::new();
     for line in String::from_utf8(out.stdout).unwrap().lines() {
+        if line == "---" {
+            all.push(std::mem::take(&mut frames));
+            continue;
+        }
         let mut it = line.split(' ');
         let name = it.next().unwrap().to_string();
         let v: Vec<Real> = it.map(|s| s.parse().unwrap()).collect();
@@ -148,7 +158,8 @@ for f, frame in enumerate(model.frames):
         let rot = Mat3::from_row_slice(&v[3..12]);
         frames.insert(name, Se3::new(rot, Vec3::new(v[0], v[1], v[2])));
     }
-    Some(frames)
+    assert_eq!(all.len(), configurations.len());
+    Some(all)
 }
 
 /// Every joint's position `q_joint = mult q[coord] + offset`, by name, for the model's moving joints.
@@ -166,10 +177,12 @@ fn compare_with_pinocchio(model: &Model, path: &Path, base: &str, names: Option<
         Some(n) => n.to_vec(),
         None => model.frame_names(),
     };
-    for trial in 0..3 {
-        let q = if trial == 0 { vec![0.0; model.nq] } else { random_q(model, &mut rng) };
-        let Some(pin) = pinocchio_link_placements(path, &joint_values(model, &q)) else { return false };
-        let ours = fk_all(model, &q);
+    let qs: Vec<Vec<Real>> =
+        (0..4).map(|trial| if trial == 0 { vec![0.0; model.nq] } else { random_q(model, &mut rng) }).collect();
+    let configurations: Vec<_> = qs.iter().map(|q| joint_values(model, q)).collect();
+    let Some(pin_all) = pinocchio_link_placements(path, &configurations) else { return false };
+    for (q, pin) in qs.iter().zip(&pin_all) {
+        let ours = fk_all(model, q);
         let pin_world_from_base = pin[base];
         for name in &names {
             let f = model.frame_index(name).unwrap();
