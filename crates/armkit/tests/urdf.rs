@@ -416,14 +416,20 @@ fn erd_tiago_arm_chain() {
     let rel = "tiago_description/robots/tiago.urdf";
     let Some(path) = erd_file(rel) else { return };
     let text = std::fs::read_to_string(&path).unwrap();
-    // tiago.urdf gives base_antenna_left_link an indefinite inertia (|ixy| > ixx, eigenvalue -3.5e-8):
-    // armkit rejects physically impossible inertias (Pinocchio does not check)
-    let (element, message) = model_err(model_from_urdf(&text, None, None));
-    assert!(element.contains("base_antenna_left_link") && message.contains("positive semi-definite"));
-    // without the antennas' indefinite inertias (microgram links), the arm chain loads and matches Pinocchio's kinematics
+    // tiago.urdf gives its 1 mg antenna links an indefinite inertia (|ixy| > ixx, eigenvalue -3.5e-8 kg m^2):
+    // below model::builder::INERTIA_SLACK, so the file loads as it is (a real robot file must load)
+    let whole = model_from_urdf(&text, None, None).unwrap();
+    assert!(whole.frame_index("base_antenna_left_link").is_ok());
+    // the same tensor scaled to a real link's size is rejected
     let bad = r#"<inertia ixx="0.00000002371" ixy="0.00000006119" ixz="0.00000001179" iyy="0.00000002833" iyz="0.00000000774" izz="0.00000003849"/>"#;
     assert_eq!(text.matches(bad).count(), 2, "the left and right antennas");
-    let fixed = text.replace(bad, r#"<inertia ixx="1e-8" ixy="0" ixz="0" iyy="1e-8" iyz="0" izz="1e-8"/>"#);
+    let scaled = text.replace(
+        bad,
+        r#"<inertia ixx="0.02371" ixy="0.06119" ixz="0.01179" iyy="0.02833" iyz="0.00774" izz="0.03849"/>"#,
+    );
+    let (element, message) = model_err(model_from_urdf(&scaled, None, None));
+    assert!(element.contains("base_antenna_left_link") && message.contains("positive semi-definite"));
+    let fixed = text.clone();
     erd_chain_text(&fixed, &path, "base_footprint", "arm_tool_link");
 }
 

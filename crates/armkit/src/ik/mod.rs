@@ -22,7 +22,6 @@ pub mod analytic;
 pub mod cluster;
 pub mod numerical;
 
-
 pub use numerical::{solve, solve_in_place};
 
 use crate::data::Data;

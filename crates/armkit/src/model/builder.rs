@@ -585,6 +585,9 @@ fn neutral_of(joint: &JointSpec) -> Real {
     }
 }
 
+/// The negative eigenvalue (kg m^2) below which an inertia tensor is rejected as not positive semi-definite.
+pub const INERTIA_SLACK: Real = 1e-7;
+
 fn check_inertial(link: &str, i: &InertialSpec) -> Result<()> {
     let el = || format!("link '{link}' inertial");
     if !i.mass.is_finite() || i.mass < 0.0 {
@@ -601,9 +604,12 @@ fn check_inertial(link: &str, i: &InertialSpec) -> Result<()> {
     if sym > 1e-9 * scale {
         return Err(model_err(el(), "inertia matrix is not symmetric"));
     }
+    // Real description files carry rounding and placeholder tensors on tiny links (e.g. TIAGo's 1 mg
+    // antennas, indefinite by 3.5e-8 kg m^2): indefiniteness below INERTIA_SLACK is accepted as it is,
+    // since its effect on the mass matrix is far below any real link's contribution.
     let eig = i.inertia.symmetric_eigenvalues();
     let min = eig.min();
-    if min < -1e-9 * scale {
+    if min < -(1e-9 * scale + INERTIA_SLACK) {
         return Err(model_err(
             el(),
             format!("inertia matrix is not positive semi-definite (smallest eigenvalue {min:.3e})"),
