@@ -995,3 +995,11 @@ fn every_erd_urdf_loads_or_gives_a_typed_error() {
     eprintln!("{loaded} of {} example-robot-data URDFs load", files.len());
     assert!(loaded >= 20);
 }
+
+#[test]
+fn indefinite_inertia_is_rejected() {
+    // eigenvalues of [[1, 2, 0], [2, 1, 0], [0, 0, 1]] are 3, 1, -1
+    let text = r#"<robot name="r"><link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>"#;
+    let (element, message) = model_err(model_from_urdf(text, None, None));
+    assert!(element.contains("link 'a'") && message.contains("positive semi-definite"), "{element}: {message}");
+}
