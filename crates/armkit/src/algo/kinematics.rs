@@ -24,7 +24,7 @@ pub(crate) fn joint_rates(model: &Model, x: &[Real], out: &mut [Real]) {
 /// Forward kinematics of the joints: fills `data.parent_from_joint` and `data.world_from_joint`.
 ///
 /// `world_from_joint[i] = world_from_joint[parent(i)] * parent_from_joint_0[i] * motion_i(q_joint[i])`.
-/// `q` has `nq` entries (unchecked here; the checked entry points are on [`crate::Robot`]-level APIs).
+/// `q` has `nq` entries (unchecked here: the Python layer checks every input once).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[Real]) {
     debug_assert!(q.len() == model.nq && data.fits(model));
     joint_positions(model, data, q);
