@@ -120,9 +120,13 @@ impl Inertia {
         if scale == 0.0 {
             return true;
         }
+        if self.mass <= 0.0 {
+            // a massless (or negative-mass) body with any first or second moment
+            return false;
+        }
         let tol = 1e-9 * scale;
         let symmetric = (self.i_o - self.i_o.transpose()).abs().max() <= tol;
-        symmetric && self.mass >= -tol && j.symmetric_eigenvalues().min() >= -tol
+        symmetric && j.symmetric_eigenvalues().min() >= -tol
     }
 
     /// The kinetic energy `1/2 v^T I v` of a body moving with twist `v` (in `F`).

@@ -119,8 +119,9 @@ pub fn left_jacobian_inv_so3(w: &Vec3) -> Mat3 {
     Mat3::identity() - s * 0.5 + s * s * b
 }
 
-/// Below this `cos(pitch)` (roll-pitch-yaw) or `sin(b)` (ZYZ) the Euler angles are treated as locked.
-pub const GIMBAL_LOCK_TOL: Real = 1e-12;
+/// Below this `cos(pitch)` (roll-pitch-yaw) or `sin(b)` (ZYZ) the Euler angles are treated as locked
+/// (`4 eps`: setting the free angle to 0 there moves the rebuilt matrix by no more than rounding).
+pub const GIMBAL_LOCK_TOL: Real = 4.0 * Real::EPSILON;
 
 /// Roll-pitch-yaw angles `(roll, pitch, yaw)` of `r = Rz(yaw) Ry(pitch) Rx(roll)`: pitch in
 /// `[-pi/2, pi/2]`, roll and yaw in `(-pi, pi]`.
@@ -403,11 +404,15 @@ pub fn is_rotation(m: &Mat3, tol: Real) -> bool {
         && (m.determinant() - 1.0).abs() <= tol
 }
 
-/// The rotation nearest to `m` in the Frobenius norm (the orthogonal Procrustes / polar projection):
-/// with `m = U S V^T`, `R = U diag(1, 1, d) V^T`, `d = sign det(U V^T)` applied to the smallest singular
-/// value's direction. For `det m > 0` this is the orthogonal factor of the polar decomposition `m = R P`.
-/// Unique when `m` has full rank (and, for `det m < 0`, a simple smallest singular value); otherwise one
-/// of the minimisers. Errors: [`Error::NonFinite`].
+/// The rotation nearest to `m` in the Frobenius norm (the orthogonal Procrustes / polar projection),
+/// `argmax_R tr(R^T m)` over SO(3).
+///
+/// With `m = U S V^T`, `R = U diag(1, 1, d) V^T`, `d = sign det(U V^T)` applied to the smallest singular
+/// value's direction; for `det m > 0` this is the orthogonal factor of the polar decomposition `m = R P`.
+/// The SVD estimate is then polished by Newton steps on the optimality condition "`R^T m` symmetric"
+/// (`R <- R exp(d)`, `d = H^-1 unskew(R^T m)`, `H = (tr(A) I - sym(A))/2`, `A = R^T m`), which makes the
+/// result accurate to rounding. Unique when `m` has full rank (and, for `det m < 0`, a simple smallest
+/// singular value); otherwise one of the minimisers. Errors: [`Error::NonFinite`].
 pub fn nearest_rotation(m: &Mat3) -> Result<Mat3> {
     check_finite("matrix", m.as_slice())?;
     let svd = m.svd(true, true);
@@ -416,5 +421,20 @@ pub fn nearest_rotation(m: &Mat3) -> Result<Mat3> {
     if (u * v_t).determinant() < 0.0 {
         d[svd.singular_values.imin()] = -1.0;
     }
-    Ok(u * Mat3::from_diagonal(&d) * v_t)
+    let mut r = u * Mat3::from_diagonal(&d) * v_t;
+    let scale = m.norm();
+    for _ in 0..4 {
+        // stationarity of tr(R^T m) under R -> R exp(d): unskew(R^T m) = 0
+        let a = r.transpose() * m;
+        let w = unskew(&a);
+        if w.norm() <= 1e-16 * scale {
+            break;
+        }
+        let h = (Mat3::identity() * a.trace() - (a + a.transpose()) * 0.5) * 0.5;
+        match h.try_inverse() {
+            Some(hi) => r *= exp_so3(&(hi * w)),
+            None => break,
+        }
+    }
+    Ok(r)
 }

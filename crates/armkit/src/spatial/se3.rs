@@ -282,17 +282,24 @@ impl std::ops::Mul<&Se3> for &Se3 {
     }
 }
 
-/// The coefficients of Barfoot's `Q(rho, phi)` (State Estimation for Robotics, 2017, eq. 7.86), with
-/// their series near `phi = 0`: `(t - sin t)/t^3`, `(t^2 + 2 cos t - 2)/(2 t^4)`,
-/// `(2 t - 3 sin t + t cos t)/(2 t^5)`.
+/// The coefficients of Barfoot's `Q(rho, phi)` (State Estimation for Robotics, 2017, eq. 7.86):
+/// `c1 = (t - sin t)/t^3`, `c2 = (t^2 + 2 cos t - 2)/(2 t^4)`, `c3 = (2 t - 3 sin t + t cos t)/(2 t^5)`.
+/// Below `t = 1/2` the closed forms lose digits to cancellation, so their Taylor series are summed:
+/// `c1 = sum (-1)^j t^2j/(2j+3)!`, `c2 = sum (-1)^j t^2j/(2j+4)!`, `c3 = sum (-1)^j (j+1) t^2j/(2j+5)!`
+/// (nine terms: truncation below `1e-20`).
 fn q_coefficients(t: Real) -> (Real, Real, Real) {
     let t2 = t * t;
-    if t < 1e-2 {
-        (
-            1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0,
-            1.0 / 24.0 - t2 / 720.0 + t2 * t2 / 40320.0,
-            1.0 / 120.0 - t2 / 2520.0 + t2 * t2 / 120960.0,
-        )
+    if t < 0.5 {
+        let (mut c1, mut c2, mut c3) = (0.0, 0.0, 0.0);
+        let mut p = 1.0 / 6.0; // (-1)^j t^2j / (2j+3)!
+        for j in 0..9 {
+            let n = (2 * j + 3) as Real;
+            c1 += p;
+            c2 += p / (n + 1.0);
+            c3 += p * (j + 1) as Real / ((n + 1.0) * (n + 2.0));
+            p *= -t2 / ((n + 1.0) * (n + 2.0));
+        }
+        (c1, c2, c3)
     } else {
         let (s, c) = t.sin_cos();
         ((t - s) / (t2 * t), (t2 + 2.0 * c - 2.0) / (2.0 * t2 * t2), (2.0 * t - 3.0 * s + t * c) / (2.0 * t2 * t2 * t))
@@ -309,7 +316,10 @@ fn q_block(xi: &Vec6) -> Mat3 {
     let (c1, c2, c3) = q_coefficients(w.norm());
     let prp = phi * rho * phi;
     let pp = phi * phi;
-    rho * 0.5 + (phi * rho + rho * phi + prp) * c1 + (pp * rho + rho * pp - prp * 3.0) * c2 + (prp * phi + pp * rho * phi) * c3
+    rho * 0.5
+        + (phi * rho + rho * phi + prp) * c1
+        + (pp * rho + rho * pp - prp * 3.0) * c2
+        + (prp * phi + pp * rho * phi) * c3
 }
 
 /// The left Jacobian of SE(3) for `xi = [v; w]`: `exp(xi + d) ~ exp(J_l(xi) d) exp(xi)`,
