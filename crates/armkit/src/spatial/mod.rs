@@ -1,5 +1,10 @@
-//! Spatial algebra: rotations, rigid transforms (SE(3)), twists ([`Motion`]), wrenches ([`Force`]) and
-//! rigid-body inertias ([`Inertia`]).
+//! Spatial algebra: rotations, rigid transforms (SE(3)), twists ([`Motion`]), wrenches ([`Force`]),
+//! rigid-body inertias ([`Inertia`]), and orientation / pose errors ([`pose_error`]).
+//!
+//! Rotations are plain functions over [`crate::math::Mat3`] and arrays in [`rotation`]: the matrix is the
+//! hub every representation converts to and from (quaternion `[w, x, y, z]`, scalar first; axis-angle;
+//! rotation vector; roll-pitch-yaw `Rz(y) Ry(p) Rx(r)`; ZYZ Euler angles), and quaternions also convert
+//! directly to and from axis-angle and rotation vectors. Each function documents its singular cases.
 //!
 //! Conventions (used everywhere in armkit):
 //! - a 6-vector is `[linear; angular]`: a twist `[v; w]`, a wrench `[f; n]`;
