@@ -355,8 +355,11 @@ fn energy_balance() {
         for _ in 0..5 {
             let q = rand_q(&mut rng, nq, 3.0);
             let qd = rand_q(&mut rng, nq, 2.0);
-            let tau = rand_q(&mut rng, nq, 5.0);
-            let qdd = algo::forward_dynamics(&model, &mut data, &q, &qd, &tau, &[]).clone();
+            // tau from a bounded qdd (a random tau on a light wrist gives huge accelerations)
+            let qdd = rand_q(&mut rng, nq, 2.0);
+            let tau = algo::inverse_dynamics(&model, &mut data, &q, &qd, &qdd, &[]).clone();
+            let back = algo::forward_dynamics(&model, &mut data, &q, &qd, tau.as_slice(), &[]);
+            assert!((back - DVec::from_column_slice(&qdd)).abs().max() < 1e-9);
             let mut energy = |s: Real| {
                 let qs: Vec<Real> = (0..nq).map(|k| q[k] + s * qd[k] + 0.5 * s * s * qdd[k]).collect();
                 let qds: Vec<Real> = (0..nq).map(|k| qd[k] + s * qdd[k]).collect();
@@ -495,6 +498,9 @@ fn task_space_inertia_inverts_the_task_mobility() {
             (TaskSelection::POSITION, vec![0, 1, 2]),
             (TaskSelection([false, true, false, false, false, true]), vec![1, 5]),
         ] {
+            if rows.len() > nq {
+                continue;
+            }
             algo::frame_jacobian(&model, &mut data, &q, frame, Reference::World);
             let js = DMat::from_fn(rows.len(), nq, |r, k| data.jacobian[(rows[r], k)]);
             if js.clone().svd(false, false).singular_values.min() < 1e-3 {

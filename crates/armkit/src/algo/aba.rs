@@ -4,12 +4,12 @@
 //! with mimic joints is not a tree of independent joints, so for it [`forward_dynamics`] solves
 //! `H qdd = tau - C qd - g + J^T F` with a Cholesky factorisation of the CRBA mass matrix instead.
 
-use crate::algo::crba::{cholesky_in_place, cholesky_solve_in_place, mass_matrix};
+use crate::algo::crba::{cholesky_in_place, cholesky_solve_in_place, mass_matrix, s_transpose};
 use crate::algo::kinematics::{joint_positions, joint_rates};
 use crate::algo::rnea::{rnea_passes, subtract_external_wrenches, ExternalWrench};
 use crate::data::Data;
 use crate::math::{skew, DVec, Mat3, Real, Vec3};
-use crate::model::Model;
+use crate::model::{JointKind, Model};
 use crate::spatial::{Force, Inertia, Motion, Se3};
 
 /// A symmetric 6x6 spatial inertia (rigid or articulated) acting on twists `[v; w]`, stored as 3x3
@@ -47,6 +47,17 @@ impl ArticulatedInertia {
     #[inline]
     pub fn mul_motion(&self, m: &Motion) -> Force {
         Force { lin: self.ll * m.lin + self.la * m.ang, ang: self.la.tr_mul(&m.lin) + self.aa * m.ang }
+    }
+
+    /// `M S` for a joint's motion subspace: `[la a; aa a]` (revolute, axis `a`), `[ll a; la^T a]`
+    /// (prismatic).
+    #[inline]
+    pub fn times_s(&self, kind: &JointKind) -> Force {
+        match kind {
+            JointKind::Revolute { axis } => Force { lin: self.la * axis, ang: self.aa * axis },
+            JointKind::Prismatic { axis } => Force { lin: self.ll * axis, ang: self.la.tr_mul(axis) },
+            JointKind::Base => Force::zero(),
+        }
     }
 
     /// `self -= u u^T / d` (the articulated inertia a joint passes to its parent).
@@ -119,7 +130,7 @@ pub fn forward_dynamics<'a>(
     data.v[0] = Motion::zero();
     for i in 1..n {
         let p = model.parents[i];
-        let x = model.parent_from_joint[i] * model.kinds[i].transform(data.q_joint[i]);
+        let x = model.kinds[i].placed_transform(&model.parent_from_joint[i], data.q_joint[i]);
         data.parent_from_joint[i] = x;
         data.world_from_joint[i] = data.world_from_joint[p] * x;
         let vj = model.kinds[i].motion_subspace() * data.qd_joint[i];
@@ -144,11 +155,11 @@ pub fn forward_dynamics<'a>(
     // Pass 2 (leaves to root): U_i = I^A_i S_i, D_i = S_i^T U_i + armature, u_i = tau_i - S_i^T p^A_i;
     // the parent receives I^a = I^A - U U^T / D and p^a = p^A + I^a c + U u / D.
     for i in (1..n).rev() {
-        let s = model.kinds[i].motion_subspace();
+        let kind = &model.kinds[i];
         let k = model.coord[i];
-        let u = data.articulated[i].mul_motion(&s);
-        let d = s.dot(&u) + model.armature[k];
-        let ub = tau[k] - s.dot(&data.bias[i]);
+        let u = data.articulated[i].times_s(kind);
+        let d = s_transpose(kind, &u) + model.armature[k];
+        let ub = tau[k] - s_transpose(kind, &data.bias[i]);
         data.u[i] = u;
         data.d[i] = d;
         data.u_bias[i] = ub;

@@ -8,7 +8,8 @@
 use crate::algo::kinematics::joint_positions;
 use crate::data::Data;
 use crate::math::{DMat, Real};
-use crate::model::Model;
+use crate::model::{JointKind, Model};
+use crate::spatial::{Force, Inertia, Se3};
 
 /// The joint-space mass (inertia) matrix `H(q)`, `nq x nq`, symmetric positive (semi-)definite, with the
 /// joint armature `model.armature` added to its diagonal. The kinetic energy is `1/2 qd^T H qd`.
@@ -19,7 +20,7 @@ pub fn mass_matrix<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a DMa
     debug_assert!(q.len() == model.nq && data.fits(model));
     joint_positions(model, data, q);
     for i in 1..model.njoints() {
-        data.parent_from_joint[i] = model.parent_from_joint[i] * model.kinds[i].transform(data.q_joint[i]);
+        data.parent_from_joint[i] = model.kinds[i].placed_transform(&model.parent_from_joint[i], data.q_joint[i]);
     }
     mass_matrix_after_placements(model, data);
     &data.mass_matrix
@@ -40,17 +41,17 @@ pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
     }
     // Backward pass: when joint i is reached, its subtree's composite inertia is complete.
     for i in (1..n).rev() {
-        let si = model.kinds[i].motion_subspace();
+        let kind = &model.kinds[i];
         let (ci, mi) = (model.coord[i], model.coord_mult[i]);
         // F = I^c_i S_i; H_ii = S_i^T F
-        let mut f = data.composite[i].mul_motion(&si);
-        data.mass_matrix[(ci, ci)] += mi * mi * si.dot(&f);
+        let mut f = inertia_times_s(kind, &data.composite[i]);
+        data.mass_matrix[(ci, ci)] += mi * mi * s_transpose(kind, &f);
         // H_ij = S_j^T (X F) for the ancestors j, moving F into each ancestor's frame
         let mut j = i;
         while model.parents[j] > 0 {
             f = data.parent_from_joint[j].act_force(&f);
             j = model.parents[j];
-            let hij = mi * model.coord_mult[j] * model.kinds[j].motion_subspace().dot(&f);
+            let hij = mi * model.coord_mult[j] * s_transpose(&model.kinds[j], &f);
             let cj = model.coord[j];
             data.mass_matrix[(ci, cj)] += hij;
             data.mass_matrix[(cj, ci)] += hij;
@@ -58,13 +59,49 @@ pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
         // I^c_p += X_i I^c_i
         let p = model.parents[i];
         if p > 0 {
-            let moved = data.composite[i].transform(&data.parent_from_joint[i]);
+            let moved = inertia_to_parent(&data.composite[i], &data.parent_from_joint[i]);
             data.composite[p] += moved;
         }
     }
     for k in 0..model.nq {
         data.mass_matrix[(k, k)] += model.armature[k];
     }
+}
+
+/// `S^T f` for a one-degree-of-freedom joint: `axis . n` (revolute) or `axis . f` (prismatic).
+#[inline]
+pub(crate) fn s_transpose(kind: &JointKind, f: &Force) -> Real {
+    match kind {
+        JointKind::Revolute { axis } => axis.dot(&f.ang),
+        JointKind::Prismatic { axis } => axis.dot(&f.lin),
+        JointKind::Base => 0.0,
+    }
+}
+
+/// `I S`: `[-h x a; I_o a]` for a revolute joint with axis `a`, `[m a; h x a]` for a prismatic one.
+#[inline]
+pub(crate) fn inertia_times_s(kind: &JointKind, inertia: &Inertia) -> Force {
+    match kind {
+        JointKind::Revolute { axis } => Force::new(axis.cross(&inertia.h), inertia.i_o * axis),
+        JointKind::Prismatic { axis } => Force::new(axis * inertia.mass, inertia.h.cross(axis)),
+        JointKind::Base => Force::zero(),
+    }
+}
+
+/// `inertia` (in frame `b`) expressed in frame `a`, for `a_from_b = (R, t)`: `h_a = R h + m t`,
+/// `I_a = R I R^T - [t]x[R h]x - [h_a]x[t]x`, with `[a]x[b]x = b a^T - (a . b) 1` (the same map as
+/// [`Inertia::transform`], with outer products in place of skew-matrix products).
+#[inline]
+pub(crate) fn inertia_to_parent(inertia: &Inertia, a_from_b: &Se3) -> Inertia {
+    let (r, t) = (&a_from_b.rot, &a_from_b.trans);
+    let hr = r * inertia.h;
+    let h = hr + t * inertia.mass;
+    let mut i_o = r * inertia.i_o * r.transpose() - hr * t.transpose() - t * h.transpose();
+    let d = t.dot(&hr) + t.dot(&h);
+    i_o[(0, 0)] += d;
+    i_o[(1, 1)] += d;
+    i_o[(2, 2)] += d;
+    Inertia { mass: inertia.mass, h, i_o }
 }
 
 /// The inverse mass matrix `H(q)^-1`, `nq x nq`: [`mass_matrix`], a Cholesky factorisation

@@ -29,7 +29,7 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[Real]) {
     debug_assert!(q.len() == model.nq && data.fits(model));
     joint_positions(model, data, q);
     for i in 1..model.njoints() {
-        let local = model.parent_from_joint[i] * model.kinds[i].transform(data.q_joint[i]);
+        let local = model.kinds[i].placed_transform(&model.parent_from_joint[i], data.q_joint[i]);
         data.parent_from_joint[i] = local;
         data.world_from_joint[i] = data.world_from_joint[model.parents[i]] * local;
     }

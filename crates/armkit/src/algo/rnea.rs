@@ -5,6 +5,7 @@
 //! ch. 5.3). Gravity enters as a fictitious acceleration `-g` of the base. Mimic joints are handled by
 //! the coordinate map `G` (`q_joint = G q + offset`): `tau = G^T tau_joint(G q + offset, G qd, G qdd)`.
 
+use crate::algo::crba::s_transpose;
 use crate::algo::kinematics::{joint_positions, joint_rates};
 use crate::data::Data;
 use crate::math::{DVec, Real, Vec3};
@@ -80,7 +81,7 @@ pub(crate) fn rnea_passes(
     // f_i = I_i a_i + v_i x* I_i v_i
     for i in 1..n {
         let p = model.parents[i];
-        let x = model.parent_from_joint[i] * model.kinds[i].transform(data.q_joint[i]);
+        let x = model.kinds[i].placed_transform(&model.parent_from_joint[i], data.q_joint[i]);
         data.parent_from_joint[i] = x;
         data.world_from_joint[i] = data.world_from_joint[p] * x;
         let s = model.kinds[i].motion_subspace();
@@ -97,7 +98,7 @@ pub(crate) fn rnea_passes(
     // Backward pass: tau_i = S_i^T f_i, f_p += X_i f_i
     for i in (1..n).rev() {
         let fi = data.f[i];
-        data.tau_joint[i] = model.kinds[i].motion_subspace().dot(&fi);
+        data.tau_joint[i] = s_transpose(&model.kinds[i], &fi);
         let p = model.parents[i];
         if p > 0 {
             let fp = data.parent_from_joint[i].act_force(&fi);
@@ -169,7 +170,7 @@ pub fn gravity_torques<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a
     // the base's fictitious acceleration, re-expressed down the tree: a_i = R_i^T a_p (no angular part)
     data.a[0] = Motion::new(-model.gravity, Vec3::zeros());
     for i in 1..n {
-        let x = model.parent_from_joint[i] * model.kinds[i].transform(data.q_joint[i]);
+        let x = model.kinds[i].placed_transform(&model.parent_from_joint[i], data.q_joint[i]);
         data.parent_from_joint[i] = x;
         let a = x.rot.tr_mul(&data.a[model.parents[i]].lin);
         data.a[i] = Motion::new(a, Vec3::zeros());
@@ -179,7 +180,7 @@ pub fn gravity_torques<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a
     }
     for i in (1..n).rev() {
         let fi = data.f[i];
-        data.tau_joint[i] = model.kinds[i].motion_subspace().dot(&fi);
+        data.tau_joint[i] = s_transpose(&model.kinds[i], &fi);
         let p = model.parents[i];
         if p > 0 {
             let fp = data.parent_from_joint[i].act_force(&fi);

@@ -33,6 +33,37 @@ impl JointKind {
         }
     }
 
+    /// `parent_from_joint * transform(q)`: a joint's placement followed by its motion, with a fast path
+    /// for revolute joints about a frame axis (`+-x`, `+-y`, `+-z`, the common case), which rotate two
+    /// columns of the placement instead of multiplying two rotation matrices.
+    #[inline]
+    pub fn placed_transform(&self, parent_from_joint: &Se3, q: Real) -> Se3 {
+        let r = &parent_from_joint.rot;
+        match self {
+            JointKind::Revolute { axis } => {
+                let (s, c) = q.sin_cos();
+                let (a, b, k) = if axis.y == 0.0 && axis.z == 0.0 {
+                    (1, 2, axis.x) // R Rx: col1 = c r1 + s r2, col2 = c r2 - s r1
+                } else if axis.x == 0.0 && axis.z == 0.0 {
+                    (2, 0, axis.y) // R Ry: col2 = c r2 + s r0, col0 = c r0 - s r2
+                } else if axis.x == 0.0 && axis.y == 0.0 {
+                    (0, 1, axis.z) // R Rz: col0 = c r0 + s r1, col1 = c r1 - s r0
+                } else {
+                    return Se3 { rot: r * axis_angle_to_matrix(axis, q), trans: parent_from_joint.trans };
+                };
+                // a unit axis along -e rotates by -q about e
+                let s = s * k;
+                let (ca, cb) = (r.column(a).into_owned(), r.column(b).into_owned());
+                let mut rot = *r;
+                rot.set_column(a, &(ca * c + cb * s));
+                rot.set_column(b, &(cb * c - ca * s));
+                Se3 { rot, trans: parent_from_joint.trans }
+            }
+            JointKind::Prismatic { axis } => Se3 { rot: *r, trans: parent_from_joint.trans + r * (axis * q) },
+            JointKind::Base => *parent_from_joint,
+        }
+    }
+
     /// The motion subspace `S` (a unit twist in the joint/child frame): `[0; axis]` for a revolute joint,
     /// `[axis; 0]` for a prismatic one. The joint's twist is `S qd`.
     #[inline]
