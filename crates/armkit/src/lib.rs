@@ -20,6 +20,7 @@
 pub mod algo;
 pub mod data;
 pub mod error;
+pub mod ik;
 pub mod io;
 pub mod math;
 pub mod model;
