@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 
 pub mod batch;
 pub mod convert;
+pub mod dynamics;
 pub mod errors;
 pub mod robot;
 pub mod spatial;

@@ -121,7 +121,7 @@ impl Robot {
         Ok(out)
     }
 
-    fn model_mut(&mut self) -> &mut Model {
+    pub(crate) fn model_mut(&mut self) -> &mut Model {
         Arc::make_mut(&mut self.model)
     }
 
@@ -599,5 +599,5 @@ pub fn load_model(name: &str) -> PyResult<Robot> {
 /// model_names() -> list[str]: the names of the embedded robots.
 #[pyfunction]
 pub fn model_names() -> Vec<&'static str> {
-    armkit::models::names()
+    armkit::models::names().to_vec()
 }

@@ -77,7 +77,7 @@ fn random_builder(seed: u64, shape: Shape) -> ModelBuilder {
         if rng.gen_bool(0.5) {
             j.armature = rng.gen_range(0.0..0.2);
         }
-        if shape.mimic && !fixed && moving.len() >= 2 && moving.len() % 2 == 0 {
+        if shape.mimic && !fixed && moving.len() >= 2 && moving.len().is_multiple_of(2) {
             let master = moving[rng.gen_range(0..moving.len())].clone();
             j.mimic = Some((master, rng.gen_range(-1.5..1.5), rng.gen_range(-0.5..0.5)));
         }

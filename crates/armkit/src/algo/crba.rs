@@ -138,7 +138,8 @@ pub(crate) fn cholesky_in_place(a: &mut DMat) -> bool {
         for k in 0..j {
             d -= a[(j, k)] * a[(j, k)];
         }
-        if !(d > 0.0) {
+        // (also false for NaN)
+        if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return false;
         }
         let ljj = d.sqrt();
