@@ -157,7 +157,7 @@ impl Robot {
         Ok(out)
     }
 
-    fn model_mut(&mut self) -> &mut Model {
+    pub(crate) fn model_mut(&mut self) -> &mut Model {
         Arc::make_mut(&mut self.model)
     }
 
