@@ -66,7 +66,10 @@ fn main() {
                 violations += 1;
             }
             if !s.success && std::env::var("IK_VERBOSE").is_ok() {
-                println!("    fail #{i}: q_true {q:.3?} err ({:.1e}, {:.1e}) restarts {}", s.position_error, s.rotation_error, s.restarts);
+                println!(
+                    "    fail #{i}: q_true {q:.3?} err ({:.1e}, {:.1e}) restarts {}",
+                    s.position_error, s.rotation_error, s.restarts
+                );
             }
             ok += s.success as usize;
             iters += s.iterations;

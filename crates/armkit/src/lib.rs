@@ -19,8 +19,8 @@
 
 pub mod algo;
 pub mod data;
-pub mod ik;
 pub mod error;
+pub mod ik;
 pub mod io;
 pub mod math;
 pub mod model;

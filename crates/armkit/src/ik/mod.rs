@@ -22,8 +22,8 @@ pub mod analytic;
 pub mod cluster;
 pub mod numerical;
 
-
-pub use numerical::{solve, solve_in_place};
+pub use cluster::{solve_all, wrapped_distance};
+pub use numerical::{solve, solve_in_place, task_error};
 
 use crate::data::Data;
 use crate::math::{Real, Vec6};

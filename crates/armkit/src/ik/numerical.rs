@@ -128,7 +128,10 @@ fn validate(
     opts: &IkOptions,
 ) -> Result<()> {
     if !ws.fits(model) {
-        return Err(Error::invalid("workspace", format!("sized for another model (nq = {}, model nq = {})", ws.nq, model.nq)));
+        return Err(Error::invalid(
+            "workspace",
+            format!("sized for another model (nq = {}, model nq = {})", ws.nq, model.nq),
+        ));
     }
     if frame >= model.frames.len() {
         return Err(Error::UnknownName {

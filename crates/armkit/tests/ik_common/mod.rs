@@ -34,7 +34,12 @@ pub fn panda() -> Model {
     let d = [0.333, 0.0, 0.316, 0.0, 0.384, 0.0, 0.0];
     let alpha = [0.0, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2];
     let rows: Vec<DhRow> = (0..7).map(|i| row(a[i], alpha[i], d[i], Some(lim[i]))).collect();
-    with_tool(&rows, "panda_dh", DhConvention::Modified, Se3::from_translation(armkit::math::Vec3::new(0.0, 0.0, 0.107)))
+    with_tool(
+        &rows,
+        "panda_dh",
+        DhConvention::Modified,
+        Se3::from_translation(armkit::math::Vec3::new(0.0, 0.0, 0.107)),
+    )
 }
 
 /// KUKA LBR iiwa 14 R820, standard DH (link lengths from the KUKA LBR iiwa specification, frames as in
@@ -77,8 +82,7 @@ pub fn puma560() -> Model {
     let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0];
     let d = [0.0, 0.0, 0.15005, 0.4318, 0.0, 0.0];
     let alpha = [FRAC_PI_2, 0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, 0.0];
-    let rows: Vec<DhRow> =
-        (0..6).map(|i| row(a[i], alpha[i], d[i], Some((lim[i].0 * deg, lim[i].1 * deg)))).collect();
+    let rows: Vec<DhRow> = (0..6).map(|i| row(a[i], alpha[i], d[i], Some((lim[i].0 * deg, lim[i].1 * deg)))).collect();
     with_tool(&rows, "puma560", DhConvention::Standard, Se3::from_translation(armkit::math::Vec3::new(0.0, 0.0, 0.05)))
 }
 
@@ -90,20 +94,13 @@ pub fn kuka_kr() -> Model {
     let a = [0.025, 0.455, 0.035, 0.0, 0.0, 0.0];
     let d = [0.4, 0.0, 0.0, 0.42, 0.0, 0.08];
     let alpha = [-FRAC_PI_2, 0.0, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.0];
-    let rows: Vec<DhRow> =
-        (0..6).map(|i| row(a[i], alpha[i], d[i], Some((lim[i].0 * deg, lim[i].1 * deg)))).collect();
+    let rows: Vec<DhRow> = (0..6).map(|i| row(a[i], alpha[i], d[i], Some((lim[i].0 * deg, lim[i].1 * deg)))).collect();
     with_tool(&rows, "kuka_kr", DhConvention::Standard, Se3::identity())
 }
 
 /// A seeded uniform configuration within `model`'s limits (continuous joints in `[-pi, pi)`).
 pub fn random_q(model: &Model, rng: &mut armkit::ik::SplitMix64) -> Vec<f64> {
     (0..model.nq)
-        .map(|k| {
-            if model.is_bounded(k) {
-                rng.uniform(model.lower[k], model.upper[k])
-            } else {
-                rng.uniform(-PI, PI)
-            }
-        })
+        .map(|k| if model.is_bounded(k) { rng.uniform(model.lower[k], model.upper[k]) } else { rng.uniform(-PI, PI) })
         .collect()
 }
