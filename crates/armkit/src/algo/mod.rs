@@ -6,7 +6,10 @@ pub mod crba;
 pub mod energy;
 pub mod jacobian;
 pub mod kinematics;
+pub mod redundancy;
 pub mod rnea;
+pub mod singularity;
+pub mod statics;
 pub mod task_space;
 
 pub use aba::*;
@@ -16,4 +19,5 @@ pub use energy::*;
 pub use jacobian::*;
 pub use kinematics::*;
 pub use rnea::*;
+pub use statics::*;
 pub use task_space::*;

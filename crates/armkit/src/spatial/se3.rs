@@ -309,7 +309,10 @@ fn q_block(xi: &Vec6) -> Mat3 {
     let (c1, c2, c3) = q_coefficients(w.norm());
     let prp = phi * rho * phi;
     let pp = phi * phi;
-    rho * 0.5 + (phi * rho + rho * phi + prp) * c1 + (pp * rho + rho * pp - prp * 3.0) * c2 + (prp * phi + pp * rho * phi) * c3
+    rho * 0.5
+        + (phi * rho + rho * phi + prp) * c1
+        + (pp * rho + rho * pp - prp * 3.0) * c2
+        + (prp * phi + pp * rho * phi) * c3
 }
 
 /// The left Jacobian of SE(3) for `xi = [v; w]`: `exp(xi + d) ~ exp(J_l(xi) d) exp(xi)`,
