@@ -4,8 +4,9 @@
 //! (m and rad) with a 5 ms budget, once from the mid-limit seed and once from a random seed. Every solve,
 //! failures included, counts in the timings.
 //!
-//! `cargo run --release -p armkit --example ik_protocol -- panda 10000` (robots: panda, iiwa14, ur5,
-//! puma560, kuka_kr, or a path to a URDF file).
+//! `cargo run --release -p armkit --example ik_protocol -- panda 10000` (robots: the embedded `panda`,
+//! `iiwa14`, `ur5`; the DH-table arms `panda_dh`, `iiwa14_dh`, `ur5_dh`, `puma560`, `kuka_kr`; or a path to
+//! a URDF file, optionally followed by the tip link: `-- path/ur5.urdf 10000 tool0`).
 
 #[path = "../tests/ik_common/mod.rs"]
 mod ik_common;
@@ -14,13 +15,22 @@ use armkit::ik::{self, IkOptions, IkWorkspace, SplitMix64};
 use armkit::{algo, Data, Model};
 use std::time::{Duration, Instant};
 
-fn load(name: &str) -> Model {
+fn load(name: &str, tip: Option<&str>) -> Model {
     match name {
-        "panda" => ik_common::panda(),
-        "iiwa14" => ik_common::iiwa14(),
-        "ur5" => ik_common::ur5(),
+        "panda_dh" => ik_common::panda(),
+        "iiwa14_dh" => ik_common::iiwa14(),
+        "ur5_dh" => ik_common::ur5(),
         "puma560" => ik_common::puma560(),
         "kuka_kr" => ik_common::kuka_kr(),
+        path if path.ends_with(".urdf") => {
+            let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+            let b = armkit::io::urdf::parse_urdf(&text).unwrap_or_else(|e| panic!("{e}"));
+            let mut m = b.build_chain(None, tip).unwrap_or_else(|e| panic!("{e}"));
+            if let Some(t) = tip {
+                m.set_end_effector(t).unwrap_or_else(|e| panic!("{e}"));
+            }
+            m
+        }
         other => armkit::models::load(other).unwrap_or_else(|e| panic!("{e}")),
     }
 }
@@ -29,7 +39,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let name = args.get(1).map(String::as_str).unwrap_or("panda");
     let n: usize = args.get(2).map(|s| s.parse().expect("N must be an integer")).unwrap_or(10_000);
-    let model = load(name);
+    let model = load(name, args.get(3).map(String::as_str));
     let frame = model.end_effector;
     let mut data = Data::new(&model);
     let mut ws = IkWorkspace::new(&model);
@@ -52,6 +62,7 @@ fn main() {
     println!("robot {} (nq = {}), {} targets, tolerance 1e-5, budget 5 ms", model.name, model.nq, n);
     for variant in ["mid-limit seed", "random seed"] {
         let mut times = Vec::with_capacity(n);
+        let cpu0 = cpu_time_ns();
         let (mut ok, mut violations, mut iters, mut restarts) = (0, 0, 0, 0);
         for (i, q) in samples.iter().enumerate() {
             algo::forward_kinematics(&model, &mut data, q);
@@ -75,17 +86,26 @@ fn main() {
             iters += s.iterations;
             restarts += s.restarts;
         }
+        let cpu = cpu_time_ns().zip(cpu0).map(|(a, b)| (a - b) as f64 * 1e-3 / n as f64);
         let mean = times.iter().sum::<f64>() / n as f64;
         times.sort_by(|a, b| a.partial_cmp(b).unwrap());
         println!(
             "  {variant:15}: success {:.2} % ({ok}/{n}), limit violations {violations}, mean {:.1} us, median {:.1} us, \
-             p99 {:.1} us, mean iterations {:.1}, mean restarts {:.2}",
+             p99 {:.1} us, mean iterations {:.1}, mean restarts {:.2}; on-CPU mean {} (loop total incl. FK of targets)",
             100.0 * ok as f64 / n as f64,
             mean,
             times[n / 2],
             times[(n * 99) / 100],
             iters as f64 / n as f64,
-            restarts as f64 / n as f64
+            restarts as f64 / n as f64,
+            cpu.map_or("n/a".to_string(), |c| format!("{c:.1} us"))
         );
     }
+}
+
+/// This thread's time on a CPU so far (ns), from `/proc/thread-self/schedstat` (Linux); wall-clock timings
+/// on a loaded machine include time spent waiting for a core.
+fn cpu_time_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
 }

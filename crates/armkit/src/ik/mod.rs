@@ -103,7 +103,7 @@ impl Default for IkOptions {
             max_restarts: 1000,
             iterations_per_restart: 20,
             rng_seed: 0,
-            initial_damping: 1e-3,
+            initial_damping: 1e-1,
         }
     }
 }
