@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 pub mod batch;
 pub mod convert;
 pub mod errors;
+pub mod ik;
 pub mod robot;
 pub mod spatial;
 
@@ -19,6 +20,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     m.add_class::<robot::Robot>()?;
+    m.add_class::<ik::PyIkResult>()?;
     m.add_function(wrap_pyfunction!(robot::load_model, m)?)?;
     m.add_function(wrap_pyfunction!(robot::model_names, m)?)?;
     spatial::register(m)?;

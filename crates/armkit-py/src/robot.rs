@@ -599,5 +599,5 @@ pub fn load_model(name: &str) -> PyResult<Robot> {
 /// model_names() -> list[str]: the names of the embedded robots.
 #[pyfunction]
 pub fn model_names() -> Vec<&'static str> {
-    armkit::models::names()
+    armkit::models::names().to_vec()
 }

@@ -326,3 +326,42 @@ fn numerical_and_analytic_agree_from_a_nearby_seed() {
         }
     }
 }
+
+/// example-robot-data's robots folder, when the Python package is installed.
+fn erd_robots() -> Option<std::path::PathBuf> {
+    let out = std::process::Command::new("python3")
+        .args(["-c", "import sysconfig;print(sysconfig.get_paths()['purelib'])"])
+        .output()
+        .ok()?;
+    let base = String::from_utf8(out.stdout).ok()?;
+    let d = std::path::Path::new(base.trim()).join("cmeel.prefix/share/example-robot-data/robots");
+    d.is_dir().then_some(d)
+}
+
+#[test]
+fn analytic_on_embedded_and_example_robot_data_ur_urdfs() {
+    let ur5 = armkit::models::load("ur5").unwrap();
+    check_analytic(&ur5, Geometry::ThreeParallel, 200, true);
+    let Some(dir) = erd_robots() else {
+        eprintln!("example-robot-data not installed: URDF part skipped");
+        return;
+    };
+    for name in ["ur3_robot", "ur5_robot", "ur10_robot"] {
+        let text = std::fs::read_to_string(dir.join(format!("ur_description/urdf/{name}.urdf"))).unwrap();
+        let mut model = armkit::io::urdf::parse_urdf(&text).unwrap().build_chain(None, Some("tool0")).unwrap();
+        model.set_end_effector("tool0").unwrap();
+        check_analytic(&model, Geometry::ThreeParallel, 100, true);
+        // and the numerical solver reaches each closed-form branch's pose from a nearby seed
+        let frame = model.end_effector;
+        let solver = AnalyticIk::new(&model, frame).unwrap();
+        let mut ws = IkWorkspace::new(&model);
+        let mut rng = SplitMix64::new(31);
+        let target = fk(&model, &ik_common::random_q(&model, &mut rng), frame);
+        for b in solver.solve(&target).unwrap().iter().step_by(17) {
+            let seed: Vec<f64> = (0..6).map(|k| (b[k] + 0.02).clamp(model.lower[k], model.upper[k])).collect();
+            let o = IkOptions { max_restarts: 0, position_tolerance: 1e-11, rotation_tolerance: 1e-11, ..opts() };
+            let r = ik::solve(&model, &mut ws, &target, frame, Some(&seed), &o).unwrap();
+            assert!(r.success && r.q.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5), "{name}: {:?} vs {b:?}", r.q);
+        }
+    }
+}

@@ -1,0 +1,451 @@
+//! Inverse kinematics, redundancy, singularity analysis and statics methods of `armkit.Robot`.
+
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+
+use armkit::algo::{self, redundancy, singularity};
+use armkit::ik::{self, analytic::AnalyticIk, IkMode, IkOptions, IkWorkspace};
+use armkit::math::{DMat, Real, Vec6};
+use armkit::spatial::{Force, Se3};
+
+use crate::convert;
+use crate::errors::{shape_err, value_err, IntoPyResult};
+use crate::robot::{reference_arg, Robot};
+
+/// The outcome of `Robot.ik`: `q` (nq,) within limits, `success`, `iterations`, `restarts`,
+/// `position_error` (m) and `rotation_error` (rad) of the masked task axes at `q`.
+#[pyclass(module = "armkit", name = "IkResult", get_all, frozen)]
+pub struct PyIkResult {
+    /// The configuration found, `(nq,)` (the best one when `success` is False).
+    q: Py<PyArrayDyn<f64>>,
+    /// True when both tolerances are met.
+    success: bool,
+    /// Solver iterations, all runs together.
+    iterations: usize,
+    /// Random restarts used.
+    restarts: usize,
+    /// Norm of the masked position error, m.
+    position_error: f64,
+    /// Norm of the masked rotation error, rad.
+    rotation_error: f64,
+}
+
+#[pymethods]
+impl PyIkResult {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!(
+            "IkResult(success={}, q={}, iterations={}, restarts={}, position_error={:.3e}, rotation_error={:.3e})",
+            if self.success { "True" } else { "False" },
+            self.q.bind(py).repr().map(|r| r.to_string()).unwrap_or_default(),
+            self.iterations,
+            self.restarts,
+            self.position_error,
+            self.rotation_error
+        )
+    }
+
+    fn __bool__(&self) -> bool {
+        self.success
+    }
+}
+
+/// Builds the core options from the keyword arguments shared by `ik`, `ik_batch` and `ik_all`.
+#[allow(clippy::too_many_arguments)]
+fn options(
+    mode: &str,
+    position_tolerance: f64,
+    rotation_tolerance: f64,
+    max_time: f64,
+    max_restarts: usize,
+    max_iterations: usize,
+    rng_seed: u64,
+    weights: Option<Vec<f64>>,
+    error_frame: &str,
+) -> PyResult<IkOptions> {
+    let mode: IkMode = mode.parse().py()?;
+    let error_frame = match error_frame {
+        "world" => ik::ErrorFrame::World,
+        "local" => ik::ErrorFrame::Local,
+        _ => return Err(value_err(format!("error_frame: '{error_frame}': expected 'world' or 'local'"))),
+    };
+    if !(max_time.is_finite() && max_time > 0.0) {
+        return Err(value_err("max_time must be a positive number of seconds"));
+    }
+    let weights = match weights {
+        None => [1.0; 6],
+        Some(w) => <[f64; 6]>::try_from(w.as_slice())
+            .map_err(|_| shape_err(format!("weights: expected 6 values, got {}", w.len())))?,
+    };
+    Ok(IkOptions {
+        mode,
+        weights,
+        error_frame,
+        position_tolerance,
+        rotation_tolerance,
+        max_time: std::time::Duration::from_secs_f64(max_time),
+        max_iterations,
+        max_restarts,
+        rng_seed,
+        ..IkOptions::default()
+    })
+}
+
+fn target_arg(target: &Bound<'_, PyAny>) -> PyResult<Se3> {
+    let t = convert::batch(target, "target", &[4, 4])?;
+    if t.batched {
+        return Err(shape_err("target: expected one (4, 4) transform (use ik_batch for a batch)"));
+    }
+    convert::read_se3(t.as_slice()).py()
+}
+
+fn matrix_to_py<'py>(py: Python<'py>, m: &DMat) -> Bound<'py, PyArrayDyn<f64>> {
+    let out = convert::output(py, None, &[m.nrows(), m.ncols()]);
+    // SAFETY: fresh array.
+    let buf = unsafe { convert::output_slice(&out) };
+    for r in 0..m.nrows() {
+        for c in 0..m.ncols() {
+            buf[r * m.ncols() + c] = m[(r, c)];
+        }
+    }
+    out
+}
+
+fn vec6_arg(x: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec6> {
+    let b = convert::batch(x, what, &[6])?;
+    if b.batched {
+        return Err(shape_err(format!("{what}: expected shape (6,)")));
+    }
+    Ok(Vec6::from_column_slice(b.as_slice()))
+}
+
+impl Robot {
+    fn single_q(&self, q: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+        let b = self.joint_input(q, what)?;
+        if b.batched {
+            return Err(shape_err(format!("{what}: expected shape ({},)", self.model().nq)));
+        }
+        Ok(b.as_slice().to_vec())
+    }
+}
+
+#[pymethods]
+impl Robot {
+    /// ik(target, frame=None, seed=None, *, mode="pose", position_tolerance=1e-6, rotation_tolerance=1e-6,
+    ///    max_time=0.005, max_restarts=1000, max_iterations=100000, rng_seed=0, weights=None,
+    ///    error_frame="world") -> IkResult
+    ///
+    /// Numerical inverse kinematics of `frame` (default: the end effector) for `target`, a (4, 4)
+    /// `world_from_frame` transform: projected Levenberg-Marquardt within the joint limits, from `seed`
+    /// (nq,) (default: mid-limits), then random restarts (deterministic for `rng_seed`) within
+    /// `max_time` seconds. `mode`: "pose", "position" or "orientation"; `weights`: 6 per-axis weights
+    /// `[x, y, z, rx, ry, rz]` in `error_frame` axes ("world" or "local"), 0 masks an axis. The returned
+    /// `q` is always within the limits; an unreachable target gives `success=False`.
+    #[pyo3(signature = (target, frame=None, seed=None, *, mode="pose", position_tolerance=1e-6,
+        rotation_tolerance=1e-6, max_time=0.005, max_restarts=1000, max_iterations=100000, rng_seed=0,
+        weights=None, error_frame="world"))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        seed: Option<&Bound<'py, PyAny>>,
+        mode: &str,
+        position_tolerance: f64,
+        rotation_tolerance: f64,
+        max_time: f64,
+        max_restarts: usize,
+        max_iterations: usize,
+        rng_seed: u64,
+        weights: Option<Vec<f64>>,
+        error_frame: &str,
+    ) -> PyResult<PyIkResult> {
+        let f = self.frame_arg(frame)?;
+        let x = target_arg(target)?;
+        let seed = seed.map(|s| self.single_q(s, "seed")).transpose()?;
+        let o = options(
+            mode,
+            position_tolerance,
+            rotation_tolerance,
+            max_time,
+            max_restarts,
+            max_iterations,
+            rng_seed,
+            weights,
+            error_frame,
+        )?;
+        let model = self.model_arc();
+        let r = py.detach(|| {
+            let mut ws = IkWorkspace::new(&model);
+            ik::solve(&model, &mut ws, &x, f, seed.as_deref(), &o)
+        });
+        let r = r.py()?;
+        Ok(PyIkResult {
+            q: convert::vector_to_py(py, &r.q).unbind(),
+            success: r.success,
+            iterations: r.iterations,
+            restarts: r.restarts,
+            position_error: r.position_error,
+            rotation_error: r.rotation_error,
+        })
+    }
+
+    /// ik_batch(targets, seeds=None, frame=None, *, <the options of ik>) -> dict
+    ///
+    /// `ik` for every transform of `targets` (n, 4, 4), in parallel with the GIL released; `seeds` is
+    /// (nq,) (shared) or (n, nq). Returns a dict of arrays: `q` (n, nq), `success` (n,) bool,
+    /// `iterations` (n,), `restarts` (n,), `position_error` (n,), `rotation_error` (n,). Target `i` uses
+    /// `rng_seed + i`, so the result does not depend on the thread count.
+    #[pyo3(signature = (targets, seeds=None, frame=None, *, mode="pose", position_tolerance=1e-6,
+        rotation_tolerance=1e-6, max_time=0.005, max_restarts=1000, max_iterations=100000, rng_seed=0,
+        weights=None, error_frame="world"))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik_batch<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        seeds: Option<&Bound<'py, PyAny>>,
+        frame: Option<&Bound<'py, PyAny>>,
+        mode: &str,
+        position_tolerance: f64,
+        rotation_tolerance: f64,
+        max_time: f64,
+        max_restarts: usize,
+        max_iterations: usize,
+        rng_seed: u64,
+        weights: Option<Vec<f64>>,
+        error_frame: &str,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let f = self.frame_arg(frame)?;
+        let nq = self.model().nq;
+        let t = convert::batch(targets, "targets", &[4, 4])?;
+        let n = t.n;
+        let xs: Vec<Se3> = (0..n).map(|i| convert::read_se3(t.item(i))).collect::<armkit::Result<_>>().py()?;
+        let seeds = match seeds {
+            None => None,
+            Some(s) => {
+                let b = self.joint_input(s, "seeds")?;
+                if b.batched && b.n != n {
+                    return Err(shape_err(format!("seeds: {} items for {n} targets", b.n)));
+                }
+                Some((b.as_slice().to_vec(), b.batched))
+            }
+        };
+        let o = options(
+            mode,
+            position_tolerance,
+            rotation_tolerance,
+            max_time,
+            max_restarts,
+            max_iterations,
+            rng_seed,
+            weights,
+            error_frame,
+        )?;
+        let model = self.model_arc();
+        let mut q_out = vec![0.0; n * nq];
+        let mut stats: Vec<Option<ik::IkStats>> = vec![None; n];
+        let result: armkit::Result<()> = py.detach(|| {
+            let chunk = n.div_ceil(rayon::current_num_threads() * 4).max(1);
+            q_out.par_chunks_mut(chunk * nq).zip(stats.par_chunks_mut(chunk)).enumerate().try_for_each(
+                |(c, (qs, st))| {
+                    let mut ws = IkWorkspace::new(&model);
+                    for (j, s) in st.iter_mut().enumerate() {
+                        let i = c * chunk + j;
+                        let seed =
+                            seeds.as_ref().map(|(v, batched)| if *batched { &v[i * nq..(i + 1) * nq] } else { &v[..] });
+                        let oi = IkOptions { rng_seed: o.rng_seed.wrapping_add(i as u64), ..o.clone() };
+                        *s = Some(ik::solve_in_place(&model, &mut ws, &xs[i], f, seed, &oi)?);
+                        qs[j * nq..(j + 1) * nq].copy_from_slice(ws.solution());
+                    }
+                    Ok(())
+                },
+            )
+        });
+        result.py()?;
+        let stats: Vec<ik::IkStats> = stats.into_iter().map(|s| s.expect("every item solved")).collect();
+        let d = PyDict::new(py);
+        let q = PyArray1::from_vec(py, q_out).reshape([n, nq])?;
+        d.set_item("q", q)?;
+        d.set_item("success", PyArray1::from_iter(py, stats.iter().map(|s| s.success)))?;
+        d.set_item("iterations", PyArray1::from_iter(py, stats.iter().map(|s| s.iterations as i64)))?;
+        d.set_item("restarts", PyArray1::from_iter(py, stats.iter().map(|s| s.restarts as i64)))?;
+        d.set_item("position_error", PyArray1::from_iter(py, stats.iter().map(|s| s.position_error)))?;
+        d.set_item("rotation_error", PyArray1::from_iter(py, stats.iter().map(|s| s.rotation_error)))?;
+        Ok(d)
+    }
+
+    /// ik_all(target, frame=None, *, attempts=200, cluster_tolerance=1e-3, position_tolerance=1e-6,
+    ///        rotation_tolerance=1e-6, rng_seed=0) -> (k, nq)
+    ///
+    /// Every distinct solution within limits found by `attempts` solves from random seeds, clustered by
+    /// joint-space distance (revolute differences wrapped, so `q` and `q + 2 pi` are one solution).
+    #[pyo3(signature = (target, frame=None, *, attempts=200, cluster_tolerance=1e-3, position_tolerance=1e-6,
+        rotation_tolerance=1e-6, rng_seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik_all<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        attempts: usize,
+        cluster_tolerance: f64,
+        position_tolerance: f64,
+        rotation_tolerance: f64,
+        rng_seed: u64,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let x = target_arg(target)?;
+        let o = IkOptions {
+            position_tolerance,
+            rotation_tolerance,
+            rng_seed,
+            max_time: std::time::Duration::from_secs(3600),
+            ..IkOptions::default()
+        };
+        let model = self.model_arc();
+        let sols = py
+            .detach(|| {
+                let mut ws = IkWorkspace::new(&model);
+                ik::solve_all(&model, &mut ws, &x, f, &o, attempts, cluster_tolerance)
+            })
+            .py()?;
+        let m = DMat::from_fn(sols.len(), model.nq, |r, c| sols[r][c]);
+        Ok(matrix_to_py(py, &m))
+    }
+
+    /// ik_analytic(target, frame=None, *, copies=True) -> (k, 6)
+    ///
+    /// Closed-form IK for a 6R arm whose geometry is detected from the model: axes 2, 3, 4 parallel (the
+    /// UR family) or a spherical wrist with axes 2, 3 parallel (PUMA, KUKA KR). `copies=True`: every
+    /// solution within limits, with each `+-2 pi` copy the limits admit; `copies=False`: the (up to 8)
+    /// branches wrapped to (-pi, pi], not filtered by limits. Raises ArmkitError for another geometry.
+    #[pyo3(signature = (target, frame=None, *, copies=true))]
+    fn ik_analytic<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        copies: bool,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let x = target_arg(target)?;
+        let solver = AnalyticIk::new(self.model(), f).py()?;
+        let sols: Vec<Vec<Real>> =
+            if copies { solver.solve(&x).py()? } else { solver.branches(&x).iter().map(|b| b.to_vec()).collect() };
+        let m = DMat::from_fn(sols.len(), 6, |r, c| sols[r][c]);
+        Ok(matrix_to_py(py, &m))
+    }
+
+    /// diff_ik(q, v, frame=None, reference="world", *, damping=0.0, weights=None, qd0=None) -> (nq,)
+    ///
+    /// `qd = J# v + (I - J+ J) qd0`: the joint velocity for the frame twist `v` (6,) `[linear; angular]`
+    /// in `reference`, with the damped (`damping` = lambda) pseudo-inverse weighted by the joint weights
+    /// `weights` (nq,) and the exact null-space projection of the secondary joint velocity `qd0` (nq,).
+    #[pyo3(signature = (q, v, frame=None, reference="world", *, damping=0.0, weights=None, qd0=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn diff_ik<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+        damping: f64,
+        weights: Option<&Bound<'py, PyAny>>,
+        qd0: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.single_q(q, "q")?;
+        let v = vec6_arg(v, "v")?;
+        let w = weights.map(|w| self.single_q(w, "weights")).transpose()?;
+        let z = qd0.map(|z| self.single_q(z, "qd0")).transpose()?;
+        let qd = self
+            .with_data(|d| redundancy::diff_ik(self.model(), d, &q, &v, f, r, damping, w.as_deref(), z.as_deref()))
+            .py()?;
+        Ok(convert::vector_to_py(py, qd.as_slice()))
+    }
+
+    /// singular_values(q, frame=None, reference="world") -> (min(6, nq),)
+    ///
+    /// Singular values of the 6 x nq frame Jacobian, in decreasing order (rows mix m/s and rad/s).
+    #[pyo3(signature = (q, frame=None, reference="world"))]
+    fn singular_values<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.single_q(q, "q")?;
+        let s = self.with_data(|d| singularity::singular_values(self.model(), d, &q, f, r));
+        Ok(convert::vector_to_py(py, s.as_slice()))
+    }
+
+    /// manipulability(q, frame=None) -> float
+    ///
+    /// Yoshikawa's manipulability `sqrt(det(J J^T))` of the frame Jacobian.
+    #[pyo3(signature = (q, frame=None))]
+    fn manipulability(&self, q: &Bound<'_, PyAny>, frame: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
+        let f = self.frame_arg(frame)?;
+        let q = self.single_q(q, "q")?;
+        Ok(self.with_data(|d| singularity::manipulability(self.model(), d, &q, f)))
+    }
+
+    /// singular_directions(q, frame=None, reference="world", tol=1e-6) -> (task (6, k), joint (nq, l))
+    ///
+    /// Lost task directions (unit columns `u` with `|J^T u| <= tol`) and null-space joint motions (unit
+    /// columns `v` with `|J v| <= tol`).
+    #[pyo3(signature = (q, frame=None, reference="world", tol=1e-6))]
+    #[allow(clippy::type_complexity)]
+    fn singular_directions<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+        tol: f64,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.single_q(q, "q")?;
+        let d = self.with_data(|d| singularity::singular_directions(self.model(), d, &q, f, r, tol));
+        Ok((matrix_to_py(py, &d.task), matrix_to_py(py, &d.joint)))
+    }
+
+    /// is_singular(q, frame=None, tol=1e-6) -> bool
+    ///
+    /// True when the frame Jacobian has a singular value below `tol` (rank < min(6, nq)).
+    #[pyo3(signature = (q, frame=None, tol=1e-6))]
+    fn is_singular(&self, q: &Bound<'_, PyAny>, frame: Option<&Bound<'_, PyAny>>, tol: f64) -> PyResult<bool> {
+        let f = self.frame_arg(frame)?;
+        let q = self.single_q(q, "q")?;
+        Ok(self.with_data(|d| singularity::is_singular(self.model(), d, &q, f, tol)))
+    }
+
+    /// joint_torques_from_wrench(q, wrench, frame=None, reference="world") -> (nq,)
+    ///
+    /// `tau = J^T F` for the wrench `F = [f; n]` (6,) applied at `frame`, expressed like the Jacobian's
+    /// twists in `reference` ("world": force and moment about the frame origin in world axes).
+    #[pyo3(signature = (q, wrench, frame=None, reference="world"))]
+    fn joint_torques_from_wrench<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        wrench: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.single_q(q, "q")?;
+        let w = Force::from_vec(&vec6_arg(wrench, "wrench")?);
+        let tau = self.with_data(|d| algo::joint_torques_from_wrench(self.model(), d, &q, &w, f, r)).py()?;
+        Ok(convert::vector_to_py(py, &tau))
+    }
+}

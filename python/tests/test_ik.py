@@ -1,0 +1,150 @@
+"""The Python contract of inverse kinematics, redundancy, singularity analysis and statics: shapes,
+dtypes, errors, limits, determinism, batching, and identities checked against `fk` and `jacobian`."""
+
+import numpy as np
+import pytest
+
+import armkit
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return armkit.models.load("panda")
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    return armkit.models.load("ur5")
+
+
+def rot_err(a, b):
+    c = np.clip((np.trace(a[:3, :3].T @ b[:3, :3]) - 1) / 2, -1, 1)
+    return np.arccos(c)
+
+
+def within(robot, q):
+    return np.all(q >= robot.lower) and np.all(q <= robot.upper)
+
+
+def test_ik_reaches_random_targets(panda):
+    qs = panda.random_configurations(20, seed=1)
+    for i, q in enumerate(qs):
+        target = panda.fk(q)
+        r = panda.ik(target, rng_seed=i, max_time=1.0)
+        assert r.success and bool(r)
+        assert r.q.shape == (panda.nq,) and r.q.dtype == np.float64
+        assert within(panda, r.q)
+        x = panda.fk(r.q)
+        assert np.linalg.norm(x[:3, 3] - target[:3, 3]) <= 1e-6 and rot_err(x, target) <= 1e-6
+        assert r.position_error <= 1e-6 and r.rotation_error <= 1e-6
+        assert isinstance(r.iterations, int) and isinstance(r.restarts, int)
+    assert "IkResult(success=True" in repr(r)
+
+
+def test_ik_modes_and_weights(panda):
+    target = panda.fk(panda.random_configurations(1, seed=3)[0])
+    r = panda.ik(target, mode="position", max_time=1.0)
+    assert r.success and np.linalg.norm(panda.fk(r.q)[:3, 3] - target[:3, 3]) <= 1e-6
+    r = panda.ik(target, mode="orientation", max_time=1.0)
+    assert r.success and rot_err(panda.fk(r.q), target) <= 1e-6
+    r = panda.ik(target, weights=[1, 1, 1, 1, 1, 0], error_frame="local", max_time=1.0)
+    x = panda.fk(r.q)
+    assert r.success and np.allclose(x[:3, 2], target[:3, 2], atol=1e-5)
+
+
+def test_ik_unreachable_and_deterministic(panda):
+    far = np.eye(4)
+    far[0, 3] = 3.0
+    a = panda.ik(far, max_time=10.0, max_iterations=300, rng_seed=5)
+    b = panda.ik(far, max_time=10.0, max_iterations=300, rng_seed=5)
+    assert not a.success and within(panda, a.q)
+    np.testing.assert_array_equal(a.q, b.q)
+
+
+def test_ik_bad_input(panda):
+    good = panda.fk(panda.neutral())
+    with pytest.raises(armkit.ShapeError):
+        panda.ik(good, seed=np.zeros(3))
+    with pytest.raises(armkit.ArmkitError):
+        q = panda.neutral().copy()
+        q[3] = 1.0
+        panda.ik(good, seed=q)
+    bad = good.copy()
+    bad[0, 3] = np.nan
+    with pytest.raises(armkit.ShapeError):
+        panda.ik(bad)
+    with pytest.raises(armkit.UnknownNameError):
+        panda.ik(good, frame="no_such_frame")
+    with pytest.raises(ValueError):
+        panda.ik(good, mode="sideways")
+    with pytest.raises(armkit.ShapeError):
+        panda.ik(good, weights=[1, 1, 1])
+
+
+def test_ik_batch_matches_single(panda):
+    qs = panda.random_configurations(16, seed=7)
+    targets = panda.fk(qs)
+    out = panda.ik_batch(targets, max_time=1.0, rng_seed=10)
+    assert out["q"].shape == (16, panda.nq) and out["success"].dtype == np.bool_
+    assert out["success"].all()
+    for i in range(16):
+        r = panda.ik(targets[i], max_time=1.0, rng_seed=10 + i)
+        np.testing.assert_allclose(out["q"][i], r.q, atol=1e-12)
+    # shared and per-target seeds
+    seed = panda.neutral()
+    out2 = panda.ik_batch(targets, seeds=seed, max_time=1.0)
+    out3 = panda.ik_batch(targets, seeds=np.tile(seed, (16, 1)), max_time=1.0)
+    np.testing.assert_array_equal(out2["q"], out3["q"])
+    with pytest.raises(armkit.ShapeError):
+        panda.ik_batch(targets, seeds=np.tile(seed, (3, 1)))
+
+
+def test_ik_analytic_and_ik_all_on_ur5(ur5):
+    q = np.array([0.3, -1.1, 1.4, -0.6, 1.2, 0.4])
+    target = ur5.fk(q)
+    branches = ur5.ik_analytic(target, copies=False)
+    assert branches.shape == (8, 6)
+    for b in branches:
+        x = ur5.fk(b)
+        assert np.allclose(x, target, atol=1e-9)
+    assert ur5.ik_analytic(target).shape == (8 * 64, 6)
+    all_ = ur5.ik_all(target, attempts=300, rng_seed=1)
+    assert all_.shape == (8, 6)
+    wrap = lambda a: (a + np.pi) % (2 * np.pi) - np.pi
+    for b in branches:
+        assert min(np.abs(wrap(s - b)).max() for s in all_) < 1e-3
+    with pytest.raises(armkit.ArmkitError):
+        armkit.models.load("panda").ik_analytic(np.eye(4))
+
+
+def test_diff_ik_nullspace(panda):
+    q = panda.random_configurations(1, seed=2)[0]
+    v = np.array([0.1, -0.2, 0.05, 0.3, 0.0, -0.1])
+    j = panda.jacobian(q)
+    qd = panda.diff_ik(q, v)
+    np.testing.assert_allclose(j @ qd, v, atol=1e-10)
+    qd0 = np.linspace(-1, 1, panda.nq)
+    qd2 = panda.diff_ik(q, v, damping=0.01, weights=np.full(panda.nq, 2.0), qd0=qd0)
+    qd1 = panda.diff_ik(q, v, damping=0.01, weights=np.full(panda.nq, 2.0))
+    np.testing.assert_allclose(j @ (qd2 - qd1), 0, atol=1e-10)
+
+
+def test_singularity_and_statics(ur5):
+    q = np.array([0.4, -0.9, 0.0, -1.1, 0.8, 0.3])  # elbow outstretched
+    s = ur5.singular_values(q)
+    assert s.shape == (6,) and np.all(np.diff(s) <= 0) and s[-1] < 1e-9
+    assert ur5.is_singular(q) and not ur5.is_singular(np.array([0.4, -0.9, 1.0, -1.1, 0.8, 0.3]))
+    assert ur5.manipulability(q) < 1e-9
+    task, joint = ur5.singular_directions(q, tol=1e-9)
+    assert task.shape == (6, 1) and joint.shape == (6, 1)
+    j = ur5.jacobian(q)
+    np.testing.assert_allclose(j @ joint[:, 0], 0, atol=1e-9)
+    tau = ur5.joint_torques_from_wrench(q, task[:, 0])
+    np.testing.assert_allclose(tau, 0, atol=1e-9)
+    w = np.array([1.0, -2.0, 3.0, 0.1, 0.2, -0.3])
+    np.testing.assert_allclose(ur5.joint_torques_from_wrench(q, w), j.T @ w, atol=1e-12)
+    np.testing.assert_allclose(
+        ur5.joint_torques_from_wrench(q, w, reference="local"), ur5.jacobian(q, reference="local").T @ w, atol=1e-12
+    )
+    with pytest.raises(armkit.ShapeError):
+        ur5.joint_torques_from_wrench(q, w[:5])
