@@ -232,7 +232,7 @@ fn panda_collinear_axes_singularity() {
     let model = ik_common::panda();
     let frame = model.end_effector;
     let mut data = Data::new(&model);
-    let q = [0.0, 0.0, 0.0, 0.0, 0.0, 1.5707963267948966, 0.0];
+    let q = [0.0, 0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0];
     assert!(sing::is_singular(&model, &mut data, &q, frame, 1e-9));
     let ns = sing::null_space(&model, &mut data, &q, frame, 1e-9);
     assert_eq!(ns.ncols(), 2);

@@ -36,7 +36,7 @@ pub fn solve_all(
     attempts: usize,
     cluster_tolerance: Real,
 ) -> Result<Vec<Vec<Real>>> {
-    let mut rng = SplitMix64::new(opts.rng_seed ^ 0x5EED_0F_A11);
+    let mut rng = SplitMix64::new(opts.rng_seed ^ 0x5EED_0FA1);
     let one =
         IkOptions { max_restarts: 0, iterations_per_restart: opts.iterations_per_restart.max(50), ..opts.clone() };
     let mut seed = vec![0.0; model.nq];
