@@ -101,7 +101,7 @@ impl Default for IkOptions {
             max_time: Duration::from_millis(5),
             max_iterations: 100_000,
             max_restarts: 1000,
-            iterations_per_restart: 20,
+            iterations_per_restart: 14,
             rng_seed: 0,
             initial_damping: 1e-1,
         }

@@ -206,6 +206,49 @@ fn masked_errors(e: &Vec6, weights: &[Real; 6]) -> (Real, Real) {
     (p.norm(), r.norm())
 }
 
+/// Solves `M y = b` for a symmetric positive-definite 6x6 `M` of which only the lower triangle is read
+/// (and overwritten by its Cholesky factor `L`, `M = L L^T`). `None` when `M` is not positive definite.
+#[inline]
+fn cholesky_solve6(m: &mut Mat6, b: &Vec6) -> Option<Vec6> {
+    let mut inv_diag = [0.0; 6];
+    for j in 0..6 {
+        // L_jj = sqrt(M_jj - sum_k L_jk^2), L_ij = (M_ij - sum_k L_ik L_jk) / L_jj
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= m[(j, k)] * m[(j, k)];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        let inv = 1.0 / d.sqrt();
+        inv_diag[j] = inv;
+        for i in j + 1..6 {
+            let mut x = m[(i, j)];
+            for k in 0..j {
+                x -= m[(i, k)] * m[(j, k)];
+            }
+            m[(i, j)] = x * inv;
+        }
+    }
+    // L z = b, then L^T y = z
+    let mut y = *b;
+    for i in 0..6 {
+        let mut x = y[i];
+        for k in 0..i {
+            x -= m[(i, k)] * y[k];
+        }
+        y[i] = x * inv_diag[i];
+    }
+    for i in (0..6).rev() {
+        let mut x = y[i];
+        for k in i + 1..6 {
+            x -= m[(k, i)] * y[k];
+        }
+        y[i] = x * inv_diag[i];
+    }
+    Some(y)
+}
+
 /// FK at `q`, then the weighted error into `ws.err` and its squared norm.
 #[inline]
 fn evaluate(
@@ -298,13 +341,8 @@ fn run(
                     rhs -= c * ws.dq[k];
                 }
             }
-            for j in 0..6 {
-                for i in j + 1..6 {
-                    m[(j, i)] = m[(i, j)];
-                }
-            }
-            let y = match nalgebra::Cholesky::new(m) {
-                Some(ch) => ch.solve(&rhs),
+            let y = match cholesky_solve6(&mut m, &rhs) {
+                Some(y) => y,
                 None => return (false, cost, it),
             };
             let mut clamped = false;
