@@ -98,18 +98,30 @@ def main():
             viol += not (np.all(q >= lo - 1e-12) and np.all(q <= hi + 1e-12))
         stats("Pinocchio CLIK loop (Python)", times, ok, viol, n)
         if rtb is not None:
-            bot = rtb.Robot.URDF(path) if hasattr(rtb.Robot, "URDF") else None
-            if bot is not None:
-                times, ok, viol = [], 0, 0
-                for i in range(n):
-                    t0 = time.perf_counter()
-                    sol = bot.ik_LM(targets[i], q0=seed, tol=1e-10, joint_limits=True, end=robot.end_effector)
-                    times.append(time.perf_counter() - t0)
-                    ok += bool(sol[1])
-                    viol += not (np.all(sol[0] >= lo) and np.all(sol[0] <= hi))
-                stats("Robotics Toolbox ik_LM (C++)", times, ok, viol, n)
+            rtb_compare(rtb, name, n)
         else:
             print("  (roboticstoolbox-python not importable: ik_LM not compared)")
+
+
+def rtb_compare(rtb, name, n):
+    """ik_LM on the Toolbox's own model of the same arm (its Panda, its DH UR5 as an ETS), on targets
+    from its own FK of random configurations within its limits, from its mid-limit seed. The residual
+    tolerance E = e^T e / 2 = 5e-11 matches |e| = 1e-5."""
+    bot = rtb.models.Panda() if name == "panda" else rtb.models.DH.UR5().ets()
+    lo, hi = bot.qlim[0], bot.qlim[1]
+    rng = np.random.default_rng(42)
+    qs = rng.uniform(lo, hi, size=(n, bot.n))
+    seed = 0.5 * (lo + hi)
+    times, ok, viol = [], 0, 0
+    for q in qs:
+        T = bot.fkine(q)
+        T = T.A if hasattr(T, "A") else np.asarray(T)
+        t0 = time.perf_counter()
+        sol = bot.ik_LM(T, q0=seed, tol=5e-11, joint_limits=True)
+        times.append(time.perf_counter() - t0)
+        ok += bool(sol.success)
+        viol += not (np.all(sol.q >= lo - 1e-12) and np.all(sol.q <= hi + 1e-12))
+    stats("Robotics Toolbox ik_LM (C++, own model)", times, ok, viol, n)
 
 
 if __name__ == "__main__":
