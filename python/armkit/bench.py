@@ -10,9 +10,11 @@ For each case it prints medians of:
 - a batch of 10,000 configurations: armkit's batched call against the fastest Pinocchio path (a Python
   loop over the configurations);
 - native per-call figures, when JSON files are present: armkit's (``$ARMKIT_NATIVE_JSON``, default
-  ``bench-results/armkit-native.json``, or criterion's ``target/criterion/**/new/estimates.json``) and
-  Pinocchio's C++ figures (``$PINOCCHIO_NATIVE_JSON``, default ``bench-results/pinocchio-native.json``, as
-  written by ``shared/bench/pinocchio-native/run.sh``).
+  ``bench-results/armkit-native.json``, or the medians of the core's criterion benches named ``ROBOT/ALGO``
+  found under ``target/criterion/``, e.g. after
+  ``cargo bench -p armkit --bench kinematics -- --warm-up-time 1 --measurement-time 2``) and
+  Pinocchio's C++ figures (``$PINOCCHIO_NATIVE_JSON``, a glob, default ``bench-results/pinocchio-native*.json``,
+  as written by ``OUT=bench-results/pinocchio-native-ROBOT.json bash shared/bench/pinocchio-native/run.sh``).
 
 Both JSON files use the layout ``{"robots": {ROBOT: {"algos": {ALGO: {"median_us": x}}}}}``.
 
@@ -59,7 +61,8 @@ class Case:
     ``armkit_stmt``/``pin_stmt`` are timeit statements run on one configuration with the names in ``env``
     (``q``, ``qd``, ``qdd`` are bound to the first configuration); ``armkit_batch``/``pin_batch`` take the
     whole ``(BATCH, nq)`` arrays. ``native`` names the algorithm in the native JSON files:
-    ``(armkit key, pinocchio key)``.
+    ``(armkit key or tuple of candidate keys, pinocchio key)``; armkit's criterion benches name them
+    ``ROBOT/ALGO`` (e.g. ``panda/fk_frames``).
     """
 
     arm: str
@@ -132,12 +135,12 @@ def kin_cases(ctx):
 
         cases.append(Case(arm.name, "fk + all frames", "r.fk_all(q)", "fk(m, d, q); upd(m, d)", env,
                           armkit_batch=r.fk_all, pin_batch=pin_fk_loop,
-                          native=("fk_all", "fk+updateFramePlacements")))
+                          native=(("fk_all", "fk_frames"), "fk+updateFramePlacements")))
         cases.append(Case(arm.name, "fk, one frame", "r.fk(q)", None, env, armkit_batch=r.fk,
-                          native=("fk", None)))
+                          native=(("fk", "fk_frame"), None)))
         cases.append(Case(arm.name, "jacobian (world / LWA)", "r.jacobian(q)", "jac(m, d, q, fid, lwa)", env,
                           armkit_batch=r.jacobian, pin_batch=pin_jac_loop,
-                          native=("jacobian", "computeFrameJacobian")))
+                          native=(("jacobian", "frame_jacobian"), "computeFrameJacobian")))
     return cases
 
 
@@ -177,31 +180,36 @@ def batch_ms(fn, x, repeat):
 def load_native():
     """({robot: {algo: us}} for armkit, the same for Pinocchio C++), from whatever JSON is present."""
 
-    def read(path):
-        try:
-            with open(path) as f:
-                js = json.load(f)
-        except (OSError, ValueError):
-            return {}
-        return {
-            rob: {algo: v["median_us"] for algo, v in body.get("algos", {}).items() if "median_us" in v}
-            for rob, body in js.get("robots", {}).items()
-        }
+    def read(pattern):
+        """Merges every JSON file matching `pattern` (one robot per file is fine)."""
+        out = {}
+        for path in sorted(glob.glob(pattern)):
+            try:
+                with open(path) as f:
+                    js = json.load(f)
+            except (OSError, ValueError):
+                continue
+            for rob, body in js.get("robots", {}).items():
+                algos = {a: v["median_us"] for a, v in body.get("algos", {}).items() if "median_us" in v}
+                out.setdefault(rob, {}).update(algos)
+        return out
 
     ak = read(os.environ.get("ARMKIT_NATIVE_JSON", "bench-results/armkit-native.json"))
     if not ak:
-        # criterion's own output: target/criterion/GROUP/FUNCTION/new/estimates.json, GROUP = ROBOT or ALGO
-        for est in glob.glob("target/criterion/*/*/new/estimates.json"):
-            parts = est.split(os.sep)
-            group, func = parts[-4], parts[-3]
+        # criterion's own output: target/criterion/DIR/new/{benchmark,estimates}.json, full_id ROBOT/ALGO
+        for bench_json in glob.glob(os.path.join("target", "criterion", "**", "new", "benchmark.json"),
+                                    recursive=True):
             try:
-                with open(est) as f:
+                with open(bench_json) as f:
+                    full_id = json.load(f)["full_id"]
+                with open(os.path.join(os.path.dirname(bench_json), "estimates.json")) as f:
                     ns = json.load(f)["median"]["point_estimate"]
             except (OSError, ValueError, KeyError):
                 continue
-            ak.setdefault(group, {})[func] = ns * 1e-3
-            ak.setdefault(func, {})[group] = ns * 1e-3
-    pn = read(os.environ.get("PINOCCHIO_NATIVE_JSON", "bench-results/pinocchio-native.json"))
+            robot, _, algo = full_id.partition("/")
+            if algo:
+                ak.setdefault(robot, {})[algo] = ns * 1e-3
+    pn = read(os.environ.get("PINOCCHIO_NATIVE_JSON", "bench-results/pinocchio-native*.json"))
     return ak, pn
 
 
@@ -234,7 +242,8 @@ def run(sections, repeat=7, out=sys.stdout):
             pn = per_call_us(c.pin_stmt, c.env, repeat) if c.pin_stmt else None
             akb = batch_ms(c.armkit_batch, arm.q, repeat) if c.armkit_batch else None
             pnb = batch_ms(c.pin_batch, arm.q, max(3, repeat // 2)) if c.pin_batch else None
-            nak = native_ak.get(c.arm, {}).get(c.native[0]) if c.native[0] else None
+            keys = (c.native[0],) if isinstance(c.native[0], str) else (c.native[0] or ())
+            nak = next((native_ak[c.arm][k] for k in keys if k in native_ak.get(c.arm, {})), None)
             npn = native_pin.get(c.arm, {}).get(c.native[1]) if c.native[1] else None
             w(f"  {c.arm:6} {c.what:24} {fmt(ak, 'us'):>12} {fmt(pn, 'us'):>12} {ratio(ak, pn):>7} "
               f"{fmt(akb, 'ms'):>12} {fmt(pnb, 'ms'):>13} {ratio(akb, pnb):>7} {fmt(nak, 'us'):>11} "
@@ -245,8 +254,8 @@ def run(sections, repeat=7, out=sys.stdout):
         w("\nnative armkit figures: none found (write bench-results/armkit-native.json or run the core's "
           "criterion benches from the repository root)\n")
     if not native_pin:
-        w("native Pinocchio figures: none found (OUT=bench-results/pinocchio-native.json bash "
-          "shared/bench/pinocchio-native/run.sh ...)\n")
+        w("native Pinocchio figures: none found (OUT=bench-results/pinocchio-native-ROBOT.json bash "
+          "shared/bench/pinocchio-native/run.sh URDF FRAME [LOCKED JOINTS])\n")
     return results
 
 

@@ -308,16 +308,17 @@ impl SplitMix {
 
 #[pymethods]
 impl Robot {
-    /// Robot.from_urdf(urdf, base=None, tip=None)
+    /// Robot.from_urdf(path_or_xml, base=None, tip=None)
     ///
-    /// Builds a robot from a URDF: `urdf` is the XML text (a string starting with `<`) or a path.
+    /// Builds a robot from a URDF: `path_or_xml` is the XML text (a string starting with `<` after
+    /// whitespace) or a path (str or os.PathLike).
     /// `base`/`tip` (link names) extract the chain between them; every joint off that chain is locked at
     /// its neutral position. Raises UrdfError/ModelError (ValueError) on a bad document, FileNotFoundError
     /// for a missing file.
     #[staticmethod]
-    #[pyo3(signature = (urdf, base=None, tip=None))]
-    fn from_urdf(urdf: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
-        let xml = urdf_text(urdf)?;
+    #[pyo3(signature = (path_or_xml, base=None, tip=None))]
+    fn from_urdf(path_or_xml: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
+        let xml = urdf_text(path_or_xml)?;
         let model = armkit::io::urdf::model_from_urdf(&xml, base, tip).py()?;
         Ok(Robot::new(model))
     }
