@@ -189,9 +189,14 @@ def load_native():
                     js = json.load(f)
             except (OSError, ValueError):
                 continue
-            for rob, body in js.get("robots", {}).items():
+            robots = js.get("robots", {})
+            # run.sh names its robot after the model file: a file NAME-ROBOT.json with one robot is ROBOT's
+            stem = os.path.splitext(os.path.basename(path))[0]
+            tag = stem.rsplit("-", 1)[1] if "-" in stem else None
+            for rob, body in robots.items():
                 algos = {a: v["median_us"] for a, v in body.get("algos", {}).items() if "median_us" in v}
-                out.setdefault(rob, {}).update(algos)
+                key = tag if tag and len(robots) == 1 else rob
+                out.setdefault(key, {}).update(algos)
         return out
 
     ak = read(os.environ.get("ARMKIT_NATIVE_JSON", "bench-results/armkit-native.json"))
