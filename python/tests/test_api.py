@@ -65,3 +65,11 @@ def test_from_dh_dict_rows_with_inertia():
     assert robot.frame_names[-1] == "link2" and robot.end_effector == "link2"
     np.testing.assert_array_equal(robot.lower, [-2.0, -np.inf])
     np.testing.assert_allclose(robot.fk([0.0, 0.0])[:3, 3], [0.5, 0.0, 0.1], atol=1e-15)
+
+
+def test_from_dh_accepts_a_numpy_table():
+    table = np.array([[0.5, 0.0, 0.0, 0.0], [0.4, 0.0, 0.0, 0.0]])
+    robot = armkit.Robot.from_dh(table)
+    np.testing.assert_allclose(robot.fk([0.0, 0.0])[:3, 3], [0.9, 0.0, 0.0], atol=1e-15)
+    modified = armkit.Robot.from_dh(table, convention="modified")
+    assert modified.nq == 2

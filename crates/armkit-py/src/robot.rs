@@ -74,7 +74,8 @@ impl Robot {
             let name = s.to_str()?;
             return match self.frame_lookup.get(name) {
                 Some(&i) => Ok(i),
-                None => Err(to_py(self.model.frame_index(name).unwrap_err())),
+                // the core's lookup builds the error with its suggestions
+                None => self.model.frame_index(name).py(),
             };
         }
         if let Ok(i) = frame.extract::<i64>() {
@@ -411,7 +412,7 @@ impl Robot {
     fn frame_index(&self, name: &str) -> PyResult<usize> {
         match self.frame_lookup.get(name) {
             Some(&i) => Ok(i),
-            None => Err(to_py(self.model.frame_index(name).unwrap_err())),
+            None => self.model.frame_index(name).py(),
         }
     }
 
