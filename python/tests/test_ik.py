@@ -148,3 +148,72 @@ def test_singularity_and_statics(ur5):
     )
     with pytest.raises(armkit.ShapeError):
         ur5.joint_torques_from_wrench(q, w[:5])
+
+
+@pytest.mark.parametrize("task", ["posture", "joint_limits", "manipulability"])
+def test_named_nullspace_tasks_keep_the_tool_still_and_improve_their_objective(panda, task):
+    rng = np.random.default_rng(7)
+    lo, hi = panda.lower, panda.upper
+    mid = 0.5 * (lo + hi)
+
+    def objective(q):
+        if task == "posture":
+            return -0.5 * np.sum((q - mid) ** 2)
+        if task == "joint_limits":
+            return -np.sum(((q - mid) / (hi - lo)) ** 2)
+        return panda.manipulability(q)
+
+    improved = 0
+    for q in panda.random_configurations(8, seed=3):
+        v = rng.uniform(-0.1, 0.1, 6)
+        qd_primary = panda.diff_ik(q, v)
+        qd = panda.diff_ik(q, v, nullspace=task, gain=0.5)
+        J = panda.jacobian(q)
+        # the secondary motion lies in the null space: the frame twist is unchanged
+        np.testing.assert_allclose(J @ qd, J @ qd_primary, atol=1e-9)
+        # and following only the secondary motion raises the objective
+        qn = panda.diff_ik(q, np.zeros(6), nullspace=task, gain=0.5)
+        assert np.linalg.norm(J @ qn) < 1e-9
+        dt = 1e-3
+        improved += objective(q + dt * qn) > objective(q)
+    assert improved == 8
+
+
+def test_nullspace_argument_errors(panda):
+    q = panda.neutral()
+    with pytest.raises(ValueError, match="nullspace 'centre'"):
+        panda.diff_ik(q, np.zeros(6), nullspace="centre")
+    with pytest.raises(ValueError, match="either"):
+        panda.diff_ik(q, np.zeros(6), nullspace="posture", qd0=np.zeros(panda.nq))
+    with pytest.raises(armkit.ShapeError):
+        panda.diff_ik(q, np.zeros(6), nullspace=np.zeros(3))
+
+
+def test_condition_number_null_space_and_ellipsoids(ur5, panda):
+    # a generic UR5 pose: full rank, empty null space, ellipsoid lengths = singular values
+    q = np.array([0.3, -1.2, 1.4, -0.7, 1.1, 0.4])
+    s = ur5.singular_values(q)
+    assert ur5.condition_number(q) == pytest.approx(s[0] / s[-1], rel=1e-12)
+    assert ur5.null_space(q).shape == (6, 0)
+    axes, lengths = ur5.velocity_ellipsoid(q)
+    np.testing.assert_allclose(np.sort(lengths)[::-1], s, rtol=1e-9)
+    np.testing.assert_allclose(axes.T @ axes, np.eye(6), atol=1e-9)
+    J = ur5.jacobian(q)
+    for i in range(6):  # J J^T u_i = sigma_i^2 u_i
+        np.testing.assert_allclose(J @ J.T @ axes[:, i], lengths[i] ** 2 * axes[:, i], atol=1e-9)
+    faxes, flengths = ur5.force_ellipsoid(q)
+    np.testing.assert_allclose(flengths * lengths, np.ones(6), rtol=1e-9)
+    # the UR5 with the wrist aligned (q5 = 0) is singular: one lost direction, one null-space motion
+    qs = q.copy()
+    qs[4] = 0.0
+    assert ur5.condition_number(qs) > 1e8
+    n = ur5.null_space(qs)
+    assert n.shape == (6, 1)
+    np.testing.assert_allclose(ur5.jacobian(qs) @ n, 0.0, atol=1e-9)
+    _, fl = ur5.force_ellipsoid(qs)
+    assert np.max(fl) > 1e6  # 1/sigma with sigma at rounding level (sigma^2 ~ 1e-16)
+    # a redundant arm always has a null space of dimension nq - 6 away from singularities
+    qp = panda.random_configurations(1, seed=11)[0]
+    npan = panda.null_space(qp)
+    assert npan.shape == (7, 1)
+    np.testing.assert_allclose(panda.jacobian(qp) @ npan, 0.0, atol=1e-9)

@@ -339,12 +339,20 @@ impl Robot {
         Ok(matrix_to_py(py, &m))
     }
 
-    /// diff_ik(q, v, frame=None, reference="world", *, damping=0.0, weights=None, qd0=None) -> (nq,)
+    /// diff_ik(q, v, frame=None, reference="world", *, damping=0.0, weights=None, nullspace=None,
+    ///         gain=1.0, q_ref=None, qd0=None) -> (nq,)
     ///
     /// `qd = J# v + (I - J+ J) qd0`: the joint velocity for the frame twist `v` (6,) `[linear; angular]`
     /// in `reference`, with the damped (`damping` = lambda) pseudo-inverse weighted by the joint weights
-    /// `weights` (nq,) and the exact null-space projection of the secondary joint velocity `qd0` (nq,).
-    #[pyo3(signature = (q, v, frame=None, reference="world", *, damping=0.0, weights=None, qd0=None))]
+    /// `weights` (nq,) and the exact null-space projection of a secondary joint velocity `qd0`, which the
+    /// frame never feels (`J (I - J+ J) = 0`). `nullspace` names the secondary task:
+    /// - an array (nq,): `qd0` itself;
+    /// - `"posture"`: `qd0 = -gain (q - q_ref)` (`q_ref` defaults to the mid-limit configuration);
+    /// - `"joint_limits"`: `qd0 = -gain grad H_lim(q)`, away from the limits (Liégeois' measure);
+    /// - `"manipulability"`: `qd0 = +gain grad w(q)`, Yoshikawa's manipulability of the frame.
+    /// `qd0=` is accepted as a synonym of an array `nullspace`.
+    #[pyo3(signature = (q, v, frame=None, reference="world", *, damping=0.0, weights=None, nullspace=None,
+                        gain=1.0, q_ref=None, qd0=None))]
     #[allow(clippy::too_many_arguments)]
     fn diff_ik<'py>(
         &self,
@@ -355,6 +363,9 @@ impl Robot {
         reference: &str,
         damping: f64,
         weights: Option<&Bound<'py, PyAny>>,
+        nullspace: Option<&Bound<'py, PyAny>>,
+        gain: f64,
+        q_ref: Option<&Bound<'py, PyAny>>,
         qd0: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
@@ -362,11 +373,117 @@ impl Robot {
         let q = self.single_q(q, "q")?;
         let v = vec6_arg(v, "v")?;
         let w = weights.map(|w| self.single_q(w, "weights")).transpose()?;
-        let z = qd0.map(|z| self.single_q(z, "qd0")).transpose()?;
+        if !gain.is_finite() {
+            return Err(value_err("gain must be finite"));
+        }
+        let task = match (nullspace, qd0) {
+            (Some(_), Some(_)) => return Err(value_err("give either nullspace= or qd0=, not both")),
+            (Some(n), None) => Some(n),
+            (None, Some(z)) => Some(z),
+            (None, None) => None,
+        };
+        let model = self.model();
+        let z: Option<Vec<Real>> = match task {
+            None => None,
+            Some(t) => match t.extract::<String>() {
+                Ok(name) => Some(match name.as_str() {
+                    "posture" => {
+                        let target =
+                            match q_ref {
+                                Some(x) => self.single_q(x, "q_ref")?,
+                                None => (0..model.nq)
+                                    .map(|k| {
+                                        if model.is_bounded(k) {
+                                            0.5 * (model.lower[k] + model.upper[k])
+                                        } else {
+                                            0.0
+                                        }
+                                    })
+                                    .collect(),
+                            };
+                        redundancy::posture_gradient(&q, &target).iter().map(|g| -gain * g).collect()
+                    }
+                    "joint_limits" => redundancy::joint_limit_gradient(model, &q).iter().map(|g| -gain * g).collect(),
+                    "manipulability" => self
+                        .with_data(|d| redundancy::manipulability_gradient(model, d, &q, f, None))
+                        .iter()
+                        .map(|g| gain * g)
+                        .collect(),
+                    other => return Err(value_err(format!(
+                        "nullspace '{other}': expected 'posture', 'joint_limits', 'manipulability' or an array (nq,)"
+                    ))),
+                }),
+                Err(_) => Some(self.single_q(t, "nullspace")?),
+            },
+        };
         let qd = self
-            .with_data(|d| redundancy::diff_ik(self.model(), d, &q, &v, f, r, damping, w.as_deref(), z.as_deref()))
+            .with_data(|d| redundancy::diff_ik(model, d, &q, &v, f, r, damping, w.as_deref(), z.as_deref()))
             .py()?;
         Ok(convert::vector_to_py(py, qd.as_slice()))
+    }
+
+    /// condition_number(q, frame=None, reference="world") -> float
+    ///
+    /// `sigma_max / sigma_min` of the frame Jacobian (inf at a singularity).
+    #[pyo3(signature = (q, frame=None, reference="world"))]
+    fn condition_number(
+        &self,
+        q: &Bound<'_, PyAny>,
+        frame: Option<&Bound<'_, PyAny>>,
+        reference: &str,
+    ) -> PyResult<f64> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.single_q(q, "q")?;
+        Ok(self.with_data(|d| singularity::condition_number(self.model(), d, &q, f, r)))
+    }
+
+    /// null_space(q, frame=None, tol=1e-6) -> (nq, k)
+    ///
+    /// An orthonormal basis of the null space of the world-reference frame Jacobian: joint motions
+    /// `qd` with `|J qd| <= tol |qd|` (k = nq - rank J).
+    #[pyo3(signature = (q, frame=None, tol=1e-6))]
+    fn null_space<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        tol: f64,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = self.frame_arg(frame)?;
+        let q = self.single_q(q, "q")?;
+        let n = self.with_data(|d| singularity::null_space(self.model(), d, &q, f, tol));
+        Ok(matrix_to_py(py, &n))
+    }
+
+    /// velocity_ellipsoid(q, frame=None, reference="world") -> (axes (6, 6), lengths (6,))
+    ///
+    /// The velocity manipulability ellipsoid `{J qd : |qd| <= 1}`: principal axes as unit columns and
+    /// their semi-axis lengths (the singular values of J, 0 along lost directions).
+    #[pyo3(signature = (q, frame=None, reference="world"))]
+    fn velocity_ellipsoid<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+        self.ellipsoid(py, q, frame, reference, false)
+    }
+
+    /// force_ellipsoid(q, frame=None, reference="world") -> (axes (6, 6), lengths (6,))
+    ///
+    /// The force manipulability ellipsoid `{F : |J^T F| <= 1}`: the same axes as the velocity ellipsoid,
+    /// lengths `1 / sigma` (inf along a lost direction, where a wrench needs no joint torque).
+    #[pyo3(signature = (q, frame=None, reference="world"))]
+    fn force_ellipsoid<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+        self.ellipsoid(py, q, frame, reference, true)
     }
 
     /// singular_values(q, frame=None, reference="world") -> (min(6, nq),)
@@ -447,5 +564,25 @@ impl Robot {
         let w = Force::from_vec(&vec6_arg(wrench, "wrench")?);
         let tau = self.with_data(|d| algo::joint_torques_from_wrench(self.model(), d, &q, &w, f, r)).py()?;
         Ok(convert::vector_to_py(py, &tau))
+    }
+}
+
+impl Robot {
+    /// The velocity (`force = false`) or force manipulability ellipsoid of a frame's Jacobian.
+    #[allow(clippy::type_complexity)]
+    fn ellipsoid<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        reference: &str,
+        force: bool,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+        let f = self.frame_arg(frame)?;
+        let r = reference_arg(reference)?;
+        let q = self.single_q(q, "q")?;
+        let j = self.with_data(|d| singularity::task_jacobian(self.model(), d, &q, f, r, None));
+        let e = if force { singularity::force_ellipsoid_of(&j) } else { singularity::velocity_ellipsoid_of(&j) };
+        Ok((matrix_to_py(py, &e.axes), convert::vector_to_py(py, e.lengths.as_slice())))
     }
 }
