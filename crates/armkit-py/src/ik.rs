@@ -14,6 +14,9 @@ use crate::convert;
 use crate::errors::{shape_err, value_err, IntoPyResult};
 use crate::robot::{reference_arg, Robot};
 
+/// Two arrays returned together (axes and lengths, task and joint directions).
+type ArrayPair<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>);
+
 /// The outcome of `Robot.ik`: `q` (nq,) within limits, `success`, `iterations`, `restarts`,
 /// `position_error` (m) and `rotation_error` (rad) of the masked task axes at `q`.
 #[pyclass(module = "armkit", name = "IkResult", get_all, frozen)]
@@ -409,9 +412,11 @@ impl Robot {
                         .iter()
                         .map(|g| gain * g)
                         .collect(),
-                    other => return Err(value_err(format!(
+                    other => {
+                        return Err(value_err(format!(
                         "nullspace '{other}': expected 'posture', 'joint_limits', 'manipulability' or an array (nq,)"
-                    ))),
+                    )))
+                    }
                 }),
                 Err(_) => Some(self.single_q(t, "nullspace")?),
             },
@@ -467,7 +472,7 @@ impl Robot {
         q: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
         reference: &str,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    ) -> PyResult<ArrayPair<'py>> {
         self.ellipsoid(py, q, frame, reference, false)
     }
 
@@ -482,7 +487,7 @@ impl Robot {
         q: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
         reference: &str,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    ) -> PyResult<ArrayPair<'py>> {
         self.ellipsoid(py, q, frame, reference, true)
     }
 
@@ -519,7 +524,6 @@ impl Robot {
     /// Lost task directions (unit columns `u` with `|J^T u| <= tol`) and null-space joint motions (unit
     /// columns `v` with `|J v| <= tol`).
     #[pyo3(signature = (q, frame=None, reference="world", tol=1e-6))]
-    #[allow(clippy::type_complexity)]
     fn singular_directions<'py>(
         &self,
         py: Python<'py>,
@@ -527,7 +531,7 @@ impl Robot {
         frame: Option<&Bound<'py, PyAny>>,
         reference: &str,
         tol: f64,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    ) -> PyResult<ArrayPair<'py>> {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
         let q = self.single_q(q, "q")?;
@@ -569,7 +573,6 @@ impl Robot {
 
 impl Robot {
     /// The velocity (`force = false`) or force manipulability ellipsoid of a frame's Jacobian.
-    #[allow(clippy::type_complexity)]
     fn ellipsoid<'py>(
         &self,
         py: Python<'py>,
@@ -577,7 +580,7 @@ impl Robot {
         frame: Option<&Bound<'py, PyAny>>,
         reference: &str,
         force: bool,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    ) -> PyResult<ArrayPair<'py>> {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
         let q = self.single_q(q, "q")?;
