@@ -7,7 +7,7 @@
 
 use crate::algo::kinematics::joint_positions;
 use crate::data::Data;
-use crate::math::{DMat, Real};
+use crate::math::{DMat, Mat3, Real};
 use crate::model::{JointKind, Model};
 use crate::spatial::{Force, Inertia, Se3};
 
@@ -35,6 +35,7 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a DMat {
 /// [`mass_matrix`] from the current `data.parent_from_joint`.
 pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
     let n = model.njoints();
+    let mimic = model.has_mimic();
     data.mass_matrix.fill(0.0);
     for i in 1..n {
         data.composite[i] = model.inertias[i];
@@ -48,13 +49,25 @@ pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
         data.mass_matrix[(ci, ci)] += mi * mi * s_transpose(kind, &f);
         // H_ij = S_j^T (X F) for the ancestors j, moving F into each ancestor's frame
         let mut j = i;
-        while model.parents[j] > 0 {
-            f = data.parent_from_joint[j].act_force(&f);
-            j = model.parents[j];
-            let hij = mi * model.coord_mult[j] * s_transpose(&model.kinds[j], &f);
-            let cj = model.coord[j];
-            data.mass_matrix[(ci, cj)] += hij;
-            data.mass_matrix[(cj, ci)] += hij;
+        if mimic {
+            while model.parents[j] > 0 {
+                f = data.parent_from_joint[j].act_force(&f);
+                j = model.parents[j];
+                let hij = mi * model.coord_mult[j] * s_transpose(&model.kinds[j], &f);
+                let cj = model.coord[j];
+                data.mass_matrix[(ci, cj)] += hij;
+                data.mass_matrix[(cj, ci)] += hij;
+            }
+        } else {
+            // one entry per pair: plain stores
+            while model.parents[j] > 0 {
+                f = data.parent_from_joint[j].act_force(&f);
+                j = model.parents[j];
+                let hij = s_transpose(&model.kinds[j], &f);
+                let cj = model.coord[j];
+                data.mass_matrix[(ci, cj)] = hij;
+                data.mass_matrix[(cj, ci)] = hij;
+            }
         }
         // I^c_p += X_i I^c_i
         let p = model.parents[i];
@@ -96,11 +109,22 @@ pub(crate) fn inertia_to_parent(inertia: &Inertia, a_from_b: &Se3) -> Inertia {
     let (r, t) = (&a_from_b.rot, &a_from_b.trans);
     let hr = r * inertia.h;
     let h = hr + t * inertia.mass;
-    let mut i_o = r * inertia.i_o * r.transpose() - hr * t.transpose() - t * h.transpose();
+    // R I R^T with I symmetric: M = R I, then the upper triangle of M R^T
+    let m = r * inertia.i_o;
+    let mut i_o = Mat3::zeros();
+    for a in 0..3 {
+        for b in a..3 {
+            let v = m[(a, 0)] * r[(b, 0)] + m[(a, 1)] * r[(b, 1)] + m[(a, 2)] * r[(b, 2)] - hr[a] * t[b] - t[a] * h[b];
+            i_o[(a, b)] = v;
+        }
+    }
     let d = t.dot(&hr) + t.dot(&h);
     i_o[(0, 0)] += d;
     i_o[(1, 1)] += d;
     i_o[(2, 2)] += d;
+    i_o[(1, 0)] = i_o[(0, 1)];
+    i_o[(2, 0)] = i_o[(0, 2)];
+    i_o[(2, 1)] = i_o[(1, 2)];
     Inertia { mass: inertia.mass, h, i_o }
 }
 

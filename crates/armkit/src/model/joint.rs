@@ -36,7 +36,7 @@ impl JointKind {
     /// `parent_from_joint * transform(q)`: a joint's placement followed by its motion, with a fast path
     /// for revolute joints about a frame axis (`+-x`, `+-y`, `+-z`, the common case), which rotate two
     /// columns of the placement instead of multiplying two rotation matrices.
-    #[inline]
+    #[inline(always)]
     pub fn placed_transform(&self, parent_from_joint: &Se3, q: Real) -> Se3 {
         let r = &parent_from_joint.rot;
         match self {
