@@ -125,7 +125,26 @@ fn test_models() -> Vec<Model> {
             models.push(m);
         }
     }
+    models.extend(erd_models());
     models
+}
+
+/// example-robot-data's panda.urdf (fixed joints, a mimic finger) and ur5_robot.urdf, when the Python
+/// package is installed (found through `python3`); none otherwise.
+fn erd_models() -> Vec<Model> {
+    let Ok(out) = std::process::Command::new("python3")
+        .args(["-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"])
+        .output()
+    else {
+        return Vec::new();
+    };
+    let purelib = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    let robots = std::path::Path::new(&purelib).join("cmeel.prefix/share/example-robot-data/robots");
+    ["panda_description/urdf/panda.urdf", "ur_description/urdf/ur5_robot.urdf"]
+        .iter()
+        .filter_map(|rel| std::fs::read_to_string(robots.join(rel)).ok())
+        .map(|xml| armkit::io::urdf::model_from_urdf(&xml, None, None).unwrap())
+        .collect()
 }
 
 /// The planar 2R arm of models/planar2r.urdf (thin rods), built with the builder.
