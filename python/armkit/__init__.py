@@ -17,6 +17,8 @@ from armkit._core import (
     UnknownNameError,
     UrdfError,
     __version__,
+    get_num_threads,
+    set_num_threads,
 )
 from armkit import models, spatial
 
@@ -29,5 +31,7 @@ __all__ = [
     "UnknownNameError",
     "models",
     "spatial",
+    "set_num_threads",
+    "get_num_threads",
     "__version__",
 ]

@@ -1,4 +1,5 @@
-"""armkit and Pinocchio side by side, in one process: ``python -m armkit.bench [kin|dyn|ik|all]``.
+"""armkit and Pinocchio side by side, in one process:
+``python -m armkit.bench [kin|dyn|ik|all] [--repeat N] [--json PATH] [--quick]``.
 
 Robots: example-robot-data's ``panda.urdf`` with the fingers locked (armkit ``tip="panda_hand_tcp"``,
 Pinocchio ``buildReducedModel`` locking both finger joints) and ``ur5_robot.urdf``.
@@ -18,11 +19,19 @@ For each case it prints medians of:
 
 Both JSON files use the layout ``{"robots": {ROBOT: {"algos": {ALGO: {"median_us": x}}}}}``.
 
-Sections are pluggable: ``SECTIONS[name]`` is a function ``(ctx) -> list[Case]``. The ``dyn`` and ``ik``
-sections are filled in by their owners (see ``dyn_cases`` and ``ik_cases``).
+Sections: ``kin`` (FK, Jacobians), ``dyn`` (inverse/forward dynamics, mass matrix, gravity; then the batch
+of inverse and forward dynamics on 1 and 2 threads against ``pin.rneaInParallel``/``pin.abaInParallel``),
+``ik`` (``robot.ik`` against Pinocchio's textbook CLIK loop and, when ``roboticstoolbox`` is importable,
+the Robotics Toolbox's C++ ``ik_LM``: success rates and times per solve; ``ik_batch`` throughput).
+
+Sections are pluggable: ``SECTIONS[name]`` is a function ``(ctx) -> list[Case | Table]``; ``run`` times
+the ``Case`` objects itself, a ``Table`` holds figures the section measured (``ctx["repeat"]`` and the sizes
+in ``ctx``). ``--json PATH`` writes every printed figure (and the run's circumstances: versions, cores, load
+average); ``--quick`` runs tiny sizes once, a smoke test whose figures are not measurements.
 """
 
 import argparse
+import contextlib
 import glob
 import json
 import os
@@ -37,6 +46,8 @@ import numpy as np
 import armkit
 
 BATCH = 10_000
+IK_TARGETS = 200
+QUICK_BATCH = 40
 
 
 @dataclass
@@ -76,6 +87,19 @@ class Case:
     notes: List[str] = field(default_factory=list)
 
 
+@dataclass
+class Table:
+    """Figures a section measured itself, printed under the section's cases: ``rows`` are dicts,
+    ``columns`` are ``(key, header, width, kind)`` with kind ``s`` (text), ``d`` (integer), ``us``/``ms``
+    (times), ``pct`` (percent), ``x`` (a ratio in the row) or ``ratio`` (key is ``(armkit key, pin key)``:
+    pin / armkit, > 1 means armkit is faster)."""
+
+    title: str
+    note: str
+    columns: list
+    rows: List[dict]
+
+
 def erd_robots_dir():
     import sysconfig
 
@@ -86,7 +110,8 @@ def erd_robots_dir():
     raise SystemExit("example-robot-data is not installed: pip install example-robot-data")
 
 
-def load_arms(seed=0):
+def load_arms(seed=0, n=None):
+    """Both robots in both libraries, with `n` (default ``BATCH``) shared random states."""
     import pinocchio as pin
 
     root = erd_robots_dir()
@@ -105,7 +130,7 @@ def load_arms(seed=0):
         assert list(model.names)[1:] == robot.joint_names, (list(model.names), robot.joint_names)
         frame = robot.end_effector
         fid = model.getFrameId(frame, pin.FrameType.BODY)
-        q = robot.random_configurations(BATCH, seed=seed)
+        q = robot.random_configurations(n or BATCH, seed=seed)
         qd = rng.uniform(-1, 1, size=q.shape)
         qdd = rng.uniform(-1, 1, size=q.shape)
         arms.append(Arm(name, robot, model, model.createData(), frame, fid, q, qd, qdd))
@@ -144,26 +169,227 @@ def kin_cases(ctx):
     return cases
 
 
+@contextlib.contextmanager
+def armkit_threads(n):
+    """armkit's batches on `n` threads inside the block (0: the default pool), then the default again."""
+    armkit.set_num_threads(n)
+    try:
+        yield
+    finally:
+        armkit.set_num_threads(0)
+
+
 def dyn_cases(ctx):
-    """Dynamics cases (inverse_dynamics vs pin.rnea, mass_matrix vs pin.crba, forward_dynamics vs pin.aba,
-    gravity vs pin.computeGeneralizedGravity): filled in with the dynamics bindings."""
-    return []
+    """inverse_dynamics vs pin.rnea, mass_matrix vs pin.crba, forward_dynamics vs pin.aba, gravity_torques
+    vs pin.computeGeneralizedGravity: per call, and a batch against a Python loop; then the batch of
+    inverse (forward) dynamics against ``pin.rneaInParallel`` (``pin.abaInParallel``) on 1 and 2 threads,
+    armkit on as many (``armkit.set_num_threads``). Pinocchio's batches take its own ``(nq, n)``
+    column-major layout, prepared outside the timing."""
+    import pinocchio as pin
+
+    cases, rows = [], []
+    for arm in ctx["arms"]:
+        m, d, r = arm.pin_model, arm.pin_data, arm.robot
+        Q, QD, QDD = arm.q, arm.qd, arm.qdd
+        TAU = r.inverse_dynamics(Q, QD, QDD)
+        env = dict(r=r, m=m, d=d, q=Q[0], qd=QD[0], qdd=QDD[0], tau=TAU[0], rnea=pin.rnea, crba=pin.crba,
+                   aba=pin.aba, grav=pin.computeGeneralizedGravity)
+
+        def loop(f, *arrays, m=m, d=d):
+            def run_loop(_):
+                for xs in zip(*arrays):
+                    f(m, d, *xs)
+
+            return run_loop
+
+        cases.append(Case(arm.name, "inverse dynamics", "r.inverse_dynamics(q, qd, qdd)", "rnea(m, d, q, qd, qdd)",
+                          env, armkit_batch=lambda _, r=r, QD=QD, QDD=QDD, Q=Q: r.inverse_dynamics(Q, QD, QDD),
+                          pin_batch=loop(pin.rnea, Q, QD, QDD), native=(("inverse_dynamics", "rnea"), "rnea")))
+        cases.append(Case(arm.name, "mass matrix", "r.mass_matrix(q)", "crba(m, d, q)", env,
+                          armkit_batch=r.mass_matrix, pin_batch=loop(pin.crba, Q),
+                          native=(("mass_matrix", "crba"), "crba"),
+                          notes=["pin.crba's Python binding returns the full symmetric matrix (pin 4.1: the C++ "
+                                 "fills the upper triangle, the binding copies it down), as armkit does: same "
+                                 "work"]))
+        cases.append(Case(arm.name, "forward dynamics", "r.forward_dynamics(q, qd, tau)", "aba(m, d, q, qd, tau)",
+                          env, armkit_batch=lambda _, r=r, Q=Q, QD=QD, TAU=TAU: r.forward_dynamics(Q, QD, TAU),
+                          pin_batch=loop(pin.aba, Q, QD, TAU), native=(("forward_dynamics", "aba"), "aba")))
+        cases.append(Case(arm.name, "gravity torques", "r.gravity_torques(q)", "grav(m, d, q)", env,
+                          armkit_batch=r.gravity_torques, pin_batch=loop(pin.computeGeneralizedGravity, Q),
+                          native=(("gravity_torques", "gravity"), "computeGeneralizedGravity")))
+
+        # the batch on a given number of threads, both libraries
+        pool = pin.ModelPool(m, 2)
+        Qc, QDc, QDDc, TAUc = (np.asfortranarray(x.T) for x in (Q, QD, QDD, TAU))
+        pairs = [("inverse dynamics", "rneaInParallel", lambda: r.inverse_dynamics(Q, QD, QDD),
+                  lambda k: pin.rneaInParallel(k, pool, Qc, QDc, QDDc)),
+                 ("forward dynamics", "abaInParallel", lambda: r.forward_dynamics(Q, QD, TAU),
+                  lambda k: pin.abaInParallel(k, pool, Qc, QDc, TAUc))]
+        for what, pin_name, ak_fn, pin_fn in pairs:
+            for k in (1, 2):
+                with armkit_threads(k):
+                    ak_fn()  # warm-up: the pool's threads start
+                    akb = batch_ms(lambda _: ak_fn(), None, ctx["repeat"])
+                pin_fn(k)
+                pnb = batch_ms(lambda _: pin_fn(k), None, ctx["repeat"])
+                rows.append(dict(robot=arm.name, what=what, pin_call=f"pin.{pin_name}", threads=k, n=len(Q),
+                                 armkit_batch_ms=akb, pin_batch_ms=pnb))
+    table = Table("batch by thread count", f"a batch of {len(ctx['arms'][0].q)} states; armkit threads set with "
+                  "armkit.set_num_threads(k); Pinocchio's own parallel batch on a ModelPool",
+                  [("robot", "robot", 6, "s"), ("what", "operation", 18, "s"), ("pin_call", "Pinocchio call", 20, "s"),
+                   ("threads", "threads", 7, "d"), ("armkit_batch_ms", "armkit", 12, "ms"),
+                   ("pin_batch_ms", "pin", 12, "ms"), (("armkit_batch_ms", "pin_batch_ms"), "ratio", 7, "ratio")],
+                  rows)
+    return cases + [table]
+
+
+def clik(pin, model, data, fid, target, q0, eps=1e-5, it_max=1000, dt=1e-1, damp=1e-12):
+    """Pinocchio's textbook CLIK on a frame, as in its "inverse kinematics" example: err = log6(oMf^-1 oMdes)
+    in LOCAL, v = -J^T (J J^T + damp I)^-1 err with J = -Jlog6(dMf^-1) J_frame, q <- integrate(q, v dt). No
+    joint limits, no restarts. Returns (q, converged)."""
+    q = q0.copy()
+    for _ in range(it_max):
+        pin.framesForwardKinematics(model, data, q)
+        dmf = data.oMf[fid].actInv(target)
+        err = pin.log(dmf).vector
+        if np.linalg.norm(err) < eps:
+            return q, True
+        J = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
+        J = -np.dot(pin.Jlog6(dmf.inverse()), J)
+        v = -J.T.dot(np.linalg.solve(J.dot(J.T) + damp * np.eye(6), err))
+        q = pin.integrate(model, q, v * dt)
+    return q, False
+
+
+def _import_rtb():
+    try:
+        import roboticstoolbox as rtb
+
+        return rtb, None
+    except Exception as e:  # optional: any import failure means "not compared"
+        return None, f"{type(e).__name__}: {e}"
+
+
+def _within(q, lo, hi):
+    return bool(np.all(q >= lo - 1e-12) and np.all(q <= hi + 1e-12))
+
+
+def _ik_row(arm, solver, seeding, times, ok, ok_in, n):
+    t = np.asarray(times) * 1e6
+    return dict(robot=arm, solver=solver, seed=seeding, n=n, success_pct=100.0 * ok / n,
+                success_within_limits_pct=100.0 * ok_in / n, mean_us=float(t.mean()), median_us=float(np.median(t)))
 
 
 def ik_cases(ctx):
-    """Inverse-kinematics cases (armkit's solver vs Pinocchio's textbook CLIK loop): filled in with the IK
-    bindings."""
-    return []
+    """armkit's ``robot.ik`` (projected Levenberg-Marquardt within limits, random restarts within 5 ms) vs
+    Pinocchio's textbook CLIK loop in Python (``clik``) vs, when importable, the Robotics Toolbox's C++
+    ``ik_LM`` (joint limits on, on the Toolbox's own model of the arm: its Panda, its DH UR5). Targets are
+    the FK of random configurations within limits; each solver starts from the mid-limit seed, then from
+    a random configuration within limits; tolerance 1e-5 (armkit: position and rotation; CLIK: |log6|;
+    ik_LM: E = e^T e / 2 = 5e-11). Success is each solver's own verdict; "within limits" also asks the
+    answer to respect the joint limits. Then ``ik_batch`` throughput on 1 thread and all cores."""
+    import pinocchio as pin
+
+    n, nb, repeat = ctx["ik_targets"], ctx["ik_batch"], ctx["repeat"]
+    rtb, why = _import_rtb()
+    rows, brows = [], []
+    for arm in ctx["arms"]:
+        r, m, d, fid = arm.robot, arm.pin_model, arm.pin_data, arm.pin_frame_id
+        lo, hi = r.lower, r.upper
+        mid = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
+        targets = r.fk(r.random_configurations(n, seed=42))
+        rand_seeds = r.random_configurations(n, seed=7)
+        seedings = [("mid-limit", lambda i: mid), ("random", lambda i: rand_seeds[i])]
+        for seeding, seed_of in seedings:
+            times, ok, ok_in = [], 0, 0
+            for i in range(n):
+                t0 = timeit.default_timer()
+                res = r.ik(targets[i], seed=seed_of(i), position_tolerance=1e-5, rotation_tolerance=1e-5,
+                           rng_seed=i)
+                times.append(timeit.default_timer() - t0)
+                ok += res.success
+                ok_in += res.success and _within(res.q, lo, hi)
+            rows.append(_ik_row(arm.name, "armkit robot.ik", seeding, times, ok, ok_in, n))
+            times, ok, ok_in = [], 0, 0
+            for i in range(n):
+                target = pin.SE3(targets[i][:3, :3].copy(), targets[i][:3, 3].copy())
+                t0 = timeit.default_timer()
+                q, success = clik(pin, m, d, fid, target, seed_of(i))
+                times.append(timeit.default_timer() - t0)
+                ok += success
+                ok_in += success and _within(q, lo, hi)
+            rows.append(_ik_row(arm.name, "pin CLIK (Python)", seeding, times, ok, ok_in, n))
+            if rtb is not None:
+                rows.append(_rtb_row(rtb, arm.name, seeding, n))
+        targets_b = r.fk(r.random_configurations(nb, seed=43))
+        for k in (1, 0):
+            times = []
+            with armkit_threads(k):
+                threads = armkit.get_num_threads()
+                for _ in range(max(1, repeat // 3)):
+                    t0 = timeit.default_timer()
+                    out = r.ik_batch(targets_b, seeds=mid, position_tolerance=1e-5, rotation_tolerance=1e-5)
+                    times.append(timeit.default_timer() - t0)
+            ms = 1e3 * statistics.median(times)
+            inside = np.all((out["q"] >= lo - 1e-12) & (out["q"] <= hi + 1e-12), axis=1)
+            brows.append(dict(robot=arm.name, threads=threads, n=nb, batch_ms=ms, per_target_us=1e3 * ms / nb,
+                              targets_per_s=nb / (ms * 1e-3), success_pct=100.0 * out["success"].mean(),
+                              success_within_limits_pct=100.0 * (out["success"] & inside).mean()))
+    # ratios against armkit with the same robot and seeding
+    for row in rows:
+        ak = next(x for x in rows if x["robot"] == row["robot"] and x["seed"] == row["seed"]
+                  and x["solver"] == "armkit robot.ik")
+        row["mean_ratio"] = row["mean_us"] / ak["mean_us"]
+        row["median_ratio"] = row["median_us"] / ak["median_us"]
+    notes = [f"{n} targets per robot and seeding; ratio = solver time / armkit time (> 1: armkit faster)"]
+    if rtb is None:
+        notes.append(f"Robotics Toolbox ik_LM not compared: roboticstoolbox not importable ({why}); "
+                     "put it on PYTHONPATH to include it")
+    else:
+        notes.append("Robotics Toolbox ik_LM runs on its own model and its own targets and seeds (same recipe)")
+    t1 = Table("inverse kinematics, per solve from Python", "; ".join(notes),
+               [("robot", "robot", 6, "s"), ("solver", "solver", 28, "s"), ("seed", "seed", 9, "s"),
+                ("success_pct", "success", 8, "pct"), ("success_within_limits_pct", "in limits", 9, "pct"),
+                ("mean_us", "mean", 12, "us"), ("median_us", "median", 12, "us"),
+                ("mean_ratio", "mean ratio", 10, "x"), ("median_ratio", "median ratio", 12, "x")], rows)
+    t2 = Table("ik_batch throughput", f"{nb} targets from the mid-limit seed, 1 thread and all cores",
+               [("robot", "robot", 6, "s"), ("threads", "threads", 7, "d"), ("batch_ms", "batch", 12, "ms"),
+                ("per_target_us", "per target", 12, "us"), ("targets_per_s", "targets/s", 10, "d"),
+                ("success_pct", "success", 8, "pct"), ("success_within_limits_pct", "in limits", 9, "pct")],
+               brows)
+    return [t1, t2]
+
+
+def _rtb_row(rtb, name, seeding, n):
+    """ik_LM on the Toolbox's own model of the arm (its Panda, its DH UR5 as an ETS), on targets from its
+    own FK of random configurations within its limits, from its mid-limit or a random seed."""
+    bot = rtb.models.Panda() if name == "panda" else rtb.models.DH.UR5().ets()
+    lo, hi = bot.qlim[0], bot.qlim[1]
+    rng = np.random.default_rng(42)
+    qs = rng.uniform(lo, hi, size=(n, bot.n))
+    seeds = rng.uniform(lo, hi, size=(n, bot.n)) if seeding == "random" else np.tile(0.5 * (lo + hi), (n, 1))
+    times, ok, ok_in = [], 0, 0
+    for q, seed in zip(qs, seeds):
+        T = bot.fkine(q)
+        T = T.A if hasattr(T, "A") else np.asarray(T)
+        t0 = timeit.default_timer()
+        sol = bot.ik_LM(T, q0=seed, tol=5e-11, joint_limits=True)
+        times.append(timeit.default_timer() - t0)
+        ok += bool(sol.success)
+        ok_in += bool(sol.success) and _within(sol.q, lo, hi)
+    return _ik_row(name, "Robotics Toolbox ik_LM (C++)", seeding, times, ok, ok_in, n)
 
 
 SECTIONS = {"kin": kin_cases, "dyn": dyn_cases, "ik": ik_cases}
 
 
-def per_call_us(stmt, env, repeat, target_s=0.05):
-    """The median per-call time (us) of `stmt` over `repeat` timed blocks of ~target_s each."""
+def per_call_us(stmt, env, repeat, target_s=0.05, number=None):
+    """The median per-call time (us) of `stmt` over `repeat` timed blocks of ~target_s each (of `number`
+    calls each when given)."""
     timer = timeit.Timer(stmt, globals=env)
-    number, _ = timer.autorange()
-    number = max(1, int(number * target_s / 0.2))
+    if number is None:
+        number, _ = timer.autorange()
+        number = max(1, int(number * target_s / 0.2))
     times = timer.repeat(repeat=repeat, number=number)
     return 1e6 * statistics.median(times) / number
 
@@ -226,41 +452,94 @@ def ratio(a, b):
     return "-" if a is None or b is None or a == 0 else f"{b / a:5.2f}x"
 
 
-def run(sections, repeat=7, out=sys.stdout):
-    ctx = {"arms": load_arms()}
+def cell(row, key, width, kind):
+    if kind == "ratio":
+        return f"{ratio(row.get(key[0]), row.get(key[1])):>{width}}"
+    x = row.get(key)
+    if x is None:
+        return f"{'-':>{width}}"
+    if kind == "s":
+        return f"{x:{width}}"
+    if kind == "d":
+        return f"{int(round(x)):>{width}d}"
+    if kind == "pct":
+        return f"{x:{width - 2}.1f} %"
+    if kind == "x":
+        return f"{x:{width - 1}.2f}x"
+    return f"{fmt(x, kind):>{width}}"
+
+
+def write_table(w, t):
+    w(f"\n  -- {t.title} --\n  ({t.note})\n")
+    w("  " + " ".join(f"{h:{wd}}" if k == "s" else f"{h:>{wd}}" for _, h, wd, k in t.columns) + "\n")
+    for row in t.rows:
+        w("  " + " ".join(cell(row, key, wd, k) for key, h, wd, k in t.columns) + "\n")
+
+
+def run(sections, repeat=7, out=None, quick=False, meta=None):
+    """Runs `sections`, prints the tables to `out` and returns every figure as a list of dicts. `quick`:
+    tiny sizes (a smoke test: the figures are not measurements). `meta`, a dict, receives the run's
+    circumstances (versions, cores, load average, sizes)."""
+    import pinocchio as pin
+
+    n = QUICK_BATCH if quick else BATCH
+    ctx = {"arms": load_arms(n=n), "repeat": repeat, "quick": quick, "ik_targets": 4 if quick else IK_TARGETS,
+           "ik_batch": QUICK_BATCH if quick else BATCH}
+    number = 20 if quick else None
     native_ak, native_pin = load_native()
     results = []
-    w = out.write
-    w(f"armkit {armkit.__version__} vs Pinocchio, one process, medians of {repeat} repeats; "
-      "ratio = Pinocchio time / armkit time (> 1: armkit faster)\n")
+    w = (out or sys.stdout).write
+    load = os.getloadavg() if hasattr(os, "getloadavg") else None
+    w(f"armkit {armkit.__version__} vs Pinocchio {pin.__version__}, one process, {os.cpu_count()} cores, "
+      f"armkit batches on {armkit.get_num_threads()} threads, load average "
+      f"{' '.join(f'{x:.2f}' for x in load) if load else '?'}{' (QUICK: not measurements)' if quick else ''}\n"
+      f"medians of {repeat} repeats; ratio = Pinocchio time / armkit time (> 1: armkit faster)\n")
     for name in sections:
-        cases = SECTIONS[name](ctx)
+        items = SECTIONS[name](ctx)
+        cases = [c for c in items if isinstance(c, Case)]
+        tables = [t for t in items if isinstance(t, Table)]
         w(f"\n== {name} ==\n")
-        if not cases:
+        if not items:
             w("  (no cases yet)\n")
             continue
-        w(f"  {'robot':6} {'operation':24} {'armkit/call':>12} {'pin/call':>12} {'ratio':>7} "
-          f"{'armkit 10k':>12} {'pin loop 10k':>13} {'ratio':>7} {'native ak':>11} {'native pin':>11}\n")
+        if cases:
+            w(f"  {'robot':6} {'operation':24} {'armkit/call':>12} {'pin/call':>12} {'ratio':>7} "
+              f"{'armkit ' + str(n):>12} {'pin loop ' + str(n):>13} {'ratio':>7} {'native ak':>11} "
+              f"{'native pin':>11}\n")
+        notes = []
         for c in cases:
             arm = next(a for a in ctx["arms"] if a.name == c.arm)
-            ak = per_call_us(c.armkit_stmt, c.env, repeat)
-            pn = per_call_us(c.pin_stmt, c.env, repeat) if c.pin_stmt else None
+            ak = per_call_us(c.armkit_stmt, c.env, repeat, number=number)
+            pn = per_call_us(c.pin_stmt, c.env, repeat, number=number) if c.pin_stmt else None
             akb = batch_ms(c.armkit_batch, arm.q, repeat) if c.armkit_batch else None
-            pnb = batch_ms(c.pin_batch, arm.q, max(3, repeat // 2)) if c.pin_batch else None
+            pnb = batch_ms(c.pin_batch, arm.q, max(3, repeat // 2) if not quick else 1) if c.pin_batch else None
             keys = (c.native[0],) if isinstance(c.native[0], str) else (c.native[0] or ())
             nak = next((native_ak[c.arm][k] for k in keys if k in native_ak.get(c.arm, {})), None)
             npn = native_pin.get(c.arm, {}).get(c.native[1]) if c.native[1] else None
             w(f"  {c.arm:6} {c.what:24} {fmt(ak, 'us'):>12} {fmt(pn, 'us'):>12} {ratio(ak, pn):>7} "
               f"{fmt(akb, 'ms'):>12} {fmt(pnb, 'ms'):>13} {ratio(akb, pnb):>7} {fmt(nak, 'us'):>11} "
               f"{fmt(npn, 'us'):>11}\n")
-            results.append(dict(section=name, robot=c.arm, what=c.what, armkit_us=ak, pin_us=pn,
-                                armkit_batch_ms=akb, pin_batch_ms=pnb, native_armkit_us=nak, native_pin_us=npn))
+            notes += [x for x in c.notes if x not in notes]
+            results.append(dict(section=name, table="per call and batch", robot=c.arm, what=c.what, armkit_us=ak,
+                                pin_us=pn, batch=n, armkit_batch_ms=akb, pin_batch_ms=pnb, native_armkit_us=nak,
+                                native_pin_us=npn, notes=c.notes))
+        for x in notes:
+            w(f"  note: {x}\n")
+        for t in tables:
+            write_table(w, t)
+            results += [dict(section=name, table=t.title, **row) for row in t.rows]
     if not native_ak:
         w("\nnative armkit figures: none found (write bench-results/armkit-native.json or run the core's "
           "criterion benches from the repository root)\n")
     if not native_pin:
         w("native Pinocchio figures: none found (OUT=bench-results/pinocchio-native-ROBOT.json bash "
           "shared/bench/pinocchio-native/run.sh URDF FRAME [LOCKED JOINTS])\n")
+    end_load = os.getloadavg() if hasattr(os, "getloadavg") else None
+    if end_load:
+        w(f"load average at the end: {' '.join(f'{x:.2f}' for x in end_load)}\n")
+    if meta is not None:
+        meta.update(armkit=armkit.__version__, pinocchio=pin.__version__, cores=os.cpu_count(), repeat=repeat,
+                    batch=n, quick=quick, load_average_start=load, load_average_end=end_load)
     return results
 
 
@@ -268,13 +547,15 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m armkit.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("section", nargs="?", default="all", choices=[*SECTIONS, "all"])
     p.add_argument("--repeat", type=int, default=7, help="timed repeats per figure (median reported)")
-    p.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    p.add_argument("--json", default=None, metavar="PATH", help="also write every figure to this JSON file")
+    p.add_argument("--quick", action="store_true", help="tiny sizes, one repeat: a smoke test, not a measurement")
     args = p.parse_args(argv)
     sections = list(SECTIONS) if args.section == "all" else [args.section]
-    results = run(sections, repeat=args.repeat)
+    meta = {}
+    results = run(sections, repeat=1 if args.quick else args.repeat, quick=args.quick, meta=meta)
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"batch": BATCH, "results": results}, f, indent=1)
+            json.dump({**meta, "results": results}, f, indent=1)
     return 0
 
 

@@ -1,6 +1,7 @@
-"""The benchmark script runs end to end (tiny sizes: timings never decide a test)."""
+"""The benchmark runs end to end in --quick mode (tiny sizes: timings never decide a test)."""
 
 import io
+import json
 
 import pytest
 
@@ -9,14 +10,67 @@ pytest.importorskip("pinocchio")
 from armkit import bench  # noqa: E402
 
 
-def test_bench_kin_runs(monkeypatch):
-    monkeypatch.setattr(bench, "BATCH", 20)
-    monkeypatch.setattr(bench, "per_call_us", lambda stmt, env, repeat: bench.timeit.timeit(stmt, globals=env,
-                                                                                          number=10) / 10 * 1e6)
+def rows(results, section, table=None):
+    return [r for r in results if r["section"] == section and (table is None or r["table"] == table)]
+
+
+def test_quick_run_prints_every_section():
     out = io.StringIO()
-    results = bench.run(["kin", "dyn", "ik"], repeat=1, out=out)
+    results = bench.run(["kin", "dyn", "ik"], repeat=1, out=out, quick=True)
     text = out.getvalue()
-    assert "panda" in text and "ur5" in text and "fk + all frames" in text
-    kin = [r for r in results if r["section"] == "kin"]
-    assert len(kin) >= 6 and all(r["armkit_us"] > 0 for r in kin)
-    assert all(r["pin_batch_ms"] is None or r["pin_batch_ms"] > 0 for r in kin)
+    for word in ["== kin ==", "== dyn ==", "== ik ==", "fk + all frames", "inverse dynamics", "mass matrix",
+                 "forward dynamics", "gravity torques", "rneaInParallel", "abaInParallel", "armkit robot.ik",
+                 "pin CLIK (Python)", "ik_batch throughput", "load average"]:
+        assert word in text, word
+
+    kin = rows(results, "kin")
+    assert len(kin) == 6 and all(r["armkit_us"] > 0 for r in kin)
+
+    per_call = rows(results, "dyn", "per call and batch")
+    assert {(r["robot"], r["what"]) for r in per_call} == {
+        (a, w) for a in ("panda", "ur5")
+        for w in ("inverse dynamics", "mass matrix", "forward dynamics", "gravity torques")}
+    assert all(r[k] > 0 for r in per_call for k in ("armkit_us", "pin_us", "armkit_batch_ms", "pin_batch_ms"))
+
+    threads = rows(results, "dyn", "batch by thread count")
+    assert {(r["robot"], r["pin_call"], r["threads"]) for r in threads} == {
+        (a, c, k) for a in ("panda", "ur5") for c in ("pin.rneaInParallel", "pin.abaInParallel") for k in (1, 2)}
+
+    ik = rows(results, "ik", "inverse kinematics, per solve from Python")
+    solvers = {(r["robot"], r["solver"], r["seed"]) for r in ik}
+    for a in ("panda", "ur5"):
+        for s in ("mid-limit", "random"):
+            assert (a, "armkit robot.ik", s) in solvers and (a, "pin CLIK (Python)", s) in solvers
+    assert all(0 <= r["success_within_limits_pct"] <= r["success_pct"] <= 100 for r in ik)
+    batch = rows(results, "ik", "ik_batch throughput")
+    assert {(r["robot"], r["threads"] == 1) for r in batch} == {(a, t) for a in ("panda", "ur5") for t in (True, False)}
+
+
+def test_cli_writes_json(tmp_path, capsys):
+    path = tmp_path / "bench.json"
+    assert bench.main(["kin", "--quick", "--json", str(path)]) == 0
+    js = json.loads(path.read_text())
+    assert js["quick"] is True and js["cores"] >= 1 and len(js["results"]) == 6
+    assert "fk + all frames" in capsys.readouterr().out
+
+
+def test_set_num_threads_changes_the_pool_not_the_results():
+    import numpy as np
+
+    import armkit
+
+    robot = armkit.models.load("ur5")
+    q = robot.random_configurations(2000, seed=3)
+    qd = np.random.default_rng(4).uniform(-1, 1, size=q.shape)
+    expected = robot.inverse_dynamics(q, qd, qd)
+    targets = robot.fk(q[:40])
+    ik_expected = robot.ik_batch(targets)["q"]
+    try:
+        for n in (1, 2, 3):
+            armkit.set_num_threads(n)
+            assert armkit.get_num_threads() == n
+            assert np.array_equal(robot.inverse_dynamics(q, qd, qd), expected)
+            assert np.array_equal(robot.ik_batch(targets)["q"], ik_expected)
+    finally:
+        armkit.set_num_threads(0)
+    assert armkit.get_num_threads() >= 1

@@ -32,6 +32,7 @@ use armkit::{Data, Model};
 use crate::convert::Batch;
 use crate::errors::{internal_err, panic_err, to_py, to_py_at};
 use crate::robot::Robot;
+use crate::threads;
 
 /// `min_parallel` for sub-microsecond work per item (kinematics, Jacobians).
 pub const CHEAP: usize = 512;
@@ -136,7 +137,7 @@ where
     };
     let batched_prefix = |i: usize, e: armkit::Error| if n > 1 { to_py_at(e, i) } else { to_py(e) };
 
-    if n < min_parallel.max(2) || rayon::current_num_threads() < 2 {
+    if n < min_parallel.max(2) || threads::current() < 2 {
         // inline, GIL held, on the robot's Data
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             robot.with_data(|data| {
@@ -153,33 +154,35 @@ where
         };
     }
 
-    // parallel, GIL released, one Data per chunk
-    let chunks = (rayon::current_num_threads() * 4).min(n);
+    // parallel, GIL released, one Data per chunk, on the pool of `threads`
+    let chunks = (threads::current() * 4).min(n);
     let chunk = n.div_ceil(chunks);
     let result: Result<(), Failure> = py.detach(|| {
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            (0..n.div_ceil(chunk))
-                .into_par_iter()
-                .map(|c| {
-                    let mut data = Data::new(model);
-                    for i in c * chunk..((c + 1) * chunk).min(n) {
-                        one(&mut data, i).map_err(|e| Failure::Item(i, e))?;
-                    }
-                    Ok(())
-                })
-                // keep the error of the lowest item index, whatever the scheduling
-                .reduce(
-                    || Ok(()),
-                    |a, b| match (a, b) {
-                        (Err(Failure::Item(i, x)), Err(Failure::Item(j, y))) => {
-                            Err(if i <= j { Failure::Item(i, x) } else { Failure::Item(j, y) })
+        threads::install(|| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                (0..n.div_ceil(chunk))
+                    .into_par_iter()
+                    .map(|c| {
+                        let mut data = Data::new(model);
+                        for i in c * chunk..((c + 1) * chunk).min(n) {
+                            one(&mut data, i).map_err(|e| Failure::Item(i, e))?;
                         }
-                        (Err(x), _) | (_, Err(x)) => Err(x),
-                        (Ok(()), Ok(())) => Ok(()),
-                    },
-                )
-        }))
-        .unwrap_or_else(|payload| Err(Failure::Panic(crate::errors::panic_message(&*payload))))
+                        Ok(())
+                    })
+                    // keep the error of the lowest item index, whatever the scheduling
+                    .reduce(
+                        || Ok(()),
+                        |a, b| match (a, b) {
+                            (Err(Failure::Item(i, x)), Err(Failure::Item(j, y))) => {
+                                Err(if i <= j { Failure::Item(i, x) } else { Failure::Item(j, y) })
+                            }
+                            (Err(x), _) | (_, Err(x)) => Err(x),
+                            (Ok(()), Ok(())) => Ok(()),
+                        },
+                    )
+            }))
+            .unwrap_or_else(|payload| Err(Failure::Panic(crate::errors::panic_message(&*payload))))
+        })
     });
     match result {
         Ok(()) => Ok(()),

@@ -248,21 +248,24 @@ impl Robot {
         let mut q_out = vec![0.0; n * nq];
         let mut stats: Vec<Option<ik::IkStats>> = vec![None; n];
         let result: armkit::Result<()> = py.detach(|| {
-            let chunk = n.div_ceil(rayon::current_num_threads() * 4).max(1);
-            q_out.par_chunks_mut(chunk * nq).zip(stats.par_chunks_mut(chunk)).enumerate().try_for_each(
-                |(c, (qs, st))| {
-                    let mut ws = IkWorkspace::new(&model);
-                    for (j, s) in st.iter_mut().enumerate() {
-                        let i = c * chunk + j;
-                        let seed =
-                            seeds.as_ref().map(|(v, batched)| if *batched { &v[i * nq..(i + 1) * nq] } else { &v[..] });
-                        let oi = IkOptions { rng_seed: o.rng_seed.wrapping_add(i as u64), ..o.clone() };
-                        *s = Some(ik::solve_in_place(&model, &mut ws, &xs[i], f, seed, &oi)?);
-                        qs[j * nq..(j + 1) * nq].copy_from_slice(ws.solution());
-                    }
-                    Ok(())
-                },
-            )
+            crate::threads::install(|| {
+                let chunk = n.div_ceil(crate::threads::current() * 4).max(1);
+                q_out.par_chunks_mut(chunk * nq).zip(stats.par_chunks_mut(chunk)).enumerate().try_for_each(
+                    |(c, (qs, st))| {
+                        let mut ws = IkWorkspace::new(&model);
+                        for (j, s) in st.iter_mut().enumerate() {
+                            let i = c * chunk + j;
+                            let seed = seeds
+                                .as_ref()
+                                .map(|(v, batched)| if *batched { &v[i * nq..(i + 1) * nq] } else { &v[..] });
+                            let oi = IkOptions { rng_seed: o.rng_seed.wrapping_add(i as u64), ..o.clone() };
+                            *s = Some(ik::solve_in_place(&model, &mut ws, &xs[i], f, seed, &oi)?);
+                            qs[j * nq..(j + 1) * nq].copy_from_slice(ws.solution());
+                        }
+                        Ok(())
+                    },
+                )
+            })
         });
         result.py()?;
         let stats: Vec<ik::IkStats> = stats.into_iter().map(|s| s.expect("every item solved")).collect();

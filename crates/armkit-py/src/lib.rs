@@ -2,10 +2,11 @@
 //!
 //! One concern per file: `convert` (numpy <-> core), `errors` (core errors -> Python exceptions),
 //! `batch` (the parallel, GIL-free evaluation over a leading batch axis), `robot` (the `Robot` class and
-//! its kinematics), `spatial` (rotation and rigid-motion helpers). Other method families add
-//! `#[pymethods] impl Robot` blocks in their own files (pyo3's `multiple-pymethods`), using
-//! `Robot::{model, joint_input, frame_arg, map, with_data}`, `convert::*` and `batch::run`: read every
-//! input through `convert`, raise every core error through `errors`, evaluate every batch through `batch`.
+//! its kinematics), `spatial` (rotation and rigid-motion helpers), `threads` (the pool parallel batches
+//! run on). Other method families add `#[pymethods] impl Robot` blocks in their own files (pyo3's
+//! `multiple-pymethods`), using `Robot::{model, joint_input, frame_arg, map, with_data}`, `convert::*` and
+//! `batch::run` (on the pool of `threads`): read every input through `convert`, raise every core error
+//! through `errors`, evaluate every batch through `batch`.
 
 use pyo3::prelude::*;
 
@@ -16,6 +17,7 @@ pub mod errors;
 pub mod ik;
 pub mod robot;
 pub mod spatial;
+pub mod threads;
 
 /// The extension module `armkit._core`.
 #[pymodule]
@@ -27,5 +29,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::load_model, m)?)?;
     m.add_function(wrap_pyfunction!(robot::model_names, m)?)?;
     spatial::register(m)?;
+    m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
     Ok(())
 }
