@@ -504,7 +504,7 @@ def run(sections, repeat=7, out=None, quick=False, meta=None):
             continue
         if cases:
             w(f"  {'robot':6} {'operation':24} {'armkit/call':>12} {'pin/call':>12} {'ratio':>7} "
-              f"{'armkit ' + str(n):>12} {'pin loop ' + str(n):>13} {'ratio':>7} {'native ak':>11} "
+              f"{'armkit ' + str(n):>13} {'pin loop ' + str(n):>14} {'ratio':>7} {'native ak':>11} "
               f"{'native pin':>11}\n")
         notes = []
         for c in cases:
@@ -517,7 +517,7 @@ def run(sections, repeat=7, out=None, quick=False, meta=None):
             nak = next((native_ak[c.arm][k] for k in keys if k in native_ak.get(c.arm, {})), None)
             npn = native_pin.get(c.arm, {}).get(c.native[1]) if c.native[1] else None
             w(f"  {c.arm:6} {c.what:24} {fmt(ak, 'us'):>12} {fmt(pn, 'us'):>12} {ratio(ak, pn):>7} "
-              f"{fmt(akb, 'ms'):>12} {fmt(pnb, 'ms'):>13} {ratio(akb, pnb):>7} {fmt(nak, 'us'):>11} "
+              f"{fmt(akb, 'ms'):>13} {fmt(pnb, 'ms'):>14} {ratio(akb, pnb):>7} {fmt(nak, 'us'):>11} "
               f"{fmt(npn, 'us'):>11}\n")
             notes += [x for x in c.notes if x not in notes]
             results.append(dict(section=name, table="per call and batch", robot=c.arm, what=c.what, armkit_us=ak,

@@ -64,13 +64,14 @@ def test_set_num_threads_changes_the_pool_not_the_results():
     qd = np.random.default_rng(4).uniform(-1, 1, size=q.shape)
     expected = robot.inverse_dynamics(q, qd, qd)
     targets = robot.fk(q[:40])
-    ik_expected = robot.ik_batch(targets)["q"]
+    # no wall-clock budget binds (max_time), so restarts, hence results, depend only on the seeds
+    ik_expected = robot.ik_batch(targets, max_time=60.0)["q"]
     try:
         for n in (1, 2, 3):
             armkit.set_num_threads(n)
             assert armkit.get_num_threads() == n
             assert np.array_equal(robot.inverse_dynamics(q, qd, qd), expected)
-            assert np.array_equal(robot.ik_batch(targets)["q"], ik_expected)
+            assert np.array_equal(robot.ik_batch(targets, max_time=60.0)["q"], ik_expected)
     finally:
         armkit.set_num_threads(0)
     assert armkit.get_num_threads() >= 1
