@@ -10,16 +10,20 @@ use armkit::math::Vec3;
 use armkit::spatial::rotation::log_so3;
 use armkit::spatial::Se3;
 use armkit::{Data, Error, Model};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
-/// Counts heap allocations of the test thread's code (the counter is global; the test that reads it
-/// is the only one that runs the measured section).
+/// Counts heap allocations per thread, so that tests running in parallel threads do not count each
+/// other's allocations (regression: a global counter made `solve_in_place_allocates_nothing` flaky).
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ALLOCS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+fn allocations() -> usize {
+    ALLOCS.with(|c| c.get())
+}
 unsafe impl std::alloc::GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: std::alloc::Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
         std::alloc::System.alloc(l)
     }
     unsafe fn dealloc(&self, p: *mut u8, l: std::alloc::Layout) {
@@ -193,11 +197,11 @@ fn solve_in_place_allocates_nothing() {
     let seed = ik::mid_limits(&model);
     let o = opts();
     ik::solve_in_place(&model, &mut ws, &targets[0], frame, Some(&seed), &o).unwrap();
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocations();
     for t in &targets {
         ik::solve_in_place(&model, &mut ws, t, frame, Some(&seed), &o).unwrap();
     }
-    assert_eq!(ALLOCS.load(Ordering::Relaxed) - before, 0);
+    assert_eq!(allocations() - before, 0);
 }
 
 fn same_branch_tol(a: &[f64], b: &[f64], tol: f64) -> bool {
