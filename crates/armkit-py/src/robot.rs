@@ -17,7 +17,7 @@ use armkit::{Data, Model};
 
 use crate::batch::{self, In, Out};
 use crate::convert::{self, Batch};
-use crate::errors::{to_py, value_err, IntoPyResult, ModelError, UnknownNameError};
+use crate::errors::{to_py, value_err, IntoPyResult, ModelError};
 
 /// A robot: an immutable kinematic/dynamic model (shared, `Arc`) and a scratch `Data` for single calls.
 ///
@@ -74,7 +74,8 @@ impl Robot {
             let name = s.to_str()?;
             return match self.frame_lookup.get(name) {
                 Some(&i) => Ok(i),
-                None => Err(to_py(self.model.frame_index(name).unwrap_err())),
+                // the core's lookup builds the error with its suggestions
+                None => self.model.frame_index(name).py(),
             };
         }
         if let Ok(i) = frame.extract::<i64>() {
@@ -97,7 +98,7 @@ impl Robot {
     }
 
     /// Evaluates `f` over the items of joint-space inputs `xs` (see [`batch::run`]) into one new output
-    /// array of item shape `item_shape`, batched when any input is.
+    /// array of item shape `item_shape` (zero-initialised), batched when any input is.
     pub fn map<'py, const K: usize, F>(
         &self,
         py: Python<'py>,
@@ -109,8 +110,44 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
     {
+        self.map_impl(py, xs, item_shape, min_parallel, false, f)
+    }
+
+    /// [`Robot::map`] into an uninitialised output, for closures that write every scalar of their item
+    /// (saves the zeroing on the per-call hot path).
+    pub fn map_overwrite<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        xs: [(&Batch<'py>, &str); K],
+        item_shape: &[usize],
+        min_parallel: usize,
+        f: F,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+    where
+        F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
+    {
+        self.map_impl(py, xs, item_shape, min_parallel, true, f)
+    }
+
+    fn map_impl<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        xs: [(&Batch<'py>, &str); K],
+        item_shape: &[usize],
+        min_parallel: usize,
+        overwrite: bool,
+        f: F,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+    where
+        F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
+    {
         let (n, batched) = convert::common_batch(&xs)?;
-        let out = convert::output(py, batched.then_some(n), item_shape);
+        let lead = batched.then_some(n);
+        let out = if overwrite {
+            convert::output_uninit(py, lead, item_shape)
+        } else {
+            convert::output(py, lead, item_shape)
+        };
         let stride: usize = item_shape.iter().product();
         {
             // SAFETY: `out` is fresh and not yet visible to Python.
@@ -272,17 +309,18 @@ impl SplitMix {
 
 #[pymethods]
 impl Robot {
-    /// Robot.from_urdf(urdf, base=None, tip=None)
+    /// Robot.from_urdf(path_or_xml, base=None, tip=None)
     ///
-    /// Builds a robot from a URDF: `urdf` is the XML text (a string starting with `<`) or a path.
+    /// Builds a robot from a URDF: `path_or_xml` is the XML text (a string starting with `<` after
+    /// whitespace) or a path (str or os.PathLike).
     /// `base`/`tip` (link names) extract the chain between them; every joint off that chain is locked at
     /// its neutral position. Raises UrdfError/ModelError (ValueError) on a bad document, FileNotFoundError
     /// for a missing file.
     #[staticmethod]
-    #[pyo3(signature = (urdf, base=None, tip=None))]
-    fn from_urdf(urdf: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
-        let xml = urdf_text(urdf)?;
-        let model = armkit::io::urdf::parse_urdf(&xml).and_then(|b| b.build_chain(base, tip)).py()?;
+    #[pyo3(signature = (path_or_xml, base=None, tip=None))]
+    fn from_urdf(path_or_xml: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
+        let xml = urdf_text(path_or_xml)?;
+        let model = armkit::io::urdf::model_from_urdf(&xml, base, tip).py()?;
         Ok(Robot::new(model))
     }
 
@@ -374,7 +412,7 @@ impl Robot {
     fn frame_index(&self, name: &str) -> PyResult<usize> {
         match self.frame_lookup.get(name) {
             Some(&i) => Ok(i),
-            None => Err(to_py(self.model.frame_index(name).unwrap_err())),
+            None => self.model.frame_index(name).py(),
         }
     }
 
@@ -448,7 +486,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
         let q = self.joint_input(q, "q")?;
-        self.map(py, [(&q, "q")], &[4, 4], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[4, 4], batch::CHEAP, |m, d, [q], o| {
             algo::forward_kinematics(m, d, q);
             convert::write_se3(&algo::frame_placement(m, d, f), o);
             Ok(())
@@ -461,7 +499,7 @@ impl Robot {
     fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
         let nf = self.model.frames.len();
-        self.map(py, [(&q, "q")], &[nf, 4, 4], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[nf, 4, 4], batch::CHEAP, |m, d, [q], o| {
             algo::forward_kinematics_frames(m, d, q);
             for (x, out) in d.world_from_frame.iter().zip(o.chunks_exact_mut(16)) {
                 convert::write_se3(x, out);
@@ -486,7 +524,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
-        self.map(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
             algo::frame_jacobian(m, d, q, f, r);
             convert::write_mat6x(&d.jacobian, o);
             Ok(())
@@ -509,7 +547,7 @@ impl Robot {
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
-        self.map(py, [(&q, "q"), (&qd, "qd")], &[6, self.model.nq], batch::CHEAP, |m, d, [q, qd], o| {
+        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[6, self.model.nq], batch::CHEAP, |m, d, [q, qd], o| {
             algo::frame_jacobian_dot(m, d, q, qd, f, r);
             convert::write_mat6x(&d.jacobian_dot, o);
             Ok(())
@@ -532,7 +570,7 @@ impl Robot {
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
-        self.map(py, [(&q, "q"), (&qd, "qd")], &[6], batch::CHEAP, |m, d, [q, qd], o| {
+        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[6], batch::CHEAP, |m, d, [q, qd], o| {
             convert::write_motion(&algo::frame_velocity(m, d, q, qd, f, r), o);
             Ok(())
         })
@@ -557,7 +595,7 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
         let qdd = self.joint_input(qdd, "qdd")?;
-        self.map(py, [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")], &[6], batch::CHEAP, |m, d, [q, qd, qdd], o| {
+        self.map_overwrite(py, [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")], &[6], batch::CHEAP, |m, d, [q, qd, qdd], o| {
             convert::write_motion(&algo::frame_acceleration(m, d, q, qd, qdd, f, r), o);
             Ok(())
         })
@@ -579,7 +617,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let e = euler_arg(euler)?;
         let q = self.joint_input(q, "q")?;
-        self.map(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
             algo::analytic_jacobian(m, d, q, f, e)?;
             convert::write_mat6x(&d.jacobian, o);
             Ok(())
@@ -590,10 +628,7 @@ impl Robot {
 /// load_model(name) -> Robot: an embedded robot (see `model_names()`).
 #[pyfunction]
 pub fn load_model(name: &str) -> PyResult<Robot> {
-    armkit::models::load(name).map(Robot::new).map_err(|e| match e {
-        armkit::Error::UnknownName { .. } => UnknownNameError::new_err(e.to_string()),
-        e => to_py(e),
-    })
+    armkit::models::load(name).map(Robot::new).map_err(to_py)
 }
 
 /// model_names() -> list[str]: the names of the embedded robots.

@@ -22,7 +22,8 @@ pub mod analytic;
 pub mod cluster;
 pub mod numerical;
 
-pub use numerical::{solve, solve_in_place};
+pub use cluster::{solve_all, wrapped_distance};
+pub use numerical::{solve, solve_in_place, task_error};
 
 use crate::data::Data;
 use crate::math::{Real, Vec6};
@@ -100,9 +101,9 @@ impl Default for IkOptions {
             max_time: Duration::from_millis(5),
             max_iterations: 100_000,
             max_restarts: 1000,
-            iterations_per_restart: 20,
+            iterations_per_restart: 14,
             rng_seed: 0,
-            initial_damping: 1e-3,
+            initial_damping: 1e-1,
         }
     }
 }
