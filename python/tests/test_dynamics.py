@@ -270,3 +270,17 @@ def test_shapes_and_gravity_setter():
     planar = armkit.models.load("planar2r")
     lam = planar.task_space_inertia(np.array([0.3, 0.4]), damping=1e-3)
     assert np.all(np.isfinite(lam))
+
+
+def test_large_batches_run_in_parallel_and_match_single_calls():
+    robot = armkit.Robot.from_urdf(os.path.join(MODELS, "ur5.urdf"))
+    q, qd, qdd = states(robot, 300, 10)
+    wrench = {robot.end_effector: np.random.default_rng(11).uniform(-5, 5, (300, 6))}
+    tau = robot.rnea(q, qd, qdd, f_ext=wrench)
+    h = robot.mass_matrix(q)
+    acc = robot.aba(q, qd, tau, f_ext=wrench)
+    np.testing.assert_allclose(acc, qdd, atol=1e-8)
+    for i in (0, 77, 299):
+        w = {robot.end_effector: wrench[robot.end_effector][i]}
+        np.testing.assert_array_equal(tau[i], robot.rnea(q[i], qd[i], qdd[i], f_ext=w))
+        np.testing.assert_array_equal(h[i], robot.mass_matrix(q[i]))
