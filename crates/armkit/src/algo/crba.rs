@@ -5,23 +5,21 @@
 //! whole subtree, `H_ij = S_i^T X I^c_i S_j` for `j` an ancestor of (or equal to) `i`, and 0 for joints
 //! on different branches.
 
-use crate::algo::kinematics::joint_positions;
+use crate::algo::kinematics::forward_kinematics;
 use crate::data::Data;
-use crate::math::{DMat, Mat3, Real};
+use crate::math::{DMat, Mat3, Real, Vec3};
 use crate::model::{JointKind, Model};
-use crate::spatial::{Force, Inertia, Se3};
+use crate::spatial::{Force, Inertia, Motion, Se3};
 
 /// The joint-space mass (inertia) matrix `H(q)`, `nq x nq`, symmetric positive (semi-)definite, with the
 /// joint armature `model.armature` added to its diagonal. The kinetic energy is `1/2 qd^T H qd`.
 ///
-/// `q` has `nq` entries; returns `data.mass_matrix`. Fills `data.parent_from_joint` and `data.composite`
-/// (composite inertias in each joint's frame). With mimic joints, `H = G^T H_joint G`.
+/// `q` has `nq` entries; returns `data.mass_matrix`. Fills the placements (`forward_kinematics`),
+/// `data.s_world` and `data.composite` (composite inertias in world axes about the world origin).
+/// With mimic joints, `H = G^T H_joint G`.
 pub fn mass_matrix<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a DMat {
     debug_assert!(q.len() == model.nq && data.fits(model));
-    joint_positions(model, data, q);
-    for i in 1..model.njoints() {
-        data.parent_from_joint[i] = model.kinds[i].placed_transform(&model.parent_from_joint[i], data.q_joint[i]);
-    }
+    forward_kinematics(model, data, q);
     mass_matrix_after_placements(model, data);
     &data.mass_matrix
 }
@@ -32,52 +30,72 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a DMat {
     mass_matrix(model, data, q)
 }
 
-/// [`mass_matrix`] from the current `data.parent_from_joint`.
+/// [`mass_matrix`] from the current `data.world_from_joint`, in world coordinates: with `S_i` the motion
+/// subspace as a world spatial twist and `Y_i` the composite inertia of joint `i`'s subtree about the world
+/// origin (a plain sum of the bodies' world inertias), `F_i = Y_i S_i` and `H_ij = S_j . F_i` for `j` an
+/// ancestor of (or equal to) `i`. No force is moved between frames.
 pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
     let n = model.njoints();
+    let nq = model.nq;
     let mimic = model.has_mimic();
-    data.mass_matrix.fill(0.0);
+    // Forward: S_i and the body inertias in world coordinates
     for i in 1..n {
-        data.composite[i] = model.inertias[i];
+        let x = &data.world_from_joint[i];
+        data.s_world[i] = world_subspace(&model.kinds[i], x);
+        data.composite[i] = inertia_to_parent(&model.inertias[i], x);
     }
+    let h = data.mass_matrix.as_mut_slice();
+    h.fill(0.0);
     // Backward pass: when joint i is reached, its subtree's composite inertia is complete.
     for i in (1..n).rev() {
-        let kind = &model.kinds[i];
-        let (ci, mi) = (model.coord[i], model.coord_mult[i]);
-        // F = I^c_i S_i; H_ii = S_i^T F
-        let mut f = inertia_times_s(kind, &data.composite[i]);
-        data.mass_matrix[(ci, ci)] += mi * mi * s_transpose(kind, &f);
-        // H_ij = S_j^T (X F) for the ancestors j, moving F into each ancestor's frame
-        let mut j = i;
+        let yi = data.composite[i];
+        let si = data.s_world[i];
+        let f = yi.mul_motion(&si);
+        let ci = model.coord[i];
         if mimic {
-            while model.parents[j] > 0 {
-                f = data.parent_from_joint[j].act_force(&f);
-                j = model.parents[j];
-                let hij = mi * model.coord_mult[j] * s_transpose(&model.kinds[j], &f);
+            let mi = model.coord_mult[i];
+            h[ci * nq + ci] += mi * mi * si.dot(&f);
+            let mut j = model.parents[i];
+            while j > 0 {
+                let hij = mi * model.coord_mult[j] * data.s_world[j].dot(&f);
                 let cj = model.coord[j];
-                data.mass_matrix[(ci, cj)] += hij;
-                data.mass_matrix[(cj, ci)] += hij;
+                h[ci * nq + cj] += hij;
+                h[cj * nq + ci] += hij;
+                j = model.parents[j];
             }
         } else {
             // one entry per pair: plain stores
-            while model.parents[j] > 0 {
-                f = data.parent_from_joint[j].act_force(&f);
-                j = model.parents[j];
-                let hij = s_transpose(&model.kinds[j], &f);
+            h[ci * nq + ci] = si.dot(&f);
+            let mut j = model.parents[i];
+            while j > 0 {
+                let hij = data.s_world[j].dot(&f);
                 let cj = model.coord[j];
-                data.mass_matrix[(ci, cj)] = hij;
-                data.mass_matrix[(cj, ci)] = hij;
+                h[ci * nq + cj] = hij;
+                h[cj * nq + ci] = hij;
+                j = model.parents[j];
             }
         }
-        // I^c_p += X_i I^c_i
         let p = model.parents[i];
         if p > 0 {
-            let moved = inertia_to_parent(&data.composite[i], &data.parent_from_joint[i]);
-            data.composite[p] += moved;
+            data.composite[p] += yi;
         }
     }
-    for k in 0..model.nq {
-        data.mass_matrix[(k, k)] += model.armature[k];
+    for k in 0..nq {
+        h[k * nq + k] += model.armature[k];
+    }
+}
+
+/// The motion subspace of a joint placed at `world_from_joint = (R, t)` as a world spatial twist:
+/// `[t x R a; R a]` (revolute, axis `a`), `[R a; 0]` (prismatic).
+#[inline]
+fn world_subspace(kind: &JointKind, world_from_joint: &Se3) -> Motion {
+    match kind {
+        JointKind::Revolute { axis } => {
+            let w = world_from_joint.rot * axis;
+            Motion { lin: world_from_joint.trans.cross(&w), ang: w }
+        }
+        JointKind::Prismatic { axis } => Motion { lin: world_from_joint.rot * axis, ang: Vec3::zeros() },
+        JointKind::Base => Motion::zero(),
     }
 }
 
@@ -88,16 +106,6 @@ pub(crate) fn s_transpose(kind: &JointKind, f: &Force) -> Real {
         JointKind::Revolute { axis } => axis.dot(&f.ang),
         JointKind::Prismatic { axis } => axis.dot(&f.lin),
         JointKind::Base => 0.0,
-    }
-}
-
-/// `I S`: `[-h x a; I_o a]` for a revolute joint with axis `a`, `[m a; h x a]` for a prismatic one.
-#[inline]
-pub(crate) fn inertia_times_s(kind: &JointKind, inertia: &Inertia) -> Force {
-    match kind {
-        JointKind::Revolute { axis } => Force::new(axis.cross(&inertia.h), inertia.i_o * axis),
-        JointKind::Prismatic { axis } => Force::new(axis * inertia.mass, inertia.h.cross(axis)),
-        JointKind::Base => Force::zero(),
     }
 }
 
