@@ -44,6 +44,13 @@ pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
         data.s_world[i] = world_subspace(&model.kinds[i], x);
         data.composite[i] = inertia_to_parent(&model.inertias[i], x);
     }
+    // a serial chain with one coordinate per joint (joint i drives coordinate i - 1): every entry is
+    // an ancestor pair, so the columns are written whole
+    let chain = !mimic && (1..n).all(|i| model.parents[i] == i - 1 && model.coord[i] == i - 1);
+    if chain {
+        chain_backward(model, data);
+        return;
+    }
     let h = data.mass_matrix.as_mut_slice();
     h.fill(0.0);
     // Backward pass: when joint i is reached, its subtree's composite inertia is complete.
@@ -82,6 +89,32 @@ pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
     }
     for k in 0..nq {
         h[k * nq + k] += model.armature[k];
+    }
+}
+
+/// The backward pass of [`mass_matrix_after_placements`] for a serial chain with `coord[i] = i - 1`:
+/// column `i - 1` of `H` above the diagonal is `S_j . F_i` for `j = 1..=i`, then the lower triangle
+/// is mirrored.
+fn chain_backward(model: &Model, data: &mut Data) {
+    let n = model.njoints();
+    let nq = model.nq;
+    let h = data.mass_matrix.as_mut_slice();
+    for i in (1..n).rev() {
+        let yi = data.composite[i];
+        let f = yi.mul_motion(&data.s_world[i]);
+        let col = &mut h[(i - 1) * nq..(i - 1) * nq + i];
+        for (hj, sj) in col.iter_mut().zip(&data.s_world[1..=i]) {
+            *hj = sj.dot(&f);
+        }
+        if i > 1 {
+            data.composite[i - 1] += yi;
+        }
+    }
+    for c in 0..nq {
+        h[c * nq + c] += model.armature[c];
+        for r in c + 1..nq {
+            h[c * nq + r] = h[r * nq + c];
+        }
     }
 }
 
