@@ -2,6 +2,7 @@
 //! One `Data` per thread; algorithms take `(&Model, &mut Data, inputs)` and allocate nothing.
 
 use crate::algo::aba::ArticulatedInertia;
+use crate::algo::crba::BodyFactors;
 use crate::math::{DMat, DVec, Mat6, Mat6X, Real, Vec3};
 use crate::model::Model;
 use crate::spatial::{Force, Inertia, Motion, Se3};
@@ -98,6 +99,11 @@ pub struct Data {
     pub scratch_q: DVec,
     /// A general `nq x nq` scratch matrix.
     pub scratch_qq: DMat,
+    /// Each body's inertia in the factored form `mass_matrix` rotates cheaply, `njoints` entries.
+    pub(crate) body_factors: Vec<BodyFactors>,
+    /// The `model.inertias` that `body_factors` were computed from (NaN until the first `mass_matrix`);
+    /// a changed inertia is refactored on the next call.
+    pub(crate) body_factors_of: Vec<Inertia>,
 }
 
 impl Data {
@@ -144,6 +150,8 @@ impl Data {
             support: Vec::with_capacity(nj),
             scratch_q: DVec::zeros(nq),
             scratch_qq: DMat::zeros(nq, nq),
+            body_factors: vec![BodyFactors::default(); nj],
+            body_factors_of: vec![Inertia { mass: Real::NAN, ..Inertia::zero() }; nj],
         }
     }
 

@@ -7,7 +7,7 @@
 
 use crate::algo::kinematics::forward_kinematics;
 use crate::data::Data;
-use crate::math::{DMat, Mat3, Real, Vec3};
+use crate::math::{skew, DMat, Mat3, Real, Vec3};
 use crate::model::{JointKind, Model};
 use crate::spatial::{Force, Inertia, Motion, Se3};
 
@@ -40,9 +40,13 @@ pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
     let mimic = model.has_mimic();
     // Forward: S_i and the body inertias in world coordinates
     for i in 1..n {
+        if !same_bits(&data.body_factors_of[i], &model.inertias[i]) {
+            data.body_factors[i] = BodyFactors::new(&model.inertias[i]);
+            data.body_factors_of[i] = model.inertias[i];
+        }
         let x = &data.world_from_joint[i];
         data.s_world[i] = world_subspace(&model.kinds[i], x);
-        data.composite[i] = inertia_to_parent(&model.inertias[i], x);
+        data.composite[i] = data.body_factors[i].transform(x);
     }
     // a serial chain with one coordinate per joint (joint i drives coordinate i - 1): every entry is
     // an ancestor pair, so the columns are written whole
@@ -118,6 +122,89 @@ fn chain_backward(model: &Model, data: &mut Data) {
     }
 }
 
+/// A body's inertia as mass `m`, centre of mass `c` and the rotational inertia about the centre of
+/// mass split as `I_c = lambda 1 + L L^T` with `L` lower triangular (the Cholesky factor of
+/// `I_c - lambda 1`, `lambda` a little below the Gershgorin lower bound on its eigenvalues so that the
+/// factorisation exists for any symmetric `I_c`), all in the body's frame. Rotating it costs three
+/// sparse matrix-vector products instead of `R I R^T`.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct BodyFactors {
+    mass: Real,
+    c: Vec3,
+    lambda: Real,
+    /// columns `l_k` of `L`: `l_0 = (L00, L10, L20)`, `l_1 = (0, L11, L21)`, `l_2 = (0, 0, L22)`
+    l: [Real; 6],
+}
+
+impl BodyFactors {
+    pub(crate) fn new(inertia: &Inertia) -> Self {
+        let (mass, c) = (inertia.mass, inertia.com());
+        // I_c = I_o + m [c]x^2; for a massless body c = 0 and I_c = I_o
+        let sc = skew(&c);
+        let i_c = inertia.i_o + sc * sc * mass;
+        let a = (i_c + i_c.transpose()) * 0.5;
+        let scale = a.trace().abs() + a.abs().max();
+        if !(scale > 0.0) || !scale.is_finite() {
+            // all zero (a point mass), or not finite: the rotated part is lambda 1
+            let lambda = if scale == 0.0 { 0.0 } else { Real::NAN };
+            return BodyFactors { mass, c, lambda, l: [0.0; 6] };
+        }
+        let gershgorin = (0..3)
+            .map(|r| a[(r, r)] - (0..3).filter(|&k| k != r).map(|k| a[(r, k)].abs()).sum::<Real>())
+            .fold(Real::INFINITY, Real::min);
+        let lambda = gershgorin.min(0.0) - 1e-3 * scale;
+        let b = a - Mat3::identity() * lambda;
+        let l00 = b[(0, 0)].sqrt();
+        let (l10, l20) = (b[(1, 0)] / l00, b[(2, 0)] / l00);
+        let l11 = (b[(1, 1)] - l10 * l10).sqrt();
+        let l21 = (b[(2, 1)] - l20 * l10) / l11;
+        let l22 = (b[(2, 2)] - l20 * l20 - l21 * l21).sqrt();
+        BodyFactors { mass, c, lambda, l: [l00, l10, l20, l11, l21, l22] }
+    }
+
+    /// The inertia expressed in `a`, for the body in `b` and `a_from_b = (R, t)`: with `c_a = R c + t`,
+    /// `h_a = m c_a`, `v_k = R l_k`: `I_a = (lambda + h_a . c_a) 1 + sum_k v_k v_k^T - h_a c_a^T`
+    /// (the parallel-axis theorem `I_a = R I_c R^T - m [c_a]x^2`).
+    #[inline]
+    fn transform(&self, a_from_b: &Se3) -> Inertia {
+        let r = &a_from_b.rot;
+        let c = r * self.c + a_from_b.trans;
+        let h = c * self.mass;
+        let l = &self.l;
+        let v0 = r.column(0) * l[0] + r.column(1) * l[1] + r.column(2) * l[2];
+        let v1 = r.column(1) * l[3] + r.column(2) * l[4];
+        let v2 = r.column(2) * l[5];
+        let d = self.lambda + h.dot(&c);
+        let mut i_o = Mat3::zeros();
+        for a in 0..3 {
+            for b in a..3 {
+                i_o[(a, b)] = v0[a] * v0[b] + v1[a] * v1[b] + v2[a] * v2[b] - h[a] * c[b];
+            }
+        }
+        i_o[(0, 0)] += d;
+        i_o[(1, 1)] += d;
+        i_o[(2, 2)] += d;
+        i_o[(1, 0)] = i_o[(0, 1)];
+        i_o[(2, 0)] = i_o[(0, 2)];
+        i_o[(2, 1)] = i_o[(1, 2)];
+        Inertia { mass: self.mass, h, i_o }
+    }
+}
+
+/// Whether two inertias are bit for bit the same (a branch-free check, cheap enough for every call).
+#[inline]
+fn same_bits(a: &Inertia, b: &Inertia) -> bool {
+    let (ia, ib) = (a.i_o.as_slice(), b.i_o.as_slice());
+    let mut diff = (a.mass.to_bits() ^ b.mass.to_bits())
+        | (a.h.x.to_bits() ^ b.h.x.to_bits())
+        | (a.h.y.to_bits() ^ b.h.y.to_bits())
+        | (a.h.z.to_bits() ^ b.h.z.to_bits());
+    for k in 0..9 {
+        diff |= ia[k].to_bits() ^ ib[k].to_bits();
+    }
+    diff == 0
+}
+
 /// The motion subspace of a joint placed at `world_from_joint = (R, t)` as a world spatial twist:
 /// `[t x R a; R a]` (revolute, axis `a`), `[R a; 0]` (prismatic).
 #[inline]
@@ -140,33 +227,6 @@ pub(crate) fn s_transpose(kind: &JointKind, f: &Force) -> Real {
         JointKind::Prismatic { axis } => axis.dot(&f.lin),
         JointKind::Base => 0.0,
     }
-}
-
-/// `inertia` (in frame `b`) expressed in frame `a`, for `a_from_b = (R, t)`: `h_a = R h + m t`,
-/// `I_a = R I R^T - [t]x[R h]x - [h_a]x[t]x`, with `[a]x[b]x = b a^T - (a . b) 1` (the same map as
-/// [`Inertia::transform`], with outer products in place of skew-matrix products).
-#[inline]
-pub(crate) fn inertia_to_parent(inertia: &Inertia, a_from_b: &Se3) -> Inertia {
-    let (r, t) = (&a_from_b.rot, &a_from_b.trans);
-    let hr = r * inertia.h;
-    let h = hr + t * inertia.mass;
-    // R I R^T with I symmetric: M = R I, then the upper triangle of M R^T
-    let m = r * inertia.i_o;
-    let mut i_o = Mat3::zeros();
-    for a in 0..3 {
-        for b in a..3 {
-            let v = m[(a, 0)] * r[(b, 0)] + m[(a, 1)] * r[(b, 1)] + m[(a, 2)] * r[(b, 2)] - hr[a] * t[b] - t[a] * h[b];
-            i_o[(a, b)] = v;
-        }
-    }
-    let d = t.dot(&hr) + t.dot(&h);
-    i_o[(0, 0)] += d;
-    i_o[(1, 1)] += d;
-    i_o[(2, 2)] += d;
-    i_o[(1, 0)] = i_o[(0, 1)];
-    i_o[(2, 0)] = i_o[(0, 2)];
-    i_o[(2, 1)] = i_o[(1, 2)];
-    Inertia { mass: inertia.mass, h, i_o }
 }
 
 /// The inverse mass matrix `H(q)^-1`, `nq x nq`: [`mass_matrix`], a Cholesky factorisation
@@ -249,4 +309,36 @@ pub(crate) fn back_substitute(l: &DMat, y: &mut [Real]) {
 pub(crate) fn cholesky_solve_in_place(l: &DMat, b: &mut [Real]) {
     forward_substitute(l, b);
     back_substitute(l, b);
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spatial::rotation::axis_angle_to_matrix;
+
+    /// The factored transform equals `Inertia::transform` (general, point-mass, rod-like, massless,
+    /// zero and non-physical inertias).
+    #[test]
+    fn body_factors_transform_matches_inertia_transform() {
+        let x = Se3 {
+            rot: axis_angle_to_matrix(&Vec3::new(0.3, -0.8, 0.5).normalize(), 2.1),
+            trans: Vec3::new(0.4, -1.2, 0.7),
+        };
+        let c = Vec3::new(0.1, -0.05, 0.3);
+        let general = Mat3::new(0.7, 0.01, -0.02, 0.01, 0.5, 0.03, -0.02, 0.03, 0.2);
+        let rod = Mat3::from_diagonal(&Vec3::new(0.1, 0.1, 0.0));
+        let cases = [
+            Inertia::from_com(3.2, c, general),
+            Inertia::from_com(1.5, c, Mat3::zeros()),
+            Inertia::from_com(0.8, c, rod),
+            Inertia { mass: 0.0, h: Vec3::zeros(), i_o: general },
+            Inertia::zero(),
+            Inertia::from_com(2.0, c, Mat3::from_diagonal(&Vec3::new(1.0, 0.1, -0.3))),
+        ];
+        for inertia in cases {
+            let (want, got) = (inertia.transform(&x), BodyFactors::new(&inertia).transform(&x));
+            let scale = 1.0 + want.i_o.abs().max();
+            assert!((got.i_o - want.i_o).abs().max() < 1e-14 * scale, "{inertia:?}");
+            assert!((got.h - want.h).abs().max() < 1e-14 * scale && got.mass == want.mass, "{inertia:?}");
+        }
+    }
 }
