@@ -123,17 +123,15 @@ fn chain_backward(model: &Model, data: &mut Data) {
 }
 
 /// A body's inertia as mass `m`, centre of mass `c` and the rotational inertia about the centre of
-/// mass split as `I_c = lambda 1 + L L^T` with `L` lower triangular (the Cholesky factor of
-/// `I_c - lambda 1`, `lambda` a little below the Gershgorin lower bound on its eigenvalues so that the
-/// factorisation exists for any symmetric `I_c`), all in the body's frame. Rotating it costs three
-/// sparse matrix-vector products instead of `R I R^T`.
+/// mass split as `I_c = lambda 1 + u_0 u_0^T + u_1 u_1^T` (from its eigen-decomposition: `lambda` the
+/// smallest eigenvalue, `u_k = sqrt(lambda_k - lambda) e_k` for the other two; exact for any symmetric
+/// `I_c`), all in the body's frame. Rotating it costs two matrix-vector products instead of `R I R^T`.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct BodyFactors {
     mass: Real,
     c: Vec3,
     lambda: Real,
-    /// columns `l_k` of `L`: `l_0 = (L00, L10, L20)`, `l_1 = (0, L11, L21)`, `l_2 = (0, 0, L22)`
-    l: [Real; 6],
+    u: [Vec3; 2],
 }
 
 impl BodyFactors {
@@ -142,43 +140,28 @@ impl BodyFactors {
         // I_c = I_o + m [c]x^2; for a massless body c = 0 and I_c = I_o
         let sc = skew(&c);
         let i_c = inertia.i_o + sc * sc * mass;
-        let a = (i_c + i_c.transpose()) * 0.5;
-        let scale = a.trace().abs() + a.abs().max();
-        if !(scale > 0.0) || !scale.is_finite() {
-            // all zero (a point mass), or not finite: the rotated part is lambda 1
-            let lambda = if scale == 0.0 { 0.0 } else { Real::NAN };
-            return BodyFactors { mass, c, lambda, l: [0.0; 6] };
-        }
-        let gershgorin = (0..3)
-            .map(|r| a[(r, r)] - (0..3).filter(|&k| k != r).map(|k| a[(r, k)].abs()).sum::<Real>())
-            .fold(Real::INFINITY, Real::min);
-        let lambda = gershgorin.min(0.0) - 1e-3 * scale;
-        let b = a - Mat3::identity() * lambda;
-        let l00 = b[(0, 0)].sqrt();
-        let (l10, l20) = (b[(1, 0)] / l00, b[(2, 0)] / l00);
-        let l11 = (b[(1, 1)] - l10 * l10).sqrt();
-        let l21 = (b[(2, 1)] - l20 * l10) / l11;
-        let l22 = (b[(2, 2)] - l20 * l20 - l21 * l21).sqrt();
-        BodyFactors { mass, c, lambda, l: [l00, l10, l20, l11, l21, l22] }
+        let (values, vectors) = jacobi_eigen(&((i_c + i_c.transpose()) * 0.5));
+        let mut k = [0, 1, 2];
+        k.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+        let lambda = values[k[0]];
+        let u = [1, 2].map(|m| vectors.column(k[m]) * (values[k[m]] - lambda).max(0.0).sqrt());
+        BodyFactors { mass, c, lambda, u }
     }
 
     /// The inertia expressed in `a`, for the body in `b` and `a_from_b = (R, t)`: with `c_a = R c + t`,
-    /// `h_a = m c_a`, `v_k = R l_k`: `I_a = (lambda + h_a . c_a) 1 + sum_k v_k v_k^T - h_a c_a^T`
+    /// `h_a = m c_a`, `v_k = R u_k`: `I_a = (lambda + h_a . c_a) 1 + v_0 v_0^T + v_1 v_1^T - h_a c_a^T`
     /// (the parallel-axis theorem `I_a = R I_c R^T - m [c_a]x^2`).
     #[inline]
     fn transform(&self, a_from_b: &Se3) -> Inertia {
         let r = &a_from_b.rot;
         let c = r * self.c + a_from_b.trans;
         let h = c * self.mass;
-        let l = &self.l;
-        let v0 = r.column(0) * l[0] + r.column(1) * l[1] + r.column(2) * l[2];
-        let v1 = r.column(1) * l[3] + r.column(2) * l[4];
-        let v2 = r.column(2) * l[5];
+        let (v0, v1) = (r * self.u[0], r * self.u[1]);
         let d = self.lambda + h.dot(&c);
         let mut i_o = Mat3::zeros();
         for a in 0..3 {
             for b in a..3 {
-                i_o[(a, b)] = v0[a] * v0[b] + v1[a] * v1[b] + v2[a] * v2[b] - h[a] * c[b];
+                i_o[(a, b)] = v0[a] * v0[b] + v1[a] * v1[b] - h[a] * c[b];
             }
         }
         i_o[(0, 0)] += d;
@@ -189,6 +172,41 @@ impl BodyFactors {
         i_o[(2, 1)] = i_o[(1, 2)];
         Inertia { mass: self.mass, h, i_o }
     }
+}
+
+/// Eigenvalues and orthonormal eigenvectors (columns) of a symmetric 3x3 matrix by cyclic Jacobi
+/// rotations (Golub and Van Loan, *Matrix Computations*, 4th ed., 8.5), accurate to rounding; NaN
+/// input gives NaN values.
+fn jacobi_eigen(a: &Mat3) -> (Vec3, Mat3) {
+    let mut a = *a;
+    let mut v = Mat3::identity();
+    for _ in 0..64 {
+        let off = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
+        let diag = a[(0, 0)].powi(2) + a[(1, 1)].powi(2) + a[(2, 2)].powi(2);
+        if !(off > Real::EPSILON * Real::EPSILON * 1e-4 * diag) {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[(p, q)] == 0.0 {
+                continue;
+            }
+            // the rotation that zeroes a_pq: tan = t, the smaller root of t^2 + 2 theta t - 1 = 0
+            let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * a[(p, q)]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let cs = 1.0 / (t * t + 1.0).sqrt();
+            let sn = t * cs;
+            let mut j = Mat3::identity();
+            j[(p, p)] = cs;
+            j[(q, q)] = cs;
+            j[(p, q)] = sn;
+            j[(q, p)] = -sn;
+            a = j.transpose() * a * j;
+            a[(p, q)] = 0.0;
+            a[(q, p)] = 0.0;
+            v *= j;
+        }
+    }
+    (a.diagonal(), v)
 }
 
 /// Whether two inertias are bit for bit the same (a branch-free check, cheap enough for every call).
