@@ -39,11 +39,16 @@ pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
     let nq = model.nq;
     let mimic = model.has_mimic();
     // Forward: S_i and the body inertias in world coordinates
-    for i in 1..n {
-        if !same_bits(&data.body_factors_of[i], &model.inertias[i]) {
-            data.body_factors[i] = BodyFactors::new(&model.inertias[i]);
-            data.body_factors_of[i] = model.inertias[i];
+    let stale = model.inertias[1..].iter().zip(&data.body_factors_of[1..]).fold(0, |d, (a, b)| d | bit_diff(a, b));
+    if stale != 0 {
+        for i in 1..n {
+            if bit_diff(&data.body_factors_of[i], &model.inertias[i]) != 0 {
+                data.body_factors[i] = BodyFactors::new(&model.inertias[i]);
+                data.body_factors_of[i] = model.inertias[i];
+            }
         }
+    }
+    for i in 1..n {
         let x = &data.world_from_joint[i];
         data.s_world[i] = world_subspace(&model.kinds[i], x);
         data.composite[i] = data.body_factors[i].transform(x);
@@ -209,9 +214,10 @@ fn jacobi_eigen(a: &Mat3) -> (Vec3, Mat3) {
     (a.diagonal(), v)
 }
 
-/// Whether two inertias are bit for bit the same (a branch-free check, cheap enough for every call).
+/// Zero exactly when two inertias are bit for bit the same (a branch-free check, cheap enough for
+/// every call).
 #[inline]
-fn same_bits(a: &Inertia, b: &Inertia) -> bool {
+fn bit_diff(a: &Inertia, b: &Inertia) -> u64 {
     let (ia, ib) = (a.i_o.as_slice(), b.i_o.as_slice());
     let mut diff = (a.mass.to_bits() ^ b.mass.to_bits())
         | (a.h.x.to_bits() ^ b.h.x.to_bits())
@@ -220,7 +226,7 @@ fn same_bits(a: &Inertia, b: &Inertia) -> bool {
     for k in 0..9 {
         diff |= ia[k].to_bits() ^ ib[k].to_bits();
     }
-    diff == 0
+    diff
 }
 
 /// The motion subspace of a joint placed at `world_from_joint = (R, t)` as a world spatial twist:
