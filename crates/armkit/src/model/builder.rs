@@ -574,15 +574,7 @@ fn neutral_of(joint: &JointSpec) -> Real {
     } else {
         (joint.lower, joint.upper)
     };
-    if lo <= 0.0 && 0.0 <= hi {
-        0.0
-    } else if lo.is_finite() && hi.is_finite() {
-        0.5 * (lo + hi)
-    } else if lo.is_finite() {
-        lo
-    } else {
-        hi
-    }
+    crate::model::neutral_value(lo, hi)
 }
 
 /// The negative eigenvalue (kg m^2) below which an inertia tensor is rejected as not positive semi-definite.

@@ -127,20 +127,7 @@ impl Model {
 
     /// The neutral configuration: 0 for each coordinate whose limits contain 0, else the mid-limit.
     pub fn neutral(&self) -> Vec<Real> {
-        (0..self.nq)
-            .map(|k| {
-                let (lo, hi) = (self.lower[k], self.upper[k]);
-                if lo <= 0.0 && 0.0 <= hi {
-                    0.0
-                } else if lo.is_finite() && hi.is_finite() {
-                    0.5 * (lo + hi)
-                } else if lo.is_finite() {
-                    lo
-                } else {
-                    hi
-                }
-            })
-            .collect()
+        (0..self.nq).map(|k| neutral_value(self.lower[k], self.upper[k])).collect()
     }
 
     /// Adds a frame called `name` rigidly attached to the existing frame `parent` at `parent_from_frame`.
@@ -183,6 +170,20 @@ impl Model {
     /// Total mass of the moving bodies (the fixed base excluded), kg.
     pub fn total_mass(&self) -> Real {
         self.inertias.iter().skip(1).map(|i| i.mass).sum()
+    }
+}
+
+/// The neutral position within `[lo, hi]`: 0 when the limits contain it, else the mid-limit (or the
+/// finite bound of a half-bounded range).
+pub fn neutral_value(lo: Real, hi: Real) -> Real {
+    if lo <= 0.0 && 0.0 <= hi {
+        0.0
+    } else if lo.is_finite() && hi.is_finite() {
+        0.5 * (lo + hi)
+    } else if lo.is_finite() {
+        lo
+    } else {
+        hi
     }
 }
 
