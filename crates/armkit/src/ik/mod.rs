@@ -82,7 +82,8 @@ pub struct IkOptions {
     pub max_iterations: usize,
     /// Number of random restarts after the seeded run.
     pub max_restarts: usize,
-    /// Iterations of one run before it counts as stalled and the solver restarts.
+    /// The most iterations of one run before the solver restarts (a run that stalls earlier, see
+    /// [`numerical`], restarts then).
     pub iterations_per_restart: usize,
     /// Seed of the restart generator: the same seed gives the same sequence of restarts.
     pub rng_seed: u64,
@@ -101,7 +102,7 @@ impl Default for IkOptions {
             max_time: Duration::from_millis(5),
             max_iterations: 100_000,
             max_restarts: 1000,
-            iterations_per_restart: 14,
+            iterations_per_restart: 30,
             rng_seed: 0,
             initial_damping: 1e-1,
         }

@@ -10,8 +10,8 @@
 //! 3. line search: `q + alpha dq` for `alpha = 1, 1/2, 1/4`; the first that lowers `|r|^2` is accepted and
 //!    `lambda` shrinks; when none does, `lambda` grows by `beta` and the iterate stays.
 //!
-//! A run that stalls (damping at its ceiling, or [`IkOptions::iterations_per_restart`] iterations without
-//! convergence) is followed by a restart from a uniformly random configuration within limits.
+//! A run that stalls (cost not halved over the last 3 iterations, damping at its ceiling, or
+//! [`IkOptions::iterations_per_restart`] iterations without convergence) is followed by a restart from a uniformly random configuration within limits.
 
 use super::{wrap_angle, ErrorFrame, IkOptions, IkResult, IkStats, IkWorkspace, SplitMix64};
 use crate::algo::{forward_kinematics, frame_jacobian_after_fk, frame_placement, Reference};
@@ -28,6 +28,11 @@ const BETA_GROW: Real = 10.0;
 const BETA_SHRINK: Real = 0.25;
 const LAMBDA_MIN: Real = 1e-9;
 const LAMBDA_MAX: Real = 1e6;
+/// A run stalls when its cost has not fallen below `STALL_RATIO` times its value `STALL_WINDOW`
+/// iterations ago: a run heading for a solution gains far more (Levenberg-Marquardt converges
+/// superlinearly near a zero-residual minimum), one stuck at a local minimum or a limit gains almost nothing.
+const STALL_WINDOW: usize = 3;
+const STALL_RATIO: Real = 0.5;
 /// The largest joint step of one iteration, rad or m (the whole step is scaled down to it).
 const MAX_STEP: Real = 1.0;
 
@@ -301,7 +306,13 @@ fn run(
     weighted_jacobian(model, ws, frame, w_sqrt, ef);
     let mut lambda = opts.initial_damping;
     let mut it = 0;
+    // the costs at the start of the last STALL_WINDOW iterations (a ring)
+    let mut hist = [Real::INFINITY; STALL_WINDOW];
     loop {
+        if it >= STALL_WINDOW && cost > STALL_RATIO * hist[it % STALL_WINDOW] {
+            return (false, cost, it);
+        }
+        hist[it % STALL_WINDOW] = cost;
         let (pe, re) = masked_errors(&e, weights);
         if pe <= opts.position_tolerance && re <= opts.rotation_tolerance {
             return (true, cost, it);
