@@ -2,7 +2,9 @@
 //! solving of generic inverse kinematics", Humanoids 2015): sample `N` configurations uniformly within
 //! the joint limits, compute their end-effector pose by FK, and solve the full 6-D pose back to `1e-5`
 //! (m and rad) with a 5 ms budget, once from the mid-limit seed and once from a random seed. Every solve,
-//! failures included, counts in the timings.
+//! failures included, counts in the timings. Besides wall-clock times it reports each solve's on-CPU time
+//! (thread CPU clock) and the failures that hit the wall-clock budget while on a CPU for less than half of
+//! it (the thread was preempted: machine load, not the solver).
 //!
 //! `cargo run --release -p armkit --example ik_protocol -- panda 10000` (robots: the embedded `panda`,
 //! `iiwa14`, `ur5`; the DH-table arms `panda_dh`, `iiwa14_dh`, `ur5_dh`, `puma560`, `kuka_kr`; or a path to
@@ -62,16 +64,24 @@ fn main() {
     println!("robot {} (nq = {}), {} targets, tolerance 1e-5, budget 5 ms", model.name, model.nq, n);
     for variant in ["mid-limit seed", "random seed"] {
         let mut times = Vec::with_capacity(n);
-        let cpu0 = cpu_time_ns();
-        let (mut ok, mut violations, mut iters, mut restarts) = (0, 0, 0, 0);
+        let (mut ok, mut violations, mut iters, mut restarts, mut preempted) = (0, 0, 0, 0, 0);
+        let mut solve_cpu = 0.0;
         for (i, q) in samples.iter().enumerate() {
             algo::forward_kinematics(&model, &mut data, q);
             let target = algo::frame_placement(&model, &data, frame);
             let seed = if variant == "random seed" { ik_common::random_q(&model, &mut rng) } else { mid.clone() };
             let o = IkOptions { rng_seed: i as u64, ..opts.clone() };
+            let c0 = thread_cpu_us();
             let t0 = Instant::now();
             let s = ik::solve_in_place(&model, &mut ws, &target, frame, Some(&seed), &o).unwrap();
-            times.push(t0.elapsed().as_secs_f64() * 1e6);
+            let wall = t0.elapsed().as_secs_f64() * 1e6;
+            let on_cpu = thread_cpu_us().zip(c0).map(|(a, b)| a - b);
+            times.push(wall);
+            solve_cpu += on_cpu.unwrap_or(f64::NAN);
+            // a failure that ran out of wall-clock budget while on a CPU for less than half of it
+            if !s.success && wall >= 1e6 * o.max_time.as_secs_f64() && on_cpu.is_some_and(|c| 2.0 * c < wall) {
+                preempted += 1;
+            }
             let sol = ws.solution();
             if (0..model.nq).any(|k| sol[k] < model.lower[k] || sol[k] > model.upper[k]) {
                 violations += 1;
@@ -86,26 +96,43 @@ fn main() {
             iters += s.iterations;
             restarts += s.restarts;
         }
-        let cpu = cpu_time_ns().zip(cpu0).map(|(a, b)| (a - b) as f64 * 1e-3 / n as f64);
         let mean = times.iter().sum::<f64>() / n as f64;
         times.sort_by(|a, b| a.partial_cmp(b).unwrap());
         println!(
             "  {variant:15}: success {:.2} % ({ok}/{n}), limit violations {violations}, mean {:.1} us, median {:.1} us, \
-             p99 {:.1} us, mean iterations {:.1}, mean restarts {:.2}; on-CPU mean {} (loop total incl. FK of targets)",
+             p99 {:.1} us, mean iterations {:.1}, mean restarts {:.2}; on-CPU mean per solve {:.1} us; \
+             failures timed out while preempted {preempted}",
             100.0 * ok as f64 / n as f64,
             mean,
             times[n / 2],
             times[(n * 99) / 100],
             iters as f64 / n as f64,
             restarts as f64 / n as f64,
-            cpu.map_or("n/a".to_string(), |c| format!("{c:.1} us"))
+            solve_cpu / n as f64,
         );
     }
 }
 
-/// This thread's time on a CPU so far (ns), from `/proc/thread-self/schedstat` (Linux); wall-clock timings
-/// on a loaded machine include time spent waiting for a core.
-fn cpu_time_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
+/// This thread's time on a CPU so far (us), `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` (Linux; `None`
+/// elsewhere): wall-clock timings on a loaded machine include time spent waiting for a core.
+#[cfg(target_os = "linux")]
+fn thread_cpu_us() -> Option<f64> {
+    #[repr(C)]
+    struct Timespec {
+        sec: i64,
+        nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut ts = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: `ts` is a valid, writable timespec (64-bit Linux layout) and the clock id is a constant.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    (rc == 0).then(|| ts.sec as f64 * 1e6 + ts.nsec as f64 * 1e-3)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn thread_cpu_us() -> Option<f64> {
+    None
 }
