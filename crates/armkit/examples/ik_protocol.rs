@@ -129,7 +129,7 @@ fn thread_cpu_us() -> Option<f64> {
     let mut ts = Timespec { sec: 0, nsec: 0 };
     // SAFETY: `ts` is a valid, writable timespec (64-bit Linux layout) and the clock id is a constant.
     let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    (rc == 0).then(|| ts.sec as f64 * 1e6 + ts.nsec as f64 * 1e-3)
+    (rc == 0).then_some(ts.sec as f64 * 1e6 + ts.nsec as f64 * 1e-3)
 }
 
 #[cfg(not(target_os = "linux"))]
