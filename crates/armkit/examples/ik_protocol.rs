@@ -55,13 +55,23 @@ fn main() {
     if let Ok(v) = std::env::var("IK_PER_RESTART") {
         opts.iterations_per_restart = v.parse().unwrap();
     }
+    if let Ok(v) = std::env::var("IK_BUDGET_MS") {
+        // a long budget makes a run deterministic (e.g. under valgrind), never for the protocol's figures
+        opts.max_time = Duration::from_millis(v.parse().unwrap());
+    }
     if let Ok(v) = std::env::var("IK_DAMPING") {
         opts.initial_damping = v.parse().unwrap();
     }
     let mut rng = SplitMix64::new(42);
     let mid = ik::mid_limits(&model);
     let samples: Vec<_> = (0..n).map(|_| ik_common::random_q(&model, &mut rng)).collect();
-    println!("robot {} (nq = {}), {} targets, tolerance 1e-5, budget 5 ms", model.name, model.nq, n);
+    println!(
+        "robot {} (nq = {}), {} targets, tolerance 1e-5, budget {} ms",
+        model.name,
+        model.nq,
+        n,
+        opts.max_time.as_millis()
+    );
     for variant in ["mid-limit seed", "random seed"] {
         let mut times = Vec::with_capacity(n);
         let (mut ok, mut violations, mut iters, mut restarts, mut preempted) = (0, 0, 0, 0, 0);
