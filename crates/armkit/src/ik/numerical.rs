@@ -7,7 +7,7 @@
 //! 2. step: `dq_F = A_F^T (A_F A_F^T + lambda I)^-1 (r - A_C dq_C)`, a 6x6 Cholesky solve; every free joint
 //!    whose step leaves the box is clamped to its bound (moved to the set `C`) and the step is solved again
 //!    for the others;
-//! 3. line search: `q + alpha dq` for `alpha = 1, 1/2, 1/4`; the first that lowers `|r|^2` is accepted and
+//! 3. line search: `q + alpha dq` for `alpha = 1, 1/2`; the first that lowers `|r|^2` is accepted and
 //!    `lambda` shrinks; when none does, `lambda` grows by `beta` and the iterate stays.
 //!
 //! A run that stalls (cost not halved over the last 3 iterations, damping at its ceiling, or
@@ -384,7 +384,7 @@ fn run(
         // 3. backtracking line search on the step length
         let mut accepted = false;
         let mut alpha = scale;
-        for _ in 0..3 {
+        for _ in 0..2 {
             for k in 0..nq {
                 ws.q_trial[k] = (ws.q[k] + alpha * ws.dq[k]).clamp(ws.lower[k], ws.upper[k]);
             }
