@@ -11,7 +11,8 @@
 //!    `lambda` shrinks; when none does, `lambda` grows by `beta` and the iterate stays.
 //!
 //! A run that stalls (cost not halved over the last 3 iterations, damping at its ceiling, or
-//! [`IkOptions::iterations_per_restart`] iterations without convergence) is followed by a restart from a uniformly random configuration within limits.
+//! [`IkOptions::iterations_per_restart`] iterations without convergence) is followed by a restart from a
+//! uniformly random configuration within limits.
 
 use super::{wrap_angle, ErrorFrame, IkOptions, IkResult, IkStats, IkWorkspace, SplitMix64};
 use crate::algo::{forward_kinematics, frame_jacobian_after_fk, frame_placement, Reference};
@@ -34,7 +35,7 @@ const LAMBDA_MAX: Real = 1e6;
 const STALL_WINDOW: usize = 3;
 const STALL_RATIO: Real = 0.5;
 /// The largest joint step of one iteration, rad or m (the whole step is scaled down to it).
-const MAX_STEP: Real = 1.0;
+const MAX_STEP: Real = 2.0;
 
 /// Solves the inverse kinematics of `frame` for `target` (`world_from_frame`); see [`crate::ik`].
 ///
