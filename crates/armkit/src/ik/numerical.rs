@@ -304,7 +304,9 @@ fn run(
     let nq = ws.nq;
     let ef = opts.error_frame;
     let (mut cost, mut e) = evaluate(model, ws, false, target, frame, w_sqrt, ef);
-    weighted_jacobian(model, ws, frame, w_sqrt, ef);
+    // the Jacobian of `ws.q` is computed only when a step is taken from it (not at a converged or a
+    // stalled iterate); the FK pass in `ws.data` is at `ws.q` while it is pending
+    let mut jacobian_pending = true;
     let mut lambda = opts.initial_damping;
     let mut it = 0;
     // the costs at the start of the last STALL_WINDOW iterations (a ring)
@@ -326,6 +328,10 @@ fn run(
             return (false, cost, it);
         }
         it += 1;
+        if jacobian_pending {
+            weighted_jacobian(model, ws, frame, w_sqrt, ef);
+            jacobian_pending = false;
+        }
         let r = e.component_mul(w_sqrt);
         // 1. active set: freeze joints at a bound whose descent direction g = A^T r points outward
         for k in 0..nq {
@@ -401,7 +407,7 @@ fn run(
         if accepted {
             std::mem::swap(&mut ws.q, &mut ws.q_trial);
             // FK in ws.data is at the accepted iterate
-            weighted_jacobian(model, ws, frame, w_sqrt, ef);
+            jacobian_pending = true;
             lambda = (lambda * BETA_SHRINK).max(LAMBDA_MIN);
         } else {
             lambda *= BETA_GROW;
