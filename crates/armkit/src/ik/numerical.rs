@@ -89,14 +89,16 @@ pub fn solve_in_place(
     }
     ws.rng = SplitMix64::new(opts.rng_seed);
     let mut best_cost = Real::INFINITY;
+    let mut best_error = Vec6::zeros();
     let mut iterations = 0;
     let mut restarts = 0;
     let mut success = false;
     loop {
-        let (converged, cost, iters) = run(model, ws, target, frame, &w_sqrt, &weights, opts, start, iterations);
+        let (converged, cost, iters, e) = run(model, ws, target, frame, &w_sqrt, &weights, opts, start, iterations);
         iterations += iters;
         if cost < best_cost {
             best_cost = cost;
+            best_error = e;
             ws.best.copy_from_slice(&ws.q);
         }
         if converged {
@@ -118,10 +120,8 @@ pub fn solve_in_place(
         }
         debug_assert!(ws.best[k] >= model.lower[k] && ws.best[k] <= model.upper[k]);
     }
-    forward_kinematics(model, &mut ws.data, &ws.best);
-    let x = frame_placement(model, &ws.data, frame);
-    let e = task_error(&x, target, opts.error_frame);
-    let (position_error, rotation_error) = masked_errors(&e, &weights);
+    // the error of the best iterate (wrapping a continuous joint by 2 pi leaves the pose as it is)
+    let (position_error, rotation_error) = masked_errors(&best_error, &weights);
     Ok(IkStats { success, iterations, restarts, position_error, rotation_error })
 }
 
@@ -287,8 +287,8 @@ fn weighted_jacobian(model: &Model, ws: &mut IkWorkspace, frame: usize, w_sqrt: 
     }
 }
 
-/// One Levenberg-Marquardt run from `ws.q`; returns (converged, final cost, iterations). `ws.q` holds the
-/// final iterate.
+/// One Levenberg-Marquardt run from `ws.q`; returns (converged, final cost, iterations, task error at the
+/// final iterate). `ws.q` holds the final iterate.
 #[allow(clippy::too_many_arguments)]
 fn run(
     model: &Model,
@@ -300,7 +300,7 @@ fn run(
     opts: &IkOptions,
     start: Instant,
     iterations_before: usize,
-) -> (bool, Real, usize) {
+) -> (bool, Real, usize, Vec6) {
     let nq = ws.nq;
     let ef = opts.error_frame;
     let (mut cost, mut e) = evaluate(model, ws, false, target, frame, w_sqrt, ef);
@@ -313,19 +313,19 @@ fn run(
     let mut hist = [Real::INFINITY; STALL_WINDOW];
     loop {
         if it >= STALL_WINDOW && cost > STALL_RATIO * hist[it % STALL_WINDOW] {
-            return (false, cost, it);
+            return (false, cost, it, e);
         }
         hist[it % STALL_WINDOW] = cost;
         let (pe, re) = masked_errors(&e, weights);
         if pe <= opts.position_tolerance && re <= opts.rotation_tolerance {
-            return (true, cost, it);
+            return (true, cost, it, e);
         }
         if it >= opts.iterations_per_restart
             || iterations_before + it >= opts.max_iterations
             || lambda >= LAMBDA_MAX
             || start.elapsed() >= opts.max_time
         {
-            return (false, cost, it);
+            return (false, cost, it, e);
         }
         it += 1;
         if jacobian_pending {
@@ -361,7 +361,7 @@ fn run(
             }
             let y = match cholesky_solve6(&mut m, &rhs) {
                 Some(y) => y,
-                None => return (false, cost, it),
+                None => return (false, cost, it, e),
             };
             let mut clamped = false;
             for k in 0..nq {
