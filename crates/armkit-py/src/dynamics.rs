@@ -143,6 +143,52 @@ impl Robot {
     }
 }
 
+impl Robot {
+    /// The batched `inverse_dynamics` without external wrenches on a model without mimic joints: the
+    /// `(n, nq)` batch in chunks (multiples of `algo::rnea_lanes::LANES` states) through the lane kernel
+    /// `RneaLanes`, over the thread pool with the GIL released (one workspace per chunk). Every row is bit
+    /// for bit the per-call result.
+    fn inverse_dynamics_lanes<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Batch<'py>,
+        qd: &Batch<'py>,
+        qdd: &Batch<'py>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        use rayon::prelude::*;
+        let (n, _) = convert::common_batch(&[(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
+        let model: &Model = self.model();
+        let nq = model.nq;
+        let out = convert::output_uninit(py, Some(n), &[nq]);
+        // SAFETY: `out` is fresh and not yet visible to Python.
+        let tau = unsafe { convert::output_slice(&out) };
+        let (q, qd, qdd) = (q.as_slice(), qd.as_slice(), qdd.as_slice());
+        if n == 0 || nq == 0 {
+            return Ok(out);
+        }
+        let lanes = algo::rnea_lanes::LANES;
+        let threads = crate::threads::current();
+        let mut run = || {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                if threads < 2 || n < batch::MODERATE {
+                    algo::RneaLanes::new(model).inverse_dynamics(model, q, qd, qdd, tau);
+                    return;
+                }
+                let chunk = n.div_ceil(threads * 4).div_ceil(lanes) * lanes * nq;
+                crate::threads::install(|| {
+                    tau.par_chunks_mut(chunk).enumerate().for_each(|(c, t)| {
+                        let r = c * chunk..c * chunk + t.len();
+                        algo::RneaLanes::new(model).inverse_dynamics(model, &q[r.clone()], &qd[r.clone()], &qdd[r], t);
+                    })
+                })
+            }))
+        };
+        let result = if threads < 2 || n < batch::MODERATE { run() } else { py.detach(run) };
+        result.map_err(|payload| crate::errors::panic_err(&*payload))?;
+        Ok(out)
+    }
+}
+
 #[pymethods]
 impl Robot {
     /// inverse_dynamics(q, qd, qdd, f_ext=None) -> (nq,) or (n, nq)
@@ -164,6 +210,9 @@ impl Robot {
         let (q, qd, qdd) = (self.joint_input(q, "q")?, self.joint_input(qd, "qd")?, self.joint_input(qdd, "qdd")?);
         let nq = self.model().nq;
         match self.f_ext_arg(py, f_ext)? {
+            None if q.batched && qd.batched && qdd.batched && !self.model().has_mimic() => {
+                self.inverse_dynamics_lanes(py, &q, &qd, &qdd)
+            }
             None => self.map(
                 py,
                 [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")],
