@@ -196,6 +196,43 @@ pub struct RneaLanes {
     data: Data,
 }
 
+/// [`JointKind::placed_transform`] for each lane's `q`: for a revolute joint about a frame axis `+-e_k`
+/// the two columns `a, b` of the placement rotate in lanes (`col_a = c r_a + s r_b`, `col_b = c r_b - s r_a`,
+/// `s = +-sin q`), with `sin`/`cos` per lane (the scalar library functions); any other joint is the scalar
+/// transform per lane.
+#[inline(always)]
+fn placed_transform(kind: &JointKind, parent_from_joint: &Se3, q: Lanes) -> LSe3 {
+    if let JointKind::Revolute { axis } = kind {
+        let abk = if axis.y == 0.0 && axis.z == 0.0 {
+            Some((1, 2, axis.x))
+        } else if axis.x == 0.0 && axis.z == 0.0 {
+            Some((2, 0, axis.y))
+        } else if axis.x == 0.0 && axis.y == 0.0 {
+            Some((0, 1, axis.z))
+        } else {
+            None
+        };
+        if let Some((a, b, k)) = abk {
+            let (mut s, mut c) = (Lanes::default(), Lanes::default());
+            for l in 0..LANES {
+                let (sl, cl) = q.0[l].sin_cos();
+                s.0[l] = sl * k;
+                c.0[l] = cl;
+            }
+            let mut rot = LMat3::splat(&parent_from_joint.rot);
+            let (ca, cb) = (rot.c[a], rot.c[b]);
+            rot.c[a] = ca.scale(c) + cb.scale(s);
+            rot.c[b] = cb.scale(c) - ca.scale(s);
+            return LSe3 { rot, trans: LVec3::splat(&parent_from_joint.trans) };
+        }
+    }
+    let mut x = LSe3::default();
+    for l in 0..LANES {
+        x.set_lane(l, &kind.placed_transform(parent_from_joint, q.0[l]));
+    }
+    x
+}
+
 /// The gravity-and-motion pass and the backward pass for one group of [`LANES`] states, the items
 /// `q[l * nq..(l + 1) * nq]` (`l < lanes`, the rest padded with the last state) of the row-major
 /// `q`, `qd`, `qdd`, writing `tau` likewise. Inlined into each dispatch variant.
@@ -210,15 +247,16 @@ fn group(ws: &mut RneaLanes, model: &Model, q: &[Real], qd: &[Real], qdd: &[Real
         let p = model.parents[i];
         let (k, mult, off) = (model.coord[i], model.coord_mult[i], model.coord_offset[i]);
         let kind = &model.kinds[i];
+        let mut qj = Lanes::default();
         let mut qdj = Lanes::default();
         let mut qddj = Lanes::default();
-        let mut x = LSe3::default();
         for l in 0..LANES {
             let s = item(l) + k;
-            x.set_lane(l, &kind.placed_transform(&model.parent_from_joint[i], mult * q[s] + off));
+            qj.0[l] = mult * q[s] + off;
             qdj.0[l] = mult * qd[s];
             qddj.0[l] = mult * qdd[s];
         }
+        let x = placed_transform(kind, &model.parent_from_joint[i], qj);
         // S = [0; axis] (revolute) or [axis; 0] (prismatic); vj = S qd_j
         let (s_lin, s_ang) = match kind {
             JointKind::Revolute { axis } => (LVec3::default(), LVec3::splat(axis)),
