@@ -390,7 +390,7 @@ impl RneaLanes {
         let len = tau.len();
         assert!(self.v.len() >= model.njoints(), "RneaLanes sized for a smaller model");
         assert!(q.len() == len && qd.len() == len && qdd.len() == len, "q, qd, qdd, tau lengths differ");
-        assert!(model.nq == 0 || len % model.nq == 0, "batch length not a multiple of nq");
+        assert!(len.is_multiple_of(model.nq), "batch length not a multiple of nq");
     }
 
     fn scalar(&mut self, model: &Model, q: &[Real], qd: &[Real], qdd: &[Real], tau: &mut [Real]) {
