@@ -1,12 +1,39 @@
 //! The lane kernel (`RneaLanes`) against the scalar `inverse_dynamics`, state by state: every embedded
 //! model and a URDF with prismatic joints, non-axis-aligned axes and armature; batch sizes around the lane
-//! width (padding of the tail); both dispatch variants; the mimic fallback.
+//! width (padding of the tail); both dispatch variants; the mimic fallback; no allocation per call.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 
 use armkit::algo::{self, RneaLanes};
 use armkit::io::urdf::model_from_urdf;
 use armkit::{Data, Model};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+
+/// Counts this thread's allocations (other tests run on other threads).
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
 
 const URDF: &str = r#"<robot name="mixed">
   <link name="base"/>
@@ -114,4 +141,28 @@ fn mimic_model_falls_back_to_scalar() {
     let mut data = Data::new(&model);
     let (e_disp, e_gen) = worst(&model, &mut ws, &mut data, 5, 7);
     assert!(e_disp == 0.0 && e_gen == 0.0);
+}
+
+#[test]
+fn no_allocation_per_call() {
+    let mut mimic = URDF
+        .replace(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 1"/><mimic joint="j2" multiplier="0.7" offset="0.1"/>"#);
+    mimic = mimic.replace("mixed", "mixed_mimic");
+    let mut ms = models();
+    ms.push(model_from_urdf(&mimic, None, None).unwrap());
+    for model in ms {
+        let mut ws = RneaLanes::new(&model);
+        let mut rng = StdRng::seed_from_u64(3);
+        let n = 9;
+        let (q, qd, qdd) = (
+            states(&mut rng, n, model.nq, 2.0),
+            states(&mut rng, n, model.nq, 2.0),
+            states(&mut rng, n, model.nq, 2.0),
+        );
+        let mut tau = vec![0.0; n * model.nq];
+        let before = ALLOCATIONS.with(|c| c.get());
+        ws.inverse_dynamics(&model, &q, &qd, &qdd, &mut tau);
+        ws.inverse_dynamics_generic(&model, &q, &qd, &qdd, &mut tau);
+        assert_eq!(ALLOCATIONS.with(|c| c.get()), before, "{}", model.name);
+    }
 }
