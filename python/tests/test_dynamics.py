@@ -284,3 +284,22 @@ def test_large_batches_run_in_parallel_and_match_single_calls():
         w = {robot.end_effector: wrench[robot.end_effector][i]}
         np.testing.assert_array_equal(tau[i], robot.rnea(q[i], qd[i], qdd[i], f_ext=w))
         np.testing.assert_array_equal(h[i], robot.mass_matrix(q[i]))
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "iiwa14", "planar3r"])
+@pytest.mark.parametrize("threads", [1, 2])
+def test_lane_batch_path_is_bit_for_bit_the_single_call(name, threads):
+    # batched q, qd, qdd without f_ext take the 4-lane SIMD kernel (algo/rnea_lanes.rs); sizes around
+    # the lane width and the parallel threshold, and a tail that is not a multiple of 4
+    robot = armkit.models.load(name)
+    before = armkit.get_num_threads()
+    armkit.set_num_threads(threads)
+    try:
+        for n in (1, 3, 5, 63, 64, 65, 1001):
+            q, qd, qdd = states(robot, n, 100 + n)
+            tau = robot.inverse_dynamics(q, qd, qdd)
+            assert tau.shape == (n, robot.nq)
+            for i in sorted({0, n // 2, n - 1}):
+                np.testing.assert_array_equal(tau[i], robot.inverse_dynamics(q[i], qd[i], qdd[i]))
+    finally:
+        armkit.set_num_threads(before)
