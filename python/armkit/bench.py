@@ -11,7 +11,8 @@ For each case it prints medians of:
 - a batch of 10,000 configurations: armkit's batched call against the fastest Pinocchio path (a Python
   loop over the configurations);
 - native per-call figures, when JSON files are present: armkit's (``$ARMKIT_NATIVE_JSON``, default
-  ``bench-results/armkit-native.json``, or the medians of the core's criterion benches named ``ROBOT/ALGO``
+  ``bench-results/armkit-native*.json`` as written by
+  ``cargo bench -p armkit --bench native -- ROBOT.urdf TIP bench-results/armkit-native-ROBOT.json``, or the medians of the core's criterion benches named ``ROBOT/ALGO``
   found under ``target/criterion/``, e.g. after
   ``cargo bench -p armkit --bench kinematics -- --warm-up-time 1 --measurement-time 2``) and
   Pinocchio's C++ figures (``$PINOCCHIO_NATIVE_JSON``, a glob, default ``bench-results/pinocchio-native*.json``,
@@ -425,7 +426,7 @@ def load_native():
                 out.setdefault(key, {}).update(algos)
         return out
 
-    ak = read(os.environ.get("ARMKIT_NATIVE_JSON", "bench-results/armkit-native.json"))
+    ak = read(os.environ.get("ARMKIT_NATIVE_JSON", "bench-results/armkit-native*.json"))
     if not ak:
         # criterion's own output: target/criterion/DIR/new/{benchmark,estimates}.json, full_id ROBOT/ALGO
         for bench_json in glob.glob(os.path.join("target", "criterion", "**", "new", "benchmark.json"),
@@ -514,6 +515,8 @@ def run(sections, repeat=7, out=None, quick=False, meta=None):
             akb = batch_ms(c.armkit_batch, arm.q, repeat) if c.armkit_batch else None
             pnb = batch_ms(c.pin_batch, arm.q, max(3, repeat // 2) if not quick else 1) if c.pin_batch else None
             keys = (c.native[0],) if isinstance(c.native[0], str) else (c.native[0] or ())
+            # benches/native.rs writes Pinocchio's algorithm names (the same protocol as bench_pin.cpp)
+            keys = tuple(keys) + ((c.native[1],) if c.native[1] else ())
             nak = next((native_ak[c.arm][k] for k in keys if k in native_ak.get(c.arm, {})), None)
             npn = native_pin.get(c.arm, {}).get(c.native[1]) if c.native[1] else None
             w(f"  {c.arm:6} {c.what:24} {fmt(ak, 'us'):>12} {fmt(pn, 'us'):>12} {ratio(ak, pn):>7} "
