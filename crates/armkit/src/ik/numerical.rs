@@ -7,11 +7,12 @@
 //! 2. step: `dq_F = A_F^T (A_F A_F^T + lambda I)^-1 (r - A_C dq_C)`, a 6x6 Cholesky solve; every free joint
 //!    whose step leaves the box is clamped to its bound (moved to the set `C`) and the step is solved again
 //!    for the others;
-//! 3. line search: `q + alpha dq` for `alpha = 1, 1/2, 1/4`; the first that lowers `|r|^2` is accepted and
+//! 3. line search: `q + alpha dq` for `alpha = 1, 1/2`; the first that lowers `|r|^2` is accepted and
 //!    `lambda` shrinks; when none does, `lambda` grows by `beta` and the iterate stays.
 //!
-//! A run that stalls (damping at its ceiling, or [`IkOptions::iterations_per_restart`] iterations without
-//! convergence) is followed by a restart from a uniformly random configuration within limits.
+//! A run that stalls (cost not halved over the last 3 iterations, damping at its ceiling, or
+//! [`IkOptions::iterations_per_restart`] iterations without convergence) is followed by a restart from a
+//! uniformly random configuration within limits.
 
 use super::{wrap_angle, ErrorFrame, IkOptions, IkResult, IkStats, IkWorkspace, SplitMix64};
 use crate::algo::{forward_kinematics, frame_jacobian_after_fk, frame_placement, Reference};
@@ -28,8 +29,13 @@ const BETA_GROW: Real = 10.0;
 const BETA_SHRINK: Real = 0.25;
 const LAMBDA_MIN: Real = 1e-9;
 const LAMBDA_MAX: Real = 1e6;
+/// A run stalls when its cost has not fallen below `STALL_RATIO` times its value `STALL_WINDOW`
+/// iterations ago: a run heading for a solution gains far more (Levenberg-Marquardt converges
+/// superlinearly near a zero-residual minimum), one stuck at a local minimum or a limit gains almost nothing.
+const STALL_WINDOW: usize = 3;
+const STALL_RATIO: Real = 0.5;
 /// The largest joint step of one iteration, rad or m (the whole step is scaled down to it).
-const MAX_STEP: Real = 1.0;
+const MAX_STEP: Real = 2.0;
 
 /// Solves the inverse kinematics of `frame` for `target` (`world_from_frame`); see [`crate::ik`].
 ///
@@ -83,14 +89,16 @@ pub fn solve_in_place(
     }
     ws.rng = SplitMix64::new(opts.rng_seed);
     let mut best_cost = Real::INFINITY;
+    let mut best_error = Vec6::zeros();
     let mut iterations = 0;
     let mut restarts = 0;
     let mut success = false;
     loop {
-        let (converged, cost, iters) = run(model, ws, target, frame, &w_sqrt, &weights, opts, start, iterations);
+        let (converged, cost, iters, e) = run(model, ws, target, frame, &w_sqrt, &weights, opts, start, iterations);
         iterations += iters;
         if cost < best_cost {
             best_cost = cost;
+            best_error = e;
             ws.best.copy_from_slice(&ws.q);
         }
         if converged {
@@ -112,10 +120,8 @@ pub fn solve_in_place(
         }
         debug_assert!(ws.best[k] >= model.lower[k] && ws.best[k] <= model.upper[k]);
     }
-    forward_kinematics(model, &mut ws.data, &ws.best);
-    let x = frame_placement(model, &ws.data, frame);
-    let e = task_error(&x, target, opts.error_frame);
-    let (position_error, rotation_error) = masked_errors(&e, &weights);
+    // the error of the best iterate (wrapping a continuous joint by 2 pi leaves the pose as it is)
+    let (position_error, rotation_error) = masked_errors(&best_error, &weights);
     Ok(IkStats { success, iterations, restarts, position_error, rotation_error })
 }
 
@@ -281,8 +287,8 @@ fn weighted_jacobian(model: &Model, ws: &mut IkWorkspace, frame: usize, w_sqrt: 
     }
 }
 
-/// One Levenberg-Marquardt run from `ws.q`; returns (converged, final cost, iterations). `ws.q` holds the
-/// final iterate.
+/// One Levenberg-Marquardt run from `ws.q`; returns (converged, final cost, iterations, task error at the
+/// final iterate). `ws.q` holds the final iterate.
 #[allow(clippy::too_many_arguments)]
 fn run(
     model: &Model,
@@ -294,26 +300,38 @@ fn run(
     opts: &IkOptions,
     start: Instant,
     iterations_before: usize,
-) -> (bool, Real, usize) {
+) -> (bool, Real, usize, Vec6) {
     let nq = ws.nq;
     let ef = opts.error_frame;
     let (mut cost, mut e) = evaluate(model, ws, false, target, frame, w_sqrt, ef);
-    weighted_jacobian(model, ws, frame, w_sqrt, ef);
+    // the Jacobian of `ws.q` is computed only when a step is taken from it (not at a converged or a
+    // stalled iterate); the FK pass in `ws.data` is at `ws.q` while it is pending
+    let mut jacobian_pending = true;
     let mut lambda = opts.initial_damping;
     let mut it = 0;
+    // the costs at the start of the last STALL_WINDOW iterations (a ring)
+    let mut hist = [Real::INFINITY; STALL_WINDOW];
     loop {
+        if it >= STALL_WINDOW && cost > STALL_RATIO * hist[it % STALL_WINDOW] {
+            return (false, cost, it, e);
+        }
+        hist[it % STALL_WINDOW] = cost;
         let (pe, re) = masked_errors(&e, weights);
         if pe <= opts.position_tolerance && re <= opts.rotation_tolerance {
-            return (true, cost, it);
+            return (true, cost, it, e);
         }
         if it >= opts.iterations_per_restart
             || iterations_before + it >= opts.max_iterations
             || lambda >= LAMBDA_MAX
             || start.elapsed() >= opts.max_time
         {
-            return (false, cost, it);
+            return (false, cost, it, e);
         }
         it += 1;
+        if jacobian_pending {
+            weighted_jacobian(model, ws, frame, w_sqrt, ef);
+            jacobian_pending = false;
+        }
         let r = e.component_mul(w_sqrt);
         // 1. active set: freeze joints at a bound whose descent direction g = A^T r points outward
         for k in 0..nq {
@@ -343,7 +361,7 @@ fn run(
             }
             let y = match cholesky_solve6(&mut m, &rhs) {
                 Some(y) => y,
-                None => return (false, cost, it),
+                None => return (false, cost, it, e),
             };
             let mut clamped = false;
             for k in 0..nq {
@@ -373,7 +391,7 @@ fn run(
         // 3. backtracking line search on the step length
         let mut accepted = false;
         let mut alpha = scale;
-        for _ in 0..3 {
+        for _ in 0..2 {
             for k in 0..nq {
                 ws.q_trial[k] = (ws.q[k] + alpha * ws.dq[k]).clamp(ws.lower[k], ws.upper[k]);
             }
@@ -389,7 +407,7 @@ fn run(
         if accepted {
             std::mem::swap(&mut ws.q, &mut ws.q_trial);
             // FK in ws.data is at the accepted iterate
-            weighted_jacobian(model, ws, frame, w_sqrt, ef);
+            jacobian_pending = true;
             lambda = (lambda * BETA_SHRINK).max(LAMBDA_MIN);
         } else {
             lambda *= BETA_GROW;
