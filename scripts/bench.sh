@@ -9,7 +9,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p bench-results
-robots=$(python3 -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix/share/example-robot-data/robots
+robots=$(python3 -c '
+import os, sys
+for p in sys.path:
+    d = os.path.join(p, "cmeel.prefix", "share", "example-robot-data", "robots")
+    if os.path.isdir(d):
+        print(d)
+        break
+')
+[ -n "$robots" ] || { echo "example-robot-data not found: pip install .[bench]" >&2; exit 1; }
 panda=$robots/panda_description/urdf/panda.urdf
 ur5=$robots/ur_description/urdf/ur5_robot.urdf
 uptime
