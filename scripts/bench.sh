@@ -21,8 +21,8 @@ for p in sys.path:
 panda=$robots/panda_description/urdf/panda.urdf
 ur5=$robots/ur_description/urdf/ur5_robot.urdf
 uptime
-cargo bench -q -p armkit --bench native -- "$panda" panda_hand_tcp bench-results/armkit-native-panda.json
-cargo bench -q -p armkit --bench native -- "$ur5" tool0 bench-results/armkit-native-ur5.json
+cargo bench -q -p armkit --bench native -- "$panda" panda_hand_tcp "$PWD/bench-results/armkit-native-panda.json"
+cargo bench -q -p armkit --bench native -- "$ur5" tool0 "$PWD/bench-results/armkit-native-ur5.json"
 pinbench=../shared/bench/pinocchio-native/run.sh
 if [ -f "$pinbench" ]; then
   export WORK=${WORK:-$PWD/bench-results/pinocchio-build}
