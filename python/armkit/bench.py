@@ -31,11 +31,17 @@ in ``ctx``). ``--json PATH`` writes every printed figure (and the run's circumst
 average); ``--quick`` runs tiny sizes once, a smoke test whose figures are not measurements.
 """
 
+import os
+
+# Pinocchio's *InParallel calls run on OpenMP, whose idle workers spin for a while after each call and keep
+# the other core busy for whatever is timed next (armkit's batches or Pinocchio's own). Passive waiting,
+# set before Pinocchio is first imported, lets both libraries use both cores (README's tables use it).
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 import argparse
 import contextlib
 import glob
 import json
-import os
 import statistics
 import sys
 import timeit
