@@ -26,6 +26,10 @@ fn write_matrix(m: &DMat, rows: usize, cols: usize, out: &mut [f64]) {
     }
 }
 
+/// A per-state dynamics algorithm `(model, data, q, qd, qdd or tau, f_ext) -> (nq,)`, e.g.
+/// `algo::inverse_dynamics` or `algo::forward_dynamics`.
+type StateAlgo = for<'a> fn(&Model, &'a mut Data, &[f64], &[f64], &[f64], &[ExternalWrench]) -> &'a armkit::math::DVec;
+
 /// The external wrenches of one item: `frames[k]` with the 6 numbers `w[6k..6k+6]` (`[f; n]`).
 fn wrenches(frames: &[usize], w: &[f64]) -> Vec<ExternalWrench> {
     frames
@@ -79,6 +83,35 @@ fn damping_arg(damping: Real) -> PyResult<Real> {
 }
 
 impl Robot {
+    /// Runs a per-state algorithm `f(model, data, q, qd, x, f_ext) -> (nq,)` (inverse or forward dynamics)
+    /// over the batch of `(q, qd, x)`, with the wrenches of `f_ext` (see [`Robot::f_ext_arg`]) when given.
+    /// `x_name` names the third input in errors (`qdd` or `tau`).
+    fn map_state_with_wrenches<'py>(
+        &self,
+        py: Python<'py>,
+        (q, qd, x, x_name): (&Batch<'py>, &Batch<'py>, &Batch<'py>, &'static str),
+        f_ext: Option<(Vec<usize>, Batch<'py>)>,
+        f: StateAlgo,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let nq = self.model().nq;
+        match f_ext {
+            None => self.map(py, [(q, "q"), (qd, "qd"), (x, x_name)], &[nq], batch::MODERATE, |m, d, [q, qd, x], o| {
+                o.copy_from_slice(f(m, d, q, qd, x, &[]).as_slice());
+                Ok(())
+            }),
+            Some((frames, w)) => self.map(
+                py,
+                [(q, "q"), (qd, "qd"), (x, x_name), (&w, "f_ext")],
+                &[nq],
+                batch::MODERATE,
+                |m, d, [q, qd, x, w], o| {
+                    o.copy_from_slice(f(m, d, q, qd, x, &wrenches(&frames, w)).as_slice());
+                    Ok(())
+                },
+            ),
+        }
+    }
+
     /// Reads `f_ext`: `None`, or a dict `{frame: wrench}` with `frame` a name or index and `wrench`
     /// `(6,)` or `(n, 6)` (`[f; n]`, world axes, at the frame's origin). Returns the frames and one
     /// `(k, 6)` (or `(n, k, 6)`) array of the wrenches.
@@ -208,32 +241,11 @@ impl Robot {
         f_ext: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (q, qd, qdd) = (self.joint_input(q, "q")?, self.joint_input(qd, "qd")?, self.joint_input(qdd, "qdd")?);
-        let nq = self.model().nq;
         match self.f_ext_arg(py, f_ext)? {
             None if q.batched && qd.batched && qdd.batched && !self.model().has_mimic() => {
                 self.inverse_dynamics_lanes(py, &q, &qd, &qdd)
             }
-            None => self.map(
-                py,
-                [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")],
-                &[nq],
-                batch::MODERATE,
-                |m, d, [q, qd, qdd], o| {
-                    o.copy_from_slice(algo::inverse_dynamics(m, d, q, qd, qdd, &[]).as_slice());
-                    Ok(())
-                },
-            ),
-            Some((frames, w)) => self.map(
-                py,
-                [(&q, "q"), (&qd, "qd"), (&qdd, "qdd"), (&w, "f_ext")],
-                &[nq],
-                batch::MODERATE,
-                |m, d, [q, qd, qdd, w], o| {
-                    let f = wrenches(&frames, w);
-                    o.copy_from_slice(algo::inverse_dynamics(m, d, q, qd, qdd, &f).as_slice());
-                    Ok(())
-                },
-            ),
+            w => self.map_state_with_wrenches(py, (&q, &qd, &qdd, "qdd"), w, algo::inverse_dynamics),
         }
     }
 
@@ -265,26 +277,8 @@ impl Robot {
         f_ext: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (q, qd, tau) = (self.joint_input(q, "q")?, self.joint_input(qd, "qd")?, self.joint_input(tau, "tau")?);
-        let nq = self.model().nq;
-        match self.f_ext_arg(py, f_ext)? {
-            None => {
-                self.map(py, [(&q, "q"), (&qd, "qd"), (&tau, "tau")], &[nq], batch::MODERATE, |m, d, [q, qd, t], o| {
-                    o.copy_from_slice(algo::forward_dynamics(m, d, q, qd, t, &[]).as_slice());
-                    Ok(())
-                })
-            }
-            Some((frames, w)) => self.map(
-                py,
-                [(&q, "q"), (&qd, "qd"), (&tau, "tau"), (&w, "f_ext")],
-                &[nq],
-                batch::MODERATE,
-                |m, d, [q, qd, t, w], o| {
-                    let f = wrenches(&frames, w);
-                    o.copy_from_slice(algo::forward_dynamics(m, d, q, qd, t, &f).as_slice());
-                    Ok(())
-                },
-            ),
-        }
+        let w = self.f_ext_arg(py, f_ext)?;
+        self.map_state_with_wrenches(py, (&q, &qd, &tau, "tau"), w, algo::forward_dynamics)
     }
 
     /// aba(q, qd, tau, f_ext=None) -> (nq,) or (n, nq): the same as `forward_dynamics`.
