@@ -95,17 +95,7 @@ pub(crate) fn rnea_passes(
     }
     // f_i -= f_ext_i
     subtract_external_wrenches(model, data, f_ext);
-    // Backward pass: tau_i = S_i^T f_i, f_p += X_i f_i
-    for i in (1..n).rev() {
-        let fi = data.f[i];
-        data.tau_joint[i] = s_transpose(&model.kinds[i], &fi);
-        let p = model.parents[i];
-        if p > 0 {
-            let fp = data.parent_from_joint[i].act_force(&fi);
-            data.f[p] += fp;
-        }
-    }
-    fold_joint_torques(model, data);
+    backward_pass(model, data);
 }
 
 /// Inverse dynamics: the generalised forces that produce the acceleration `qdd` at state `(q, qd)`,
@@ -178,7 +168,15 @@ pub fn gravity_torques<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a
         let inertia = &model.inertias[i];
         data.f[i] = Force::new(a * inertia.mass, inertia.h.cross(&a));
     }
-    for i in (1..n).rev() {
+    backward_pass(model, data);
+    &data.tau
+}
+
+/// RNEA's backward pass from the body wrenches in `data.f` (each in its joint's frame):
+/// `tau_i = S_i^T f_i`, `f_parent += X_i f_i`, then the joint torques folded onto the coordinates.
+#[inline]
+fn backward_pass(model: &Model, data: &mut Data) {
+    for i in (1..model.njoints()).rev() {
         let fi = data.f[i];
         data.tau_joint[i] = s_transpose(&model.kinds[i], &fi);
         let p = model.parents[i];
@@ -188,5 +186,4 @@ pub fn gravity_torques<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a
         }
     }
     fold_joint_torques(model, data);
-    &data.tau
 }
