@@ -8,6 +8,7 @@
 //! | `Model`                                 | `armkit.ModelError`         |
 //! | `Shape`, `NonFinite`                    | `armkit.ShapeError`         |
 //! | `UnknownName`                           | `armkit.UnknownNameError`   |
+//! | `Simulation`                            | `armkit.SimulationError`    |
 //! | `Invalid`, `Unsupported`, anything else | `armkit.ArmkitError`        |
 //!
 //! A panic inside the core (a bug) never unwinds into Python: [`catch_panic`] turns it into a
@@ -31,6 +32,12 @@ pyo3::create_exception!(
     ArmkitError,
     "A frame, joint, link or robot name the model does not have."
 );
+pyo3::create_exception!(
+    armkit,
+    SimulationError,
+    ArmkitError,
+    "A simulation could not go on (its controller failed or returned NaN, or the state diverged); the message names the time, the step and the joint."
+);
 
 /// The Python exception for a core error.
 pub fn to_py(e: armkit::Error) -> PyErr {
@@ -51,6 +58,7 @@ fn exception(e: &armkit::Error, msg: String) -> PyErr {
         armkit::Error::Model { .. } => ModelError::new_err(msg),
         armkit::Error::Shape { .. } | armkit::Error::NonFinite { .. } => ShapeError::new_err(msg),
         armkit::Error::UnknownName { .. } => UnknownNameError::new_err(msg),
+        armkit::Error::Simulation { .. } => SimulationError::new_err(msg),
         _ => ArmkitError::new_err(msg),
     }
 }
@@ -116,5 +124,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ModelError", py.get_type::<ModelError>())?;
     m.add("ShapeError", py.get_type::<ShapeError>())?;
     m.add("UnknownNameError", py.get_type::<UnknownNameError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
     Ok(())
 }

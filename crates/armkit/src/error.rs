@@ -61,6 +61,26 @@ pub enum Error {
     /// closed-form inverse kinematics).
     #[error("not supported: {0}")]
     Unsupported(String),
+    /// A simulation could not go on: its controller failed or returned a non-finite torque, or the state
+    /// diverged. What was simulated before `t` stays valid (the simulator keeps its log up to there).
+    #[error("simulation stopped at t = {t} s (step {step}){}: {message}", joint_suffix(.joint))]
+    Simulation {
+        /// Simulated time of the failure (s).
+        t: f64,
+        /// Index of the step that failed (0 = the first step of the run).
+        step: u64,
+        /// The coordinate (index into `q`) and its joint's name, when one joint is to blame.
+        joint: Option<(usize, String)>,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+fn joint_suffix(joint: &Option<(usize, String)>) -> String {
+    match joint {
+        Some((k, name)) => format!(" at joint {k} '{name}'"),
+        None => String::new(),
+    }
 }
 
 /// The result type of armkit.

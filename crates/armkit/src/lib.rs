@@ -18,6 +18,7 @@
 //! ```
 
 pub mod algo;
+pub mod control;
 pub mod data;
 pub mod error;
 pub mod ik;
@@ -25,7 +26,9 @@ pub mod io;
 pub mod math;
 pub mod model;
 pub mod models;
+pub mod sim;
 pub mod spatial;
+pub mod trajectory;
 
 pub use data::Data;
 pub use error::{Error, Result};

@@ -1,0 +1,48 @@
+//! Trajectories: immutable values answering `eval(t)`, evaluated in Rust so that a controller follows them
+//! inside the simulation loop with no Python in between.
+//!
+//! Two families share the same shape:
+//! - [`JointTrajectory`]: `t -> (q, qd, qdd)` for a whole configuration (point-to-point laws, splines
+//!   through via points);
+//! - [`CartesianTrajectory`]: `t -> (pose, twist, acceleration)` of a frame (lines, arcs, via poses).
+//!
+//! Both are held constant outside `[0, duration]`: before `t = 0` they return the start with zero
+//! velocity and acceleration, after `duration` the end with zero velocity and acceleration (or the end
+//! velocity a law was given, for laws with nonzero boundary velocities: see each type).
+//!
+//! Trajectories are `Send + Sync` and shared by `Arc`: one trajectory can feed many controllers and many
+//! simulations at once.
+
+use crate::math::{Real, Vec6};
+use crate::spatial::Se3;
+
+/// A trajectory in joint space: a configuration, its velocity and its acceleration at every time.
+pub trait JointTrajectory: Send + Sync + std::fmt::Debug {
+    /// Number of coordinates (the length of `q`, `qd`, `qdd`).
+    fn dof(&self) -> usize;
+    /// The time (s) at which the motion ends; `eval` holds the end after it.
+    fn duration(&self) -> Real;
+    /// Writes `q(t)`, `qd(t)`, `qdd(t)` (each `dof()` long; rad or m, per s, per s^2). Allocates nothing.
+    fn eval(&self, t: Real, q: &mut [Real], qd: &mut [Real], qdd: &mut [Real]);
+}
+
+/// One sample of a Cartesian trajectory.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CartesianSample {
+    /// `world_from_target`: the desired pose of the frame.
+    pub pose: Se3,
+    /// The desired twist `[v; w]` in world axes: `v` the velocity of the frame's origin, `w` its angular
+    /// velocity (consistent with `jacobian(reference="world")`).
+    pub twist: Vec6,
+    /// Its time derivative `[a; alpha]` in world axes (the classical acceleration of the origin and the
+    /// angular acceleration).
+    pub acc: Vec6,
+}
+
+/// A trajectory of a frame in the world: pose, twist and acceleration at every time.
+pub trait CartesianTrajectory: Send + Sync + std::fmt::Debug {
+    /// The time (s) at which the motion ends; `eval` holds the end after it.
+    fn duration(&self) -> Real;
+    /// The sample at time `t` (s). Allocates nothing.
+    fn eval(&self, t: Real) -> CartesianSample;
+}
