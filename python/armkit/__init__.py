@@ -21,7 +21,7 @@ from armkit._core import (
     get_num_threads,
     set_num_threads,
 )
-from armkit import models, spatial
+from armkit import control, models, sim, spatial, trajectory
 
 __all__ = [
     "Robot",
@@ -33,6 +33,9 @@ __all__ = [
     "UnknownNameError",
     "models",
     "spatial",
+    "sim",
+    "control",
+    "trajectory",
     "set_num_threads",
     "get_num_threads",
     "__version__",

@@ -11,13 +11,18 @@
 use pyo3::prelude::*;
 
 pub mod batch;
+pub mod control;
+pub mod control_joint;
+pub mod control_task;
 pub mod convert;
 pub mod dynamics;
 pub mod errors;
 pub mod ik;
 pub mod robot;
+pub mod sim;
 pub mod spatial;
 pub mod threads;
+pub mod trajectory;
 
 /// The extension module `armkit._core`.
 #[pymodule]
@@ -29,6 +34,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::load_model, m)?)?;
     m.add_function(wrap_pyfunction!(robot::model_names, m)?)?;
     spatial::register(m)?;
+    trajectory::register(m)?;
+    control::register(m)?;
+    sim::register(m)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
     Ok(())

@@ -1,0 +1,3 @@
+"""interaction controllers of armkit.control."""
+
+__all__ = []

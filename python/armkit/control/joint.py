@@ -1,0 +1,3 @@
+"""joint controllers of armkit.control."""
+
+__all__ = []

@@ -1,0 +1,3 @@
+"""task controllers of armkit.control."""
+
+__all__ = []
