@@ -68,6 +68,20 @@ pub trait Controller: Send + std::fmt::Debug {
     fn error(&self) -> &[Real];
     /// A copy with the same parameters and the same internal state (for batches of simulations).
     fn box_clone(&self) -> Box<dyn Controller>;
+    /// The internal state as numbers (a PID's integral and filtered derivative, an admittance loop's
+    /// compliant pose and velocity, the time of the last call, ...), for pickling and checkpoints;
+    /// empty for a stateless law. `set_state(state())` restores it exactly.
+    fn state(&self) -> Vec<Real> {
+        Vec::new()
+    }
+    /// Restores a state written by [`Controller::state`] (an `Error::Shape` when its length is wrong).
+    fn set_state(&mut self, state: &[Real]) -> Result<()> {
+        if state.is_empty() {
+            Ok(())
+        } else {
+            Err(crate::Error::length("controller state", 0, state.len()))
+        }
+    }
     /// For downcasting to the concrete type (the bindings read controller-specific diagnostics).
     fn as_any(&self) -> &dyn std::any::Any;
 }
