@@ -22,9 +22,11 @@ from armkit._core import (
     set_num_threads,
 )
 from armkit import control, models, sim, spatial, trajectory
+from armkit.sim import Simulation
 
 __all__ = [
     "Robot",
+    "Simulation",
     "ArmkitError",
     "UrdfError",
     "ModelError",

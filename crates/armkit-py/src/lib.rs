@@ -20,6 +20,7 @@ pub mod errors;
 pub mod ik;
 pub mod robot;
 pub mod sim;
+pub mod sim_callback;
 pub mod spatial;
 pub mod threads;
 pub mod trajectory;

@@ -1,11 +1,664 @@
 //! `armkit.Simulation`: the core simulator from Python (a built-in controller runs with the GIL released;
 //! a Python callable is called back at each control instant), its environment and sensor classes, and
 //! the `Log` of a run.
+//!
+//! The environment and sensor are described by the plain Python classes of `armkit.sim` (`Plane`,
+//! `ContactPoint`, `ForceTorqueSensor`, `Pulse`, `WrenchFunction`), read here by attribute. A run returns
+//! an `armkit.sim.Log` (a picklable object of numpy arrays) built from the dict of [`log_dict`].
 
+use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
+
+use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyList, PyString};
+use rayon::prelude::*;
+
+use armkit::control::Controller;
+use armkit::math::{Real, Vec3, Vec6};
+use armkit::sim::{
+    ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects, Log, Plane, Pulse, SimOptions, Simulation,
+};
+
+use crate::control::PyController;
+use crate::convert;
+use crate::errors::{catch_panic, shape_err, to_py, to_py_at, value_err, IntoPyResult};
+use crate::robot::Robot;
+use crate::sim_callback::{self, CallableController, CallableWrench, ErrorSlot};
+use crate::threads;
+
+/// A simulated robot (see `armkit.Simulation`'s docstring in `python/armkit/sim.py`).
+#[pyclass(module = "armkit", name = "Simulation")]
+pub struct PySimulation {
+    inner: Mutex<Simulation>,
+    robot: Py<Robot>,
+    /// Where Python wrench functions leave their exceptions.
+    wrench_errors: ErrorSlot,
+    last_log: Mutex<Option<Py<PyAny>>>,
+}
+
+/// Reads attribute `name` of `obj` as `T` (an `ArmkitError` naming it when missing or of the wrong type).
+fn attr<'py, T: FromPyObjectOwned<'py>>(obj: &Bound<'py, PyAny>, name: &str, what: &str) -> PyResult<T> {
+    let v = obj.getattr(name).map_err(|_| value_err(format!("{what}: has no attribute '{name}'")))?;
+    v.extract::<T>().map_err(|_| value_err(format!("{what}.{name}: wrong type")))
+}
+
+/// Reads a fixed-size vector (a ShapeError naming `what`).
+fn fixed(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<Real>> {
+    let b = convert::batch(obj, what, &[n])?;
+    if b.batched {
+        return Err(shape_err(format!("{what}: expected shape ({n},)")));
+    }
+    Ok(b.as_slice().to_vec())
+}
+
+fn vec3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec3> {
+    Ok(Vec3::from_column_slice(&fixed(obj, what, 3)?))
+}
+
+fn vec6(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec6> {
+    Ok(Vec6::from_column_slice(&fixed(obj, what, 6)?))
+}
+
+/// A frame argument: a name, an index, or `None` (the end effector).
+fn frame_of(robot: &Robot, obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if obj.is_none() {
+        robot.frame_arg(None)
+    } else {
+        robot.frame_arg(Some(obj))
+    }
+}
+
+fn plane(obj: &Bound<'_, PyAny>) -> PyResult<Plane> {
+    let p = Plane {
+        point: vec3(&obj.getattr("point")?, "Plane.point")?,
+        normal: vec3(&obj.getattr("normal")?, "Plane.normal")?,
+        stiffness: attr(obj, "stiffness", "Plane")?,
+        damping: attr(obj, "damping", "Plane")?,
+        friction: attr(obj, "friction", "Plane")?,
+        exponent: obj.getattr("exponent").ok().map(|v| v.extract()).transpose()?.unwrap_or(1.0),
+    };
+    p.validated().py()
+}
+
+fn contact_point(robot: &Robot, obj: &Bound<'_, PyAny>, radius: Real) -> PyResult<ContactPoint> {
+    if obj.is_instance_of::<PyString>() || obj.extract::<i64>().is_ok() {
+        return Ok(ContactPoint { frame: frame_of(robot, obj)?, offset: Vec3::zeros(), radius });
+    }
+    let frame = frame_of(robot, &obj.getattr("frame")?)?;
+    let offset = vec3(&obj.getattr("offset")?, "ContactPoint.offset")?;
+    let radius: Real = attr(obj, "radius", "ContactPoint")?;
+    Ok(ContactPoint { frame, offset, radius })
+}
+
+fn sensor(robot: &Robot, obj: &Bound<'_, PyAny>) -> PyResult<ForceTorqueSensor> {
+    let frame = frame_of(robot, &obj.getattr("frame")?)?;
+    let bias = vec6(&obj.getattr("bias")?, "ForceTorqueSensor.bias")?;
+    let noise = obj.getattr("noise_std")?;
+    let noise = if let Ok(s) = noise.extract::<Real>() {
+        Vec6::repeat(s)
+    } else {
+        vec6(&noise, "ForceTorqueSensor.noise_std")?
+    };
+    let cutoff: Option<Real> = attr(obj, "cutoff_hz", "ForceTorqueSensor")?;
+    let seed: u64 = attr(obj, "seed", "ForceTorqueSensor")?;
+    ForceTorqueSensor::new(frame).with(bias, noise, cutoff.unwrap_or(0.0), seed).py()
+}
+
+fn disturbance(robot: &Robot, obj: &Bound<'_, PyAny>, slot: &ErrorSlot) -> PyResult<Disturbance> {
+    let frame = frame_of(robot, &obj.getattr("frame")?)?;
+    if let Ok(f) = obj.getattr("fn") {
+        if !f.is_callable() {
+            return Err(value_err("WrenchFunction.fn: not callable"));
+        }
+        return Ok(Disturbance { frame, profile: Box::new(CallableWrench::new(f.unbind(), slot.clone())) });
+    }
+    let wrench = vec6(&obj.getattr("wrench")?, "Pulse.wrench")?;
+    let start: Real = attr(obj, "start", "Pulse")?;
+    let end: Real = attr(obj, "end", "Pulse")?;
+    if !(start.is_finite() && end.is_finite() && end >= start) {
+        return Err(value_err(format!("Pulse: needs finite start <= end, got {start}, {end}")));
+    }
+    Ok(Disturbance { frame, profile: Box::new(Pulse { wrench, start, end }) })
+}
+
+/// An optional per-joint override (`None`: the model's value).
+fn per_joint(obj: Option<&Bound<'_, PyAny>>, nq: usize, what: &str, default: &[Real]) -> PyResult<Vec<Real>> {
+    match obj {
+        None => Ok(default.to_vec()),
+        Some(o) if o.is_none() => Ok(default.to_vec()),
+        Some(o) => {
+            if let Ok(s) = o.extract::<Real>() {
+                return Ok(vec![s; nq]);
+            }
+            fixed(o, what, nq)
+        }
+    }
+}
+
+/// The controller argument of a run.
+enum Ctrl<'py> {
+    None,
+    BuiltIn(Bound<'py, PyController>),
+    Callable(CallableController),
+}
+
+fn controller_arg<'py>(obj: Option<&Bound<'py, PyAny>>, nq: usize) -> PyResult<Ctrl<'py>> {
+    match obj {
+        None => Ok(Ctrl::None),
+        Some(o) if o.is_none() => Ok(Ctrl::None),
+        Some(o) => {
+            if let Ok(c) = o.cast::<PyController>() {
+                return Ok(Ctrl::BuiltIn(c.clone()));
+            }
+            if o.is_callable() {
+                return Ok(Ctrl::Callable(CallableController::new(o.clone().unbind(), nq)));
+            }
+            Err(value_err(format!(
+                "controller must be an armkit.control.Controller or a callable tau = f(t, q, qd, sensors), not {}",
+                o.get_type().name()?
+            )))
+        }
+    }
+}
+
+/// `armkit.sim.Log` (cached).
+fn log_class(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+    static C: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    Ok(C.get_or_try_init(py, || -> PyResult<Py<PyAny>> { Ok(py.import("armkit.sim")?.getattr("Log")?.unbind()) })?
+        .bind(py))
+}
+
+fn counts<'py>(py: Python<'py>, c: &[u64]) -> Bound<'py, PyAny> {
+    numpy::PyArray1::from_iter(py, c.iter().map(|&x| x as i64)).into_any()
+}
+
+/// The arrays of `logs` (all with the same row count), stacked on a leading axis when `batched`.
+pub fn log_dict<'py>(py: Python<'py>, logs: &[Log], batched: bool) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let n = logs[0].rows;
+    let (nq, nref, nerr) = (logs[0].nq, logs[0].nref, logs[0].nerr);
+    let put = |name: &str, get: &dyn Fn(&Log) -> &[Real], item: &[usize]| -> PyResult<()> {
+        let per: usize = item.iter().product::<usize>() * n;
+        let mut shape: Vec<usize> = if batched { vec![logs.len()] } else { vec![] };
+        shape.push(n);
+        shape.extend_from_slice(item);
+        let mut flat = Vec::with_capacity(per * logs.len());
+        for l in logs {
+            flat.extend_from_slice(&get(l)[..per]);
+        }
+        let a = convert::output(py, None, &[flat.len()]);
+        // SAFETY: fresh array.
+        unsafe { convert::output_slice(&a) }.copy_from_slice(&flat);
+        d.set_item(name, a.reshape(shape)?)?;
+        Ok(())
+    };
+    put("t", &|l| &l.t, &[])?;
+    put("q", &|l| &l.q, &[nq])?;
+    put("qd", &|l| &l.qd, &[nq])?;
+    put("qdd", &|l| &l.qdd, &[nq])?;
+    put("tau_cmd", &|l| &l.tau_cmd, &[nq])?;
+    put("tau", &|l| &l.tau, &[nq])?;
+    put("ee_pose", &|l| &l.ee_pose, &[4, 4])?;
+    put("ee_twist", &|l| &l.ee_twist, &[6])?;
+    put("contact_wrench", &|l| &l.contact_wrench, &[6])?;
+    put("ft", &|l| &l.ft, &[6])?;
+    put("energy", &|l| &l.energy, &[])?;
+    put("reference", &|l| &l.reference, &[nref])?;
+    put("error", &|l| &l.error, &[nerr])?;
+    let cnt = |get: &dyn Fn(&Log) -> &[u64]| -> PyResult<Bound<'py, PyAny>> {
+        if batched {
+            let rows: Vec<Bound<'py, PyAny>> = logs.iter().map(|l| counts(py, get(l))).collect();
+            Ok(PyList::new(py, rows)?.into_any())
+        } else {
+            Ok(counts(py, get(&logs[0])))
+        }
+    };
+    d.set_item("saturation_count", cnt(&|l| &l.saturation_count)?)?;
+    d.set_item("limit_count", cnt(&|l| &l.limit_count)?)?;
+    d.set_item("velocity_count", cnt(&|l| &l.velocity_count)?)?;
+    Ok(d)
+}
+
+fn make_log<'py>(py: Python<'py>, logs: &[Log], batched: bool) -> PyResult<Bound<'py, PyAny>> {
+    let d = log_dict(py, logs, batched)?;
+    if batched {
+        let np = py.import("numpy")?;
+        for key in ["saturation_count", "limit_count", "velocity_count"] {
+            let v = d.get_item(key)?.expect("set above");
+            d.set_item(key, np.call_method1("stack", (v,))?)?;
+        }
+    }
+    log_class(py)?.call1((d,))
+}
+
+impl PySimulation {
+    /// The simulation, or an `ArmkitError` when another thread runs it.
+    fn lock(&self) -> PyResult<MutexGuard<'_, Simulation>> {
+        match self.inner.try_lock() {
+            Ok(g) => Ok(g),
+            Err(TryLockError::Poisoned(p)) => {
+                self.inner.clear_poison();
+                Ok(p.into_inner())
+            }
+            Err(TryLockError::WouldBlock) => Err(value_err("this Simulation is running in another thread")),
+        }
+    }
+
+    /// The `SimulationError` of `e` with the log `log` attached (`e.log`) and the Python exception of a
+    /// callback as `__cause__`; also stored as `last_log`.
+    fn fail(
+        &self,
+        py: Python<'_>,
+        e: armkit::Error,
+        log: Option<&Log>,
+        cause: Option<PyErr>,
+        item: Option<usize>,
+    ) -> PyErr {
+        let err = match item {
+            Some(i) => to_py_at(e, i),
+            None => to_py(e),
+        };
+        if let Some(log) = log {
+            if let Ok(l) = make_log(py, std::slice::from_ref(log), false) {
+                let _ = err.value(py).setattr("log", &l);
+                *self.last_log.lock().unwrap_or_else(|p| p.into_inner()) = Some(l.unbind());
+            }
+        }
+        if let Some(c) = cause {
+            err.set_cause(py, Some(c));
+        }
+        err
+    }
+
+    fn cause(&self, callback: Option<&ErrorSlot>) -> Option<PyErr> {
+        callback.and_then(sim_callback::take).or_else(|| sim_callback::take(&self.wrench_errors))
+    }
+
+    /// Resets to `(q0, qd0)` when either is given (missing `q0`: the current `q`; missing `qd0`: zero).
+    fn start_state(
+        &self,
+        sim: &mut Simulation,
+        q0: Option<&Bound<'_, PyAny>>,
+        qd0: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let q0 = q0.filter(|o| !o.is_none());
+        let qd0 = qd0.filter(|o| !o.is_none());
+        if q0.is_none() && qd0.is_none() {
+            return Ok(());
+        }
+        let nq = sim.model().nq;
+        let q = match q0 {
+            Some(o) => fixed(o, "q0", nq)?,
+            None => sim.q().to_vec(),
+        };
+        let qd = match qd0 {
+            Some(o) => fixed(o, "qd0", nq)?,
+            None => vec![0.0; nq],
+        };
+        sim.reset(Some(&q), Some(&qd)).py()
+    }
+}
+
+#[pymethods]
+impl PySimulation {
+    #[new]
+    #[pyo3(signature = (robot, dt=1e-3, integrator="semi_implicit_euler", contacts=None, contact_frames=None,
+        contact_radius=0.0, sensor=None, disturbances=None, control_every=1, rtol=1e-10, atol=1e-12,
+        damping=None, friction=None, friction_velocity=0.01, limits=true, saturate=true,
+        limit_time_constant=0.02, limit_damping_ratio=1.0, max_velocity=1e4))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        robot: Py<Robot>,
+        dt: Real,
+        integrator: &str,
+        contacts: Option<Vec<Bound<'_, PyAny>>>,
+        contact_frames: Option<Vec<Bound<'_, PyAny>>>,
+        contact_radius: Real,
+        sensor: Option<Bound<'_, PyAny>>,
+        disturbances: Option<Vec<Bound<'_, PyAny>>>,
+        control_every: usize,
+        rtol: Real,
+        atol: Real,
+        damping: Option<Bound<'_, PyAny>>,
+        friction: Option<Bound<'_, PyAny>>,
+        friction_velocity: Real,
+        limits: bool,
+        saturate: bool,
+        limit_time_constant: Real,
+        limit_damping_ratio: Real,
+        max_velocity: Real,
+    ) -> PyResult<Self> {
+        catch_panic(|| {
+            let r = robot.bind(py).borrow();
+            let model = r.model_arc();
+            let nq = model.nq;
+            let mut sim = Simulation::new(model.clone());
+            let integrator: Integrator = integrator.parse().py()?;
+            sim.set_options(SimOptions { dt, integrator, rtol, atol, control_every, max_velocity }).py()?;
+            sim.set_effects(JointEffects {
+                damping: per_joint(damping.as_ref(), nq, "damping", &model.damping)?,
+                friction: per_joint(friction.as_ref(), nq, "friction", &model.friction)?,
+                friction_velocity,
+                limits,
+                limit_time_constant,
+                limit_damping_ratio,
+                saturate,
+            })
+            .py()?;
+            let planes = contacts.unwrap_or_default().iter().map(plane).collect::<PyResult<Vec<_>>>()?;
+            let points = match contact_frames {
+                Some(f) => f.iter().map(|o| contact_point(&r, o, contact_radius)).collect::<PyResult<Vec<_>>>()?,
+                None => vec![ContactPoint { frame: model.end_effector, offset: Vec3::zeros(), radius: contact_radius }],
+            };
+            sim.set_environment(planes, points).py()?;
+            if let Some(s) = sensor.filter(|s| !s.is_none()) {
+                sim.set_sensor(Some(self::sensor(&r, &s)?)).py()?;
+            }
+            let slot: ErrorSlot = Arc::new(Mutex::new(None));
+            for d in disturbances.unwrap_or_default() {
+                sim.add_disturbance(disturbance(&r, &d, &slot)?).py()?;
+            }
+            drop(r);
+            Ok(PySimulation { inner: Mutex::new(sim), robot, wrench_errors: slot, last_log: Mutex::new(None) })
+        })
+    }
+
+    /// The simulated robot.
+    #[getter]
+    fn robot(&self, py: Python<'_>) -> Py<Robot> {
+        self.robot.clone_ref(py)
+    }
+
+    /// Number of coordinates.
+    #[getter]
+    fn nq(&self) -> PyResult<usize> {
+        Ok(self.lock()?.model().nq)
+    }
+
+    /// The time step (s).
+    #[getter]
+    fn dt(&self) -> PyResult<Real> {
+        Ok(self.lock()?.options().dt)
+    }
+
+    /// The integrator's name.
+    #[getter]
+    fn integrator(&self) -> PyResult<&'static str> {
+        Ok(self.lock()?.options().integrator.name())
+    }
+
+    /// Time (s); settable.
+    #[getter]
+    fn get_t(&self) -> PyResult<Real> {
+        Ok(self.lock()?.t())
+    }
+    #[setter]
+    fn set_t(&self, t: Real) -> PyResult<()> {
+        self.lock()?.set_t(t).py()
+    }
+
+    /// Joint positions `(nq,)`; settable.
+    #[getter]
+    fn get_q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        Ok(convert::vector_to_py(py, self.lock()?.q()))
+    }
+    #[setter]
+    fn set_q(&self, q: &Bound<'_, PyAny>) -> PyResult<()> {
+        let mut s = self.lock()?;
+        let nq = s.model().nq;
+        s.set_q(&fixed(q, "q", nq)?).py()
+    }
+
+    /// Joint velocities `(nq,)`; settable.
+    #[getter]
+    fn get_qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        Ok(convert::vector_to_py(py, self.lock()?.qd()))
+    }
+    #[setter]
+    fn set_qd(&self, qd: &Bound<'_, PyAny>) -> PyResult<()> {
+        let mut s = self.lock()?;
+        let nq = s.model().nq;
+        s.set_qd(&fixed(qd, "qd", nq)?).py()
+    }
+
+    /// The acceleration at the start of the last step `(nq,)`.
+    #[getter]
+    fn qdd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        Ok(convert::vector_to_py(py, self.lock()?.qdd()))
+    }
+
+    /// The torques applied in the last step (after saturation) `(nq,)`.
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        Ok(convert::vector_to_py(py, self.lock()?.tau()))
+    }
+
+    /// The sensor reading of the last step `(6,)` (sensor frame), or `None` without sensor.
+    #[getter]
+    fn ft<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArrayDyn<f64>>>> {
+        Ok(self.lock()?.sensors().ft.map(|r| convert::vector_to_py(py, r.wrench.as_slice())))
+    }
+
+    /// The environment's wrench on the robot in the last step `(6,)`, world axes, about the ee origin.
+    #[getter]
+    fn contact_wrench<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        Ok(convert::vector_to_py(py, self.lock()?.contact_wrench().as_slice()))
+    }
+
+    /// Steps since the last reset.
+    #[getter]
+    fn steps(&self) -> PyResult<u64> {
+        Ok(self.lock()?.steps())
+    }
+
+    /// The log of the last run, also of one that failed (`None` before the first run).
+    #[getter]
+    fn last_log(&self, py: Python<'_>) -> Option<Py<PyAny>> {
+        self.last_log.lock().unwrap_or_else(|p| p.into_inner()).as_ref().map(|l| l.clone_ref(py))
+    }
+
+    /// reset(q0=None, qd0=None): back to t = 0 at `q0` (default neutral) and `qd0` (default zero).
+    #[pyo3(signature = (q0=None, qd0=None))]
+    fn reset(&self, q0: Option<Bound<'_, PyAny>>, qd0: Option<Bound<'_, PyAny>>) -> PyResult<()> {
+        catch_panic(|| {
+            let mut s = self.lock()?;
+            let nq = s.model().nq;
+            let q = q0.filter(|o| !o.is_none()).map(|o| fixed(&o, "q0", nq)).transpose()?;
+            let qd = qd0.filter(|o| !o.is_none()).map(|o| fixed(&o, "qd0", nq)).transpose()?;
+            s.reset(q.as_deref(), qd.as_deref()).py()
+        })
+    }
+
+    /// step(tau): one step of `dt` with the commanded torques `tau (nq,)` (saturated when enabled).
+    fn step(&self, py: Python<'_>, tau: &Bound<'_, PyAny>) -> PyResult<()> {
+        catch_panic(|| {
+            let mut s = self.lock()?;
+            let nq = s.model().nq;
+            let b = convert::batch(tau, "tau", &[nq])?;
+            if b.batched {
+                return Err(shape_err(format!("tau: expected shape ({nq},)")));
+            }
+            match s.step(b.as_slice()) {
+                Ok(()) => Ok(()),
+                Err(e) => {
+                    drop(s);
+                    Err(self.fail(py, e, None, self.cause(None), None))
+                }
+            }
+        })
+    }
+
+    /// run(duration, controller=None, q0=None, qd0=None, record_every=1) -> armkit.sim.Log
+    #[pyo3(signature = (duration, controller=None, q0=None, qd0=None, record_every=1))]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        duration: Real,
+        controller: Option<Bound<'py, PyAny>>,
+        q0: Option<Bound<'py, PyAny>>,
+        qd0: Option<Bound<'py, PyAny>>,
+        record_every: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        catch_panic(|| {
+            let mut guard = self.lock()?;
+            let sim = &mut *guard;
+            let nq = sim.model().nq;
+            let ctrl = controller_arg(controller.as_ref(), nq)?;
+            self.start_state(sim, q0.as_ref(), qd0.as_ref())?;
+            let nsteps = sim.steps_for(duration).py()?;
+            let (mut log, result, slot) = match ctrl {
+                Ctrl::None => {
+                    let mut log = sim.new_log(nsteps, record_every, None).py()?;
+                    let r = py.detach(|| sim.run_into(&mut log, nsteps, None, record_every));
+                    (log, r, None)
+                }
+                Ctrl::BuiltIn(c) => {
+                    let c = c.borrow();
+                    let mut g =
+                        c.inner.try_lock().map_err(|_| value_err("the controller is in use by another thread"))?;
+                    let ctl: &mut dyn Controller = &mut **g;
+                    let mut log = sim.new_log(nsteps, record_every, Some(&*ctl)).py()?;
+                    let r = py.detach(|| sim.run_into(&mut log, nsteps, Some(ctl), record_every));
+                    (log, r, None)
+                }
+                Ctrl::Callable(mut c) => {
+                    let mut log = sim.new_log(nsteps, record_every, Some(&c)).py()?;
+                    let r = sim.run_into(&mut log, nsteps, Some(&mut c), record_every);
+                    (log, r, Some(c.error.clone()))
+                }
+            };
+            drop(guard);
+            match result {
+                Ok(()) => {
+                    let l = make_log(py, std::slice::from_mut(&mut log), false)?;
+                    *self.last_log.lock().unwrap_or_else(|p| p.into_inner()) = Some(l.clone().unbind());
+                    Ok(l)
+                }
+                Err(e) => Err(self.fail(py, e, Some(&log), self.cause(slot.as_ref()), None)),
+            }
+        })
+    }
+
+    /// run_batch(duration, q0, qd0=None, controller=None, record_every=1) -> armkit.sim.Log with a
+    /// leading axis B
+    #[pyo3(signature = (duration, q0, qd0=None, controller=None, record_every=1))]
+    fn run_batch<'py>(
+        &self,
+        py: Python<'py>,
+        duration: Real,
+        q0: Bound<'py, PyAny>,
+        qd0: Option<Bound<'py, PyAny>>,
+        controller: Option<Bound<'py, PyAny>>,
+        record_every: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        catch_panic(|| {
+            let base = self.lock()?.clone();
+            let nq = base.model().nq;
+            let q0 = convert::batch(&q0, "q0", &[nq])?;
+            if !q0.batched {
+                return Err(shape_err(format!("q0: expected shape (B, {nq})")));
+            }
+            let b = q0.n;
+            let qd0 = qd0.filter(|o| !o.is_none()).map(|o| convert::batch(&o, "qd0", &[nq])).transpose()?;
+            if let Some(qd) = &qd0 {
+                if !qd.batched || qd.n != b {
+                    return Err(shape_err(format!("qd0: expected shape ({b}, {nq})")));
+                }
+            }
+            // one controller per run: a list of B, or one cloned B times
+            let mut ctrls: Vec<Option<Box<dyn Controller>>> = Vec::with_capacity(b);
+            let mut python = false;
+            match controller.filter(|o| !o.is_none()) {
+                None => ctrls.resize_with(b, || None),
+                Some(o) if o.cast::<PyController>().is_err() && !o.is_callable() => {
+                    let items: Vec<Bound<'py, PyAny>> = o.extract().map_err(|_| {
+                        value_err("controller: expected a Controller, a callable or a list of B of them")
+                    })?;
+                    if items.len() != b {
+                        return Err(shape_err(format!(
+                            "controller: a list of {} controllers for {b} runs",
+                            items.len()
+                        )));
+                    }
+                    for it in &items {
+                        match controller_arg(Some(it), nq)? {
+                            Ctrl::None => ctrls.push(None),
+                            Ctrl::BuiltIn(c) => ctrls.push(Some(c.borrow().with(|x| x.box_clone()))),
+                            Ctrl::Callable(c) => {
+                                python = true;
+                                ctrls.push(Some(Box::new(c)))
+                            }
+                        }
+                    }
+                }
+                Some(o) => {
+                    let one: Box<dyn Controller> = match controller_arg(Some(&o), nq)? {
+                        Ctrl::BuiltIn(c) => c.borrow().with(|x| x.box_clone()),
+                        Ctrl::Callable(c) => {
+                            python = true;
+                            Box::new(c)
+                        }
+                        Ctrl::None => unreachable!("filtered above"),
+                    };
+                    for _ in 0..b {
+                        ctrls.push(Some(one.box_clone()));
+                    }
+                }
+            }
+            let nsteps = base.steps_for(duration).py()?;
+            let q0s = q0.as_slice();
+            let qd0s = qd0.as_ref().map(|x| x.as_slice());
+            // B independent simulations from their initial states (cloned here, with the GIL held)
+            let mut runs: Vec<(Simulation, Option<Box<dyn Controller>>)> = Vec::with_capacity(b);
+            for (i, ctl) in ctrls.into_iter().enumerate() {
+                let mut sim = base.clone();
+                let zero = vec![0.0; nq];
+                let qd = qd0s.map_or(&zero[..], |x| &x[i * nq..(i + 1) * nq]);
+                sim.reset(Some(&q0s[i * nq..(i + 1) * nq]), Some(qd)).map_err(|e| to_py_at(e, i))?;
+                runs.push((sim, ctl));
+            }
+            let one_run = |(sim, ctl): &mut (Simulation, Option<Box<dyn Controller>>)| -> (Log, armkit::Result<()>) {
+                let mut log = match sim.new_log(nsteps, record_every, ctl.as_deref()) {
+                    Ok(l) => l,
+                    Err(e) => return (Log::default(), Err(e)),
+                };
+                let r = sim.run_into(&mut log, nsteps, ctl.as_deref_mut(), record_every);
+                (log, r)
+            };
+            let results: Vec<(Log, armkit::Result<()>)> = if python {
+                // Python controllers need the GIL at every call: one after the other
+                runs.iter_mut().map(one_run).collect()
+            } else {
+                py.detach(|| threads::install(|| runs.par_iter_mut().map(one_run).collect()))
+            };
+            let mut logs = Vec::with_capacity(b);
+            for (i, (log, r)) in results.into_iter().enumerate() {
+                if let Err(e) = r {
+                    return Err(self.fail(py, e, Some(&log), self.cause(None), Some(i)));
+                }
+                logs.push(log);
+            }
+            make_log(py, &logs, true)
+        })
+    }
+
+    fn __repr__(&self) -> PyResult<String> {
+        let s = self.lock()?;
+        Ok(format!(
+            "Simulation({} nq={}, dt={}, integrator='{}', t={})",
+            s.model().name,
+            s.model().nq,
+            s.options().dt,
+            s.options().integrator.name(),
+            s.t()
+        ))
+    }
+}
 
 /// Registers the simulation classes on `armkit._core`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let _ = m;
+    m.add_class::<PySimulation>()?;
     Ok(())
 }

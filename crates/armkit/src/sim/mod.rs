@@ -1,3 +1,646 @@
 //! The simulator: integrates the forward dynamics of a "true" model with joint friction, limits, torque
 //! saturation, environment contact and a force/torque sensor, with a [`crate::control::Controller`] (or
 //! any closure) in the loop.
+//!
+//! A [`Simulation`] owns the true model (`Arc<Model>`), the state `(t, q, qd)`, the environment (planes,
+//! contact points, disturbances), the sensor and its own [`Data`]. Each step is one fixed pipeline, read
+//! top to bottom in [`Simulation::step_pipeline`] (like MuJoCo's `mj_step`):
+//!
+//! 1. forces at the state: passive joint torques ([`joint_effects`]), contacts ([`contact`]),
+//!    disturbances ([`disturbance`]);
+//! 2. sense: the force/torque sensor reads the contact wrench ([`sensor`]);
+//! 3. control, every `control_every` steps (zero-order hold in between);
+//! 4. saturate at the effort limits;
+//! 5. forward dynamics and integration ([`integrator`]): every Runge-Kutta stage recomputes the passive
+//!    forces, contacts and disturbances at its own state with the control held;
+//! 6. check the new state (a non-finite or runaway velocity stops the run with `Error::Simulation`);
+//! 7. record into the [`Log`] (every `record_every` steps).
+//!
+//! Nothing in a step allocates: every buffer is sized when the simulation is built.
+
+pub mod contact;
+pub mod disturbance;
+pub mod integrator;
+pub mod joint_effects;
+pub mod log;
+pub mod sensor;
+
+use std::sync::Arc;
+
+use crate::algo::{self, ExternalWrench};
+use crate::control::{ControlInput, Controller, ForceTorqueReading, Sensors};
+use crate::data::Data;
+use crate::math::{Real, Vec6};
+use crate::model::Model;
+use crate::{Error, Result};
+
+pub use contact::{ContactForce, ContactPoint, Plane};
+pub use disturbance::{Disturbance, Pulse, WrenchProfile};
+pub use integrator::{Acceleration, Integrator, Stepper};
+pub use joint_effects::JointEffects;
+pub use log::Log;
+pub use sensor::{ForceTorqueSensor, Rng};
+
+/// The step-wide options of a simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimOptions {
+    /// The fixed time step (s), > 0 (default 1 ms).
+    pub dt: Real,
+    /// The integrator (default semi-implicit Euler).
+    pub integrator: Integrator,
+    /// RK45's relative tolerance (default 1e-10).
+    pub rtol: Real,
+    /// RK45's absolute tolerance (default 1e-12).
+    pub atol: Real,
+    /// The control period in steps, >= 1 (the controller runs at `t = k control_every dt`; default 1).
+    pub control_every: usize,
+    /// A speed above which the state counts as diverged (rad/s or m/s; default 1e4).
+    pub max_velocity: Real,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            dt: 1e-3,
+            integrator: Integrator::SemiImplicitEuler,
+            rtol: 1e-10,
+            atol: 1e-12,
+            control_every: 1,
+            max_velocity: 1e4,
+        }
+    }
+}
+
+impl SimOptions {
+    /// Checks every field (an `Error::Invalid` naming it).
+    pub fn validate(&self) -> Result<()> {
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(Error::invalid("dt", format!("{} is not a finite time step > 0", self.dt)));
+        }
+        for (what, v) in [("rtol", self.rtol), ("atol", self.atol)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::invalid(what, format!("{v} is not > 0")));
+            }
+        }
+        if self.control_every == 0 {
+            return Err(Error::invalid("control_every", "must be >= 1"));
+        }
+        if !(self.max_velocity > 0.0) {
+            return Err(Error::invalid("max_velocity", format!("{} is not > 0", self.max_velocity)));
+        }
+        Ok(())
+    }
+}
+
+/// The physics a stage evaluates: the true model, the environment and their scratch buffers.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    /// The true model.
+    pub model: Arc<Model>,
+    /// Its scratch data.
+    pub data: Data,
+    /// Friction, limits, saturation.
+    pub effects: JointEffects,
+    /// The planes of the environment.
+    pub planes: Vec<Plane>,
+    /// The spheres on the robot that touch them.
+    pub points: Vec<ContactPoint>,
+    /// Wrench disturbances.
+    pub disturbances: Vec<Disturbance>,
+    /// The active contacts of the last evaluation.
+    pub contacts: Vec<ContactForce>,
+    /// Passive joint torques of the last evaluation, `nq`.
+    pub tau_passive: Vec<Real>,
+    /// Coordinates beyond a position limit in the last evaluation, `nq`.
+    pub at_limit: Vec<bool>,
+    wrenches: Vec<ExternalWrench>,
+    tau_total: Vec<Real>,
+    /// True when the forces in the buffers belong to the next evaluation's state (set by the pipeline
+    /// after step 1, consumed by the first stage).
+    ready: bool,
+}
+
+impl Plant {
+    fn new(model: Arc<Model>) -> Self {
+        let nq = model.nq;
+        Plant {
+            data: Data::new(&model),
+            effects: JointEffects::from_model(&model),
+            planes: Vec::new(),
+            points: Vec::new(),
+            disturbances: Vec::new(),
+            contacts: Vec::new(),
+            tau_passive: vec![0.0; nq],
+            at_limit: vec![false; nq],
+            wrenches: Vec::new(),
+            tau_total: vec![0.0; nq],
+            ready: false,
+            model,
+        }
+    }
+
+    /// Sizes the contact and wrench buffers for the environment (the only allocation).
+    fn reserve(&mut self) {
+        let nc = self.planes.len() * self.points.len();
+        self.contacts = Vec::with_capacity(nc);
+        self.wrenches = Vec::with_capacity(nc + self.disturbances.len());
+    }
+
+    /// Stage 1 of the pipeline at `(t, q, qd)`: passive torques, contact forces and disturbance wrenches.
+    pub fn forces(&mut self, t: Real, q: &[Real], qd: &[Real]) -> Result<()> {
+        let model = &*self.model;
+        joint_effects::passive_torques(
+            model,
+            &mut self.data,
+            &self.effects,
+            q,
+            qd,
+            &mut self.tau_passive,
+            &mut self.at_limit,
+        );
+        self.wrenches.clear();
+        self.contacts.clear();
+        if !self.planes.is_empty() && !self.points.is_empty() {
+            algo::forward_velocity(model, &mut self.data, q, qd);
+            contact::contact_forces(
+                model,
+                &self.data,
+                &self.planes,
+                &self.points,
+                self.effects.friction_velocity,
+                &mut self.contacts,
+                &mut self.wrenches,
+            );
+        }
+        for d in self.disturbances.iter_mut() {
+            let w = d.profile.wrench(t)?;
+            if w.iter().any(|v| !v.is_finite()) {
+                return Err(Error::invalid("disturbance", format!("non-finite wrench at t = {t}")));
+            }
+            self.wrenches.push(ExternalWrench::new(d.frame, w.fixed_rows::<3>(0).into(), w.fixed_rows::<3>(3).into()));
+        }
+        Ok(())
+    }
+}
+
+impl Acceleration for Plant {
+    /// `qdd = FD(q, qd, tau + tau_passive(q, qd), contacts(q, qd) + disturbances(t))`.
+    fn accel(&mut self, t: Real, q: &[Real], qd: &[Real], tau: &[Real], qdd: &mut [Real]) -> Result<()> {
+        if !std::mem::take(&mut self.ready) {
+            self.forces(t, q, qd)?;
+        }
+        for k in 0..tau.len() {
+            self.tau_total[k] = tau[k] + self.tau_passive[k];
+        }
+        let a = algo::forward_dynamics(&self.model, &mut self.data, q, qd, &self.tau_total, &self.wrenches);
+        qdd.copy_from_slice(a.as_slice());
+        Ok(())
+    }
+}
+
+/// A simulated robot: the true model, its environment and sensor, the state `(t, q, qd)` and the
+/// integrator. See the module docs for the step pipeline.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    plant: Plant,
+    options: SimOptions,
+    stepper: Stepper,
+    sensor: Option<ForceTorqueSensor>,
+    t: Real,
+    q: Vec<Real>,
+    qd: Vec<Real>,
+    q_next: Vec<Real>,
+    qd_next: Vec<Real>,
+    qdd: Vec<Real>,
+    tau_cmd: Vec<Real>,
+    tau: Vec<Real>,
+    sensors: Sensors,
+    contact_wrench: Vec6,
+    steps: u64,
+    saturation_count: Vec<u64>,
+    limit_count: Vec<u64>,
+    velocity_count: Vec<u64>,
+    /// The frame whose pose, twist and contact wrench the log reports (default the model's end effector).
+    pub ee_frame: usize,
+}
+
+impl Simulation {
+    /// A simulation of `model` at its neutral configuration at rest, with the default options and the
+    /// model's joint effects (see [`JointEffects::from_model`]), no environment, no sensor.
+    pub fn new(model: Arc<Model>) -> Self {
+        let nq = model.nq;
+        let options = SimOptions::default();
+        let q = model.neutral();
+        Simulation {
+            stepper: Stepper::new(options.integrator, nq, options.rtol, options.atol),
+            options,
+            sensor: None,
+            t: 0.0,
+            q,
+            qd: vec![0.0; nq],
+            q_next: vec![0.0; nq],
+            qd_next: vec![0.0; nq],
+            qdd: vec![0.0; nq],
+            tau_cmd: vec![0.0; nq],
+            tau: vec![0.0; nq],
+            sensors: Sensors::default(),
+            contact_wrench: Vec6::zeros(),
+            steps: 0,
+            saturation_count: vec![0; nq],
+            limit_count: vec![0; nq],
+            velocity_count: vec![0; nq],
+            ee_frame: model.end_effector,
+            plant: Plant::new(model),
+        }
+    }
+
+    /// The simulated model.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.plant.model
+    }
+
+    /// The options.
+    pub fn options(&self) -> &SimOptions {
+        &self.options
+    }
+
+    /// Replaces the options (checked first).
+    pub fn set_options(&mut self, options: SimOptions) -> Result<()> {
+        options.validate()?;
+        self.stepper = Stepper::new(options.integrator, self.plant.model.nq, options.rtol, options.atol);
+        self.options = options;
+        Ok(())
+    }
+
+    /// The joint effects.
+    pub fn effects(&self) -> &JointEffects {
+        &self.plant.effects
+    }
+
+    /// Replaces the joint effects (checked first).
+    pub fn set_effects(&mut self, effects: JointEffects) -> Result<()> {
+        effects.validate(self.plant.model.nq)?;
+        self.plant.effects = effects;
+        Ok(())
+    }
+
+    /// Sets the environment: planes and the contact spheres on the robot (frames checked).
+    pub fn set_environment(&mut self, planes: Vec<Plane>, points: Vec<ContactPoint>) -> Result<()> {
+        let planes = planes.into_iter().map(Plane::validated).collect::<Result<Vec<_>>>()?;
+        for p in &points {
+            self.check_frame(p.frame, "contact frame")?;
+            crate::error::check_finite("contact offset", p.offset.as_slice())?;
+            if !(p.radius.is_finite() && p.radius >= 0.0) {
+                return Err(Error::invalid("contact radius", format!("{} is not >= 0", p.radius)));
+            }
+        }
+        self.plant.planes = planes;
+        self.plant.points = points;
+        self.plant.reserve();
+        Ok(())
+    }
+
+    /// The planes and contact points.
+    pub fn environment(&self) -> (&[Plane], &[ContactPoint]) {
+        (&self.plant.planes, &self.plant.points)
+    }
+
+    /// Adds a wrench disturbance (frame checked).
+    pub fn add_disturbance(&mut self, disturbance: Disturbance) -> Result<()> {
+        self.check_frame(disturbance.frame, "disturbance frame")?;
+        self.plant.disturbances.push(disturbance);
+        self.plant.reserve();
+        Ok(())
+    }
+
+    /// Removes every disturbance.
+    pub fn clear_disturbances(&mut self) {
+        self.plant.disturbances.clear();
+    }
+
+    /// Mounts a force/torque sensor (frame checked), or removes it with `None`.
+    pub fn set_sensor(&mut self, sensor: Option<ForceTorqueSensor>) -> Result<()> {
+        if let Some(s) = &sensor {
+            self.check_frame(s.frame, "sensor frame")?;
+        }
+        self.sensor = sensor;
+        self.sensors = Sensors::default();
+        Ok(())
+    }
+
+    /// The sensor, when mounted.
+    pub fn sensor(&self) -> Option<&ForceTorqueSensor> {
+        self.sensor.as_ref()
+    }
+
+    fn check_frame(&self, frame: usize, what: &str) -> Result<()> {
+        let n = self.plant.model.frames.len();
+        if frame >= n {
+            return Err(Error::invalid(what, format!("frame index {frame} out of range for {n} frames")));
+        }
+        Ok(())
+    }
+
+    /// Time (s).
+    pub fn t(&self) -> Real {
+        self.t
+    }
+    /// Joint positions, `nq`.
+    pub fn q(&self) -> &[Real] {
+        &self.q
+    }
+    /// Joint velocities, `nq`.
+    pub fn qd(&self) -> &[Real] {
+        &self.qd
+    }
+    /// The acceleration at the start of the last step, `nq`.
+    pub fn qdd(&self) -> &[Real] {
+        &self.qdd
+    }
+    /// The torques applied during the last step (after saturation), `nq`.
+    pub fn tau(&self) -> &[Real] {
+        &self.tau
+    }
+    /// The sensor readings of the last step.
+    pub fn sensors(&self) -> &Sensors {
+        &self.sensors
+    }
+    /// The environment's wrench on the robot in the last step (world axes, about the ee origin).
+    pub fn contact_wrench(&self) -> Vec6 {
+        self.contact_wrench
+    }
+    /// Steps taken since the last [`Simulation::reset`].
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Per coordinate: steps clipped at the effort limit, beyond a position limit, above the velocity
+    /// limit (since the last reset or run start).
+    pub fn counts(&self) -> (&[u64], &[u64], &[u64]) {
+        (&self.saturation_count, &self.limit_count, &self.velocity_count)
+    }
+
+    /// Sets the time (finite).
+    pub fn set_t(&mut self, t: Real) -> Result<()> {
+        crate::error::check_finite("t", &[t])?;
+        self.t = t;
+        Ok(())
+    }
+    /// Sets the joint positions (`nq`, finite).
+    pub fn set_q(&mut self, q: &[Real]) -> Result<()> {
+        crate::error::check_vector("q", q, self.plant.model.nq)?;
+        self.q.copy_from_slice(q);
+        Ok(())
+    }
+    /// Sets the joint velocities (`nq`, finite).
+    pub fn set_qd(&mut self, qd: &[Real]) -> Result<()> {
+        crate::error::check_vector("qd", qd, self.plant.model.nq)?;
+        self.qd.copy_from_slice(qd);
+        Ok(())
+    }
+
+    /// Restarts at `t = 0` from `(q0, qd0)` (`None`: the neutral configuration, at rest): clears the
+    /// counts, the step counter, the sensor's filter and noise sequence and RK45's step-size memory.
+    pub fn reset(&mut self, q0: Option<&[Real]>, qd0: Option<&[Real]>) -> Result<()> {
+        let nq = self.plant.model.nq;
+        if let Some(q) = q0 {
+            crate::error::check_vector("q0", q, nq)?;
+        }
+        if let Some(qd) = qd0 {
+            crate::error::check_vector("qd0", qd, nq)?;
+        }
+        match q0 {
+            Some(q) => self.q.copy_from_slice(q),
+            None => self.q = self.plant.model.neutral(),
+        }
+        match qd0 {
+            Some(qd) => self.qd.copy_from_slice(qd),
+            None => self.qd.fill(0.0),
+        }
+        self.t = 0.0;
+        self.steps = 0;
+        self.clear_counts();
+        self.stepper.h_last = 0.0;
+        if let Some(s) = self.sensor.as_mut() {
+            s.reset();
+        }
+        self.sensors = Sensors::default();
+        Ok(())
+    }
+
+    fn clear_counts(&mut self) {
+        self.saturation_count.fill(0);
+        self.limit_count.fill(0);
+        self.velocity_count.fill(0);
+    }
+
+    /// One step of `dt` with the commanded torques `tau_cmd` (`nq`, finite; saturated when enabled).
+    pub fn step(&mut self, tau_cmd: &[Real]) -> Result<()> {
+        crate::error::check_vector("tau", tau_cmd, self.plant.model.nq)?;
+        self.tau_cmd.copy_from_slice(tau_cmd);
+        let step = self.steps;
+        self.step_pipeline(None, step)
+    }
+
+    /// One step of `dt` with `controller` in the loop (it runs when `steps % control_every == 0`).
+    pub fn step_controlled(&mut self, controller: &mut dyn Controller) -> Result<()> {
+        self.check_controller(controller)?;
+        let step = self.steps;
+        self.step_pipeline(Some(controller), step)
+    }
+
+    fn check_controller(&self, controller: &dyn Controller) -> Result<()> {
+        let nq = self.plant.model.nq;
+        if controller.nq() != nq {
+            return Err(Error::Shape {
+                what: format!("controller '{}'", controller.name()),
+                expected: format!("{nq} coordinates"),
+                got: format!("{} coordinates", controller.nq()),
+            });
+        }
+        Ok(())
+    }
+
+    /// The error of a failed step `step` (at the current time), blaming coordinate `joint` if any.
+    fn fail(&self, step: u64, joint: Option<usize>, message: String) -> Error {
+        let model = &self.plant.model;
+        Error::Simulation { t: self.t, step, joint: joint.map(|k| (k, model.coord_names[k].clone())), message }
+    }
+
+    /// The step pipeline (see the module docs). `step` is the index used for the control period and in
+    /// errors. On an error the state is left at the start of the failed step.
+    pub fn step_pipeline<'c>(&mut self, controller: Option<&mut (dyn Controller + 'c)>, step: u64) -> Result<()> {
+        let dt = self.options.dt;
+        // 1. forces at the state: passive torques, contacts, disturbances
+        if let Err(e) = self.plant.forces(self.t, &self.q, &self.qd) {
+            return Err(self.fail(step, None, format!("{e}")));
+        }
+        let ee_origin = contact::world_from_joint_frame_origin(&self.plant.model, &self.plant.data, self.ee_frame);
+        self.contact_wrench = if self.plant.contacts.is_empty() {
+            Vec6::zeros()
+        } else {
+            contact::total_wrench(&self.plant.contacts, &ee_origin)
+        };
+        // 2. sense
+        if let Some(s) = self.sensor.as_mut() {
+            let w = s.true_wrench(&self.plant.model, &self.plant.data, &self.plant.contacts);
+            let wrench = s.sample(&w, dt);
+            self.sensors.ft = Some(ForceTorqueReading { frame: s.frame, wrench });
+        }
+        // 3. control (zero-order hold between control instants)
+        if let Some(c) = controller {
+            if step.is_multiple_of(self.options.control_every as u64) {
+                let input = ControlInput { t: self.t, q: &self.q, qd: &self.qd, sensors: &self.sensors };
+                if let Err(e) = c.compute(&input, &mut self.tau_cmd) {
+                    return Err(self.fail(step, None, format!("controller '{}' failed: {e}", c.name())));
+                }
+                if let Some(k) = self.tau_cmd.iter().position(|v| !v.is_finite()) {
+                    let msg = format!("controller '{}' returned a non-finite torque ({})", c.name(), self.tau_cmd[k]);
+                    return Err(self.fail(step, Some(k), msg));
+                }
+            }
+        }
+        // 4. saturate; count limits and speeds at the state
+        let nq = self.q.len();
+        {
+            let model = &*self.plant.model;
+            let sat = self.plant.effects.saturate;
+            joint_effects::saturate(model, sat, &self.tau_cmd, &mut self.tau, &mut self.saturation_count);
+            joint_effects::count_velocity_violations(model, &self.qd, &mut self.velocity_count);
+        }
+        for k in 0..nq {
+            if self.plant.at_limit[k] {
+                self.limit_count[k] += 1;
+            }
+        }
+        // 5. forward dynamics and integration (the first stage reuses the forces of 1.)
+        self.plant.ready = true;
+        let r = self.stepper.step(
+            &mut self.plant,
+            self.t,
+            dt,
+            &self.q,
+            &self.qd,
+            &self.tau,
+            &mut self.q_next,
+            &mut self.qd_next,
+            &mut self.qdd,
+        );
+        self.plant.ready = false;
+        if let Err(e) = r {
+            return Err(self.fail(step, None, format!("{e}")));
+        }
+        // 6. check the new state
+        let vmax = self.options.max_velocity;
+        let bad = (0..nq)
+            .find(|&k| !self.q_next[k].is_finite() || !self.qd_next[k].is_finite() || self.qd_next[k].abs() > vmax);
+        if let Some(k) = bad {
+            let msg = format!(
+                "the state diverged (q = {}, qd = {} after the step; max_velocity = {vmax}); try a smaller dt or \
+                 another integrator",
+                self.q_next[k], self.qd_next[k]
+            );
+            return Err(self.fail(step, Some(k), msg));
+        }
+        std::mem::swap(&mut self.q, &mut self.q_next);
+        std::mem::swap(&mut self.qd, &mut self.qd_next);
+        self.steps += 1;
+        self.t += dt;
+        Ok(())
+    }
+
+    /// The number of steps of a run of `duration` seconds: `round(duration / dt)` (an `Error::Invalid`
+    /// for a negative or non-finite duration).
+    pub fn steps_for(&self, duration: Real) -> Result<usize> {
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(Error::invalid("duration", format!("{duration} is not a finite time >= 0")));
+        }
+        Ok((duration / self.options.dt).round() as usize)
+    }
+
+    /// An empty log for a run of `nsteps` steps recording every `record_every` steps with `controller`.
+    pub fn new_log(&self, nsteps: usize, record_every: usize, controller: Option<&dyn Controller>) -> Result<Log> {
+        if record_every == 0 {
+            return Err(Error::invalid("record_every", "must be >= 1"));
+        }
+        let (nref, nerr) = controller.map_or((0, 0), |c| (c.reference().len(), c.error().len()));
+        Ok(Log::with_capacity(self.plant.model.nq, nsteps.div_ceil(record_every), nref, nerr))
+    }
+
+    /// Runs `duration` seconds from the current state with `controller` (or zero commanded torque),
+    /// recording every `record_every` steps. The controller is reset first; the counts restart.
+    ///
+    /// Errors: bad arguments, or an `Error::Simulation` at the failed step (use [`Simulation::run_into`]
+    /// to keep the log up to there).
+    pub fn run(&mut self, duration: Real, controller: Option<&mut dyn Controller>, record_every: usize) -> Result<Log> {
+        let nsteps = self.steps_for(duration)?;
+        let mut log = self.new_log(nsteps, record_every, controller.as_deref())?;
+        self.run_into(&mut log, nsteps, controller, record_every)?;
+        Ok(log)
+    }
+
+    /// [`Simulation::run`] of `nsteps` steps into a log made by [`Simulation::new_log`]: on an error the
+    /// log holds every row recorded before the failed step (with its derived quantities and counts).
+    /// Allocates nothing.
+    pub fn run_into(
+        &mut self,
+        log: &mut Log,
+        nsteps: usize,
+        mut controller: Option<&mut (dyn Controller + '_)>,
+        record_every: usize,
+    ) -> Result<()> {
+        if record_every == 0 {
+            return Err(Error::invalid("record_every", "must be >= 1"));
+        }
+        if log.capacity() < nsteps.div_ceil(record_every) || log.nq != self.plant.model.nq {
+            return Err(Error::invalid("log", "too small for this run (make it with Simulation::new_log)"));
+        }
+        if let Some(c) = controller.as_deref_mut() {
+            self.check_controller(c)?;
+            c.reset();
+            if c.reference().len() != log.nref || c.error().len() != log.nerr {
+                return Err(Error::invalid("log", "made for another controller"));
+            }
+        } else {
+            self.tau_cmd.fill(0.0);
+        }
+        self.clear_counts();
+        log.rows = 0;
+        let nq = self.plant.model.nq;
+        let mut result = Ok(());
+        for step in 0..nsteps {
+            let record = step.is_multiple_of(record_every);
+            let (t0, row) = (self.t, log.rows);
+            if record {
+                log.t[row] = t0;
+                Log::row_mut(&mut log.q, nq, row).copy_from_slice(&self.q);
+                Log::row_mut(&mut log.qd, nq, row).copy_from_slice(&self.qd);
+            }
+            if let Err(e) = self.step_pipeline(controller.as_deref_mut(), step as u64) {
+                result = Err(e);
+                break;
+            }
+            if record {
+                Log::row_mut(&mut log.qdd, nq, row).copy_from_slice(&self.qdd);
+                Log::row_mut(&mut log.tau_cmd, nq, row).copy_from_slice(&self.tau_cmd);
+                Log::row_mut(&mut log.tau, nq, row).copy_from_slice(&self.tau);
+                Log::row_mut(&mut log.contact_wrench, 6, row).copy_from_slice(self.contact_wrench.as_slice());
+                let ft = self.sensors.ft.map_or(Vec6::zeros(), |r| r.wrench);
+                Log::row_mut(&mut log.ft, 6, row).copy_from_slice(ft.as_slice());
+                if let Some(c) = controller.as_deref() {
+                    let (r, e) = (c.reference(), c.error());
+                    if r.len() == log.nref && e.len() == log.nerr {
+                        Log::row_mut(&mut log.reference, log.nref, row).copy_from_slice(r);
+                        Log::row_mut(&mut log.error, log.nerr, row).copy_from_slice(e);
+                    }
+                }
+                log.rows += 1;
+            }
+        }
+        log.saturation_count.copy_from_slice(&self.saturation_count);
+        log.limit_count.copy_from_slice(&self.limit_count);
+        log.velocity_count.copy_from_slice(&self.velocity_count);
+        let model = self.plant.model.clone();
+        log.finish(&model, &mut self.plant.data, self.ee_frame, 0);
+        result
+    }
+}

@@ -1,0 +1,158 @@
+//! The six-axis force/torque sensor: the wrench the environment exerts on the tool (the contact forces
+//! on the bodies at or beyond the sensor), in the sensor frame, with bias, seeded Gaussian noise and a
+//! first-order low-pass filter. Also the small deterministic random generator behind the noise.
+
+use crate::data::Data;
+use crate::math::{Real, Vec3, Vec6};
+use crate::model::Model;
+use crate::sim::contact::ContactForce;
+use crate::{Error, Result};
+
+/// A deterministic pseudo-random generator (SplitMix64, Steele, Lea and Flood 2014), with standard
+/// normal samples by the Box-Muller transform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rng {
+    state: u64,
+    spare: Option<Real>,
+}
+
+impl Rng {
+    /// A generator seeded with `seed` (the same seed gives the same sequence on every platform).
+    pub fn new(seed: u64) -> Self {
+        Rng { state: seed, spare: None }
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// A uniform sample in `(0, 1]`.
+    pub fn uniform(&mut self) -> Real {
+        ((self.next_u64() >> 11) as Real + 1.0) / (1u64 << 53) as Real
+    }
+
+    /// A standard normal sample: `sqrt(-2 ln u1) (cos, sin)(2 pi u2)`, the second kept for the next call.
+    pub fn normal(&mut self) -> Real {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let r = (-2.0 * self.uniform().ln()).sqrt();
+        let a = 2.0 * std::f64::consts::PI * self.uniform();
+        self.spare = Some(r * a.sin());
+        r * a.cos()
+    }
+}
+
+/// A six-axis force/torque sensor mounted on a frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForceTorqueSensor {
+    /// The frame (an index into `model.frames`); its origin is the moment's reference point.
+    pub frame: usize,
+    /// A constant offset added to every reading, `[f; n]` (N, N m), sensor axes.
+    pub bias: Vec6,
+    /// The standard deviation of the white Gaussian noise of each axis (N, N m), >= 0.
+    pub noise_std: Vec6,
+    /// The cutoff frequency `f_c` of the first-order low-pass filter (Hz); 0 or infinity: no filter.
+    pub cutoff_hz: Real,
+    /// The noise generator's seed.
+    pub seed: u64,
+    rng: Rng,
+    filtered: Vec6,
+    started: bool,
+}
+
+impl ForceTorqueSensor {
+    /// An ideal sensor on `frame`: no bias, no noise, no filter.
+    pub fn new(frame: usize) -> Self {
+        ForceTorqueSensor {
+            frame,
+            bias: Vec6::zeros(),
+            noise_std: Vec6::zeros(),
+            cutoff_hz: 0.0,
+            seed: 0,
+            rng: Rng::new(0),
+            filtered: Vec6::zeros(),
+            started: false,
+        }
+    }
+
+    /// The sensor with bias, noise and filter (checked: finite, `noise_std >= 0`, `cutoff_hz >= 0`).
+    pub fn with(mut self, bias: Vec6, noise_std: Vec6, cutoff_hz: Real, seed: u64) -> Result<Self> {
+        crate::error::check_finite("sensor bias", bias.as_slice())?;
+        crate::error::check_finite("sensor noise", noise_std.as_slice())?;
+        if noise_std.iter().any(|&s| s < 0.0) {
+            return Err(Error::invalid("sensor noise", "standard deviations must be >= 0"));
+        }
+        if cutoff_hz.is_nan() || cutoff_hz < 0.0 {
+            return Err(Error::invalid("sensor cutoff_hz", format!("{cutoff_hz} is not >= 0")));
+        }
+        self.bias = bias;
+        self.noise_std = noise_std;
+        self.cutoff_hz = cutoff_hz;
+        self.seed = seed;
+        self.reset();
+        Ok(self)
+    }
+
+    /// Restarts the noise sequence and the filter.
+    pub fn reset(&mut self) {
+        self.rng = Rng::new(self.seed);
+        self.filtered = Vec6::zeros();
+        self.started = false;
+    }
+
+    /// The true wrench on the tool: the contact forces on bodies at or beyond the sensor's joint, as
+    /// `[R^T f; R^T sum (x - o) x f]` with `(R, o)` the sensor frame's placement from `data`
+    /// (`world_from_joint` current).
+    pub fn true_wrench(&self, model: &Model, data: &Data, contacts: &[ContactForce]) -> Vec6 {
+        let fr = &model.frames[self.frame];
+        let world_from_sensor = data.world_from_joint[fr.joint] * fr.joint_from_frame;
+        let mut f = Vec3::zeros();
+        let mut n = Vec3::zeros();
+        for c in contacts {
+            if is_at_or_beyond(model, c.joint, fr.joint) {
+                f += c.force;
+                n += (c.point - world_from_sensor.trans).cross(&c.force);
+            }
+        }
+        let f_s = world_from_sensor.rot.tr_mul(&f);
+        let n_s = world_from_sensor.rot.tr_mul(&n);
+        Vec6::new(f_s.x, f_s.y, f_s.z, n_s.x, n_s.y, n_s.z)
+    }
+
+    /// One sample taken `dt` after the previous one: `y = x + bias + noise`, then
+    /// `y_f += alpha (y - y_f)` with `alpha = 1 - exp(-2 pi f_c dt)` (the exact discretisation of
+    /// `tau y_f' = y - y_f`, `tau = 1 / (2 pi f_c)`); the filter starts at the first sample.
+    pub fn sample(&mut self, true_wrench: &Vec6, dt: Real) -> Vec6 {
+        let mut y = true_wrench + self.bias;
+        for i in 0..6 {
+            if self.noise_std[i] > 0.0 {
+                y[i] += self.noise_std[i] * self.rng.normal();
+            }
+        }
+        if self.cutoff_hz > 0.0 && self.cutoff_hz.is_finite() && self.started {
+            let alpha = 1.0 - (-2.0 * std::f64::consts::PI * self.cutoff_hz * dt).exp();
+            self.filtered += (y - self.filtered) * alpha;
+        } else {
+            self.filtered = y;
+        }
+        self.started = true;
+        self.filtered
+    }
+}
+
+/// True when joint `j` is `ancestor` or in its subtree.
+pub fn is_at_or_beyond(model: &Model, mut j: usize, ancestor: usize) -> bool {
+    if ancestor == 0 {
+        return true;
+    }
+    while j > ancestor {
+        j = model.parents[j];
+    }
+    j == ancestor
+}
