@@ -507,13 +507,16 @@ impl Robot {
     }
 
     #[setter]
-    fn set_gravity(&mut self, g: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_gravity(slf: &Bound<'_, Self>, g: &Bound<'_, PyAny>) -> PyResult<()> {
         let g = convert::batch(g, "gravity", &[3])?;
         if g.batched {
             return Err(crate::errors::shape_err("gravity: expected shape (3,), got a batch"));
         }
         let x = g.as_slice();
-        self.model_mut().gravity = Vec3::new(x[0], x[1], x[2]);
-        Ok(())
+        let g = Vec3::new(x[0], x[1], x[2]);
+        Robot::update_model(slf, |m| {
+            m.gravity = g;
+            Ok(())
+        })
     }
 }

@@ -3,7 +3,7 @@
 //! blocks (`dynamics.rs`, `ik.rs`) with the helpers of the `impl Robot` block below.
 
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, TryLockError};
+use std::sync::{Arc, Mutex, RwLock, TryLockError};
 
 use numpy::PyArrayDyn;
 use pyo3::exceptions::{PyFileNotFoundError, PyIndexError, PyTypeError};
@@ -24,11 +24,34 @@ use crate::errors::{to_py, value_err, IntoPyResult, ModelError};
 /// Every method accepts a configuration `q` of shape `(nq,)` or a batch `(n, nq)` and returns results
 /// with the same leading axis. Frames are named by string (see `frame_names`), by index, or `None` for
 /// the end effector.
+///
+/// Threads share a robot safely: every method takes `&self`. The model is copy-on-write: a mutation
+/// (`add_frame`, `end_effector = ...`, `gravity = ...`) builds a new model and swaps it in; a call that is
+/// already running (a batch with the GIL released) finishes on the model it started with, later calls
+/// see the new one. Mutations only ever append frames, so frame indices stay valid across swaps.
 #[pyclass(module = "armkit", name = "Robot")]
 pub struct Robot {
-    model: Arc<Model>,
+    /// The current model and its frame lookup (swapped whole by a mutation).
+    current: RwLock<Arc<Snapshot>>,
+    /// Snapshots replaced while other calls were running: kept alive until no `&self` borrow can remain
+    /// (see [`Robot::model`]), i.e. until the next mutation that finds the robot otherwise unborrowed.
+    retired: Mutex<Vec<Arc<Snapshot>>>,
+    /// Serialises mutations (two concurrent `add_frame` calls must not lose one another's frame).
+    writer: Mutex<()>,
     data: Mutex<Data>,
+}
+
+/// One version of a robot's model, with the name -> index map of its frames.
+struct Snapshot {
+    model: Arc<Model>,
     frame_lookup: HashMap<String, usize>,
+}
+
+impl Snapshot {
+    fn new(model: Arc<Model>) -> Arc<Self> {
+        let frame_lookup = model.frames.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
+        Arc::new(Snapshot { model, frame_lookup })
+    }
 }
 
 /// Helpers for the `#[pymethods]` blocks of every binding file.
@@ -36,50 +59,98 @@ impl Robot {
     /// A robot owning `model`.
     pub fn new(model: Model) -> Self {
         let data = Mutex::new(Data::new(&model));
-        let frame_lookup = model.frames.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
-        Robot { model: Arc::new(model), data, frame_lookup }
+        Robot {
+            current: RwLock::new(Snapshot::new(Arc::new(model))),
+            retired: Mutex::new(Vec::new()),
+            writer: Mutex::new(()),
+            data,
+        }
     }
 
-    /// The model.
+    fn snapshot(&self) -> Arc<Snapshot> {
+        self.current.read().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// The model (the current version; a concurrent mutation swaps in a new one for later calls, and the
+    /// one returned here stays valid for as long as `self` is borrowed).
     #[inline]
     pub fn model(&self) -> &Model {
-        &self.model
+        let guard = self.current.read().unwrap_or_else(|e| e.into_inner());
+        let ptr: *const Model = Arc::as_ptr(&guard.model);
+        // SAFETY: the `Arc<Snapshot>` that owns this model is either current or, once replaced, moved
+        // into `self.retired`; `retired` is only emptied through `&mut Robot` (no `&self` borrow, hence
+        // no reference returned here, can be alive then: the borrow checker in Rust, pyo3's borrow flag
+        // across Python threads) or by dropping the robot. So the model outlives the `&self` borrow.
+        unsafe { &*ptr }
     }
 
-    /// A shared handle on the model (for work that outlives the call, e.g. a simulator).
+    /// A shared handle on the model (for work that outlives the call, e.g. a simulator). Later
+    /// mutations of the robot do not affect it.
     pub fn model_arc(&self) -> Arc<Model> {
-        self.model.clone()
+        self.snapshot().model.clone()
     }
 
-    /// Runs `f` on the robot's scratch `Data`; when another thread holds it, on a fresh one.
+    /// Runs `f` on the robot's scratch `Data` (refitted to the current model if a mutation changed its
+    /// sizes); when another thread holds it, on a fresh one.
     pub fn with_data<R>(&self, f: impl FnOnce(&mut Data) -> R) -> R {
+        let model = self.model();
         match self.data.try_lock() {
-            Ok(mut guard) => f(&mut guard),
-            Err(TryLockError::WouldBlock) => f(&mut Data::new(&self.model)),
+            Ok(mut guard) => {
+                if !guard.fits(model) {
+                    *guard = Data::new(model);
+                }
+                f(&mut guard)
+            }
+            Err(TryLockError::WouldBlock) => f(&mut Data::new(model)),
             Err(TryLockError::Poisoned(p)) => {
                 // a panic left the Data half-written: start from a clean one
                 let mut guard = p.into_inner();
-                *guard = Data::new(&self.model);
+                *guard = Data::new(model);
                 self.data.clear_poison();
                 f(&mut guard)
             }
         }
     }
 
+    /// Applies `change` to a copy of the model and makes the copy current (copy-on-write). Calls running
+    /// meanwhile keep the model they started with. `change` must only append frames (indices stay valid).
+    pub fn update_model<R>(slf: &Bound<'_, Self>, change: impl FnOnce(&mut Model) -> armkit::Result<R>) -> PyResult<R> {
+        // no other borrow of the robot (no call running in any thread): free the retired versions
+        if let Ok(mut me) = slf.try_borrow_mut() {
+            me.retired.get_mut().unwrap_or_else(|e| e.into_inner()).clear();
+        }
+        let me = slf.try_borrow().map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+        me.update_model_shared(change)
+    }
+
+    /// [`Robot::update_model`] through a shared reference (retired versions are kept until a later
+    /// exclusive access).
+    pub fn update_model_shared<R>(&self, change: impl FnOnce(&mut Model) -> armkit::Result<R>) -> PyResult<R> {
+        let _writer = self.writer.lock().unwrap_or_else(|e| e.into_inner());
+        let old = self.snapshot();
+        let mut model: Model = (*old.model).clone();
+        let r = change(&mut model).py()?;
+        let new = Snapshot::new(Arc::new(model));
+        let replaced = std::mem::replace(&mut *self.current.write().unwrap_or_else(|e| e.into_inner()), new);
+        self.retired.lock().unwrap_or_else(|e| e.into_inner()).push(replaced);
+        Ok(r)
+    }
+
     /// The frame index named by a Python `frame` argument: `None` (the end effector), a name, or an
     /// index (negative counts from the end).
     pub fn frame_arg(&self, frame: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
-        let Some(frame) = frame else { return Ok(self.model.end_effector) };
+        let snap = self.snapshot();
+        let Some(frame) = frame else { return Ok(snap.model.end_effector) };
         if let Ok(s) = frame.cast::<PyString>() {
             let name = s.to_str()?;
-            return match self.frame_lookup.get(name) {
+            return match snap.frame_lookup.get(name) {
                 Some(&i) => Ok(i),
                 // the core's lookup builds the error with its suggestions
-                None => self.model.frame_index(name).py(),
+                None => snap.model.frame_index(name).py(),
             };
         }
         if let Ok(i) = frame.extract::<i64>() {
-            let n = self.model.frames.len() as i64;
+            let n = snap.model.frames.len() as i64;
             let k = if i < 0 { i + n } else { i };
             if (0..n).contains(&k) {
                 return Ok(k as usize);
@@ -94,7 +165,7 @@ impl Robot {
 
     /// Reads a joint-space input (`q`, `qd`, `qdd`, `tau`): shape `(nq,)` or `(n, nq)`, finite.
     pub fn joint_input<'py>(&self, x: &Bound<'py, PyAny>, what: &str) -> PyResult<Batch<'py>> {
-        convert::batch(x, what, &[self.model.nq])
+        convert::batch(x, what, &[self.model().nq])
     }
 
     /// Evaluates `f` over the items of joint-space inputs `xs` (see [`batch::run`]) into one new output
@@ -156,15 +227,6 @@ impl Robot {
             batch::run(py, self, n, ins, [Out::of(buf, stride)], min_parallel, |m, d, x, [o]| f(m, d, x, o))?;
         }
         Ok(out)
-    }
-
-    pub(crate) fn model_mut(&mut self) -> &mut Model {
-        Arc::make_mut(&mut self.model)
-    }
-
-    fn refresh(&mut self) {
-        self.data = Mutex::new(Data::new(&self.model));
-        self.frame_lookup = self.model.frames.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
     }
 }
 
@@ -351,74 +413,75 @@ impl Robot {
     /// Number of independent joint coordinates (the length of `q`).
     #[getter]
     fn nq(&self) -> usize {
-        self.model.nq
+        self.model().nq
     }
 
     /// The robot's name.
     #[getter]
     fn name(&self) -> String {
-        self.model.name.clone()
+        self.model().name.clone()
     }
 
     /// Names of the coordinates, in the order of `q` (a mimic joint has no coordinate of its own).
     #[getter]
     fn joint_names(&self) -> Vec<String> {
-        self.model.coord_names.clone()
+        self.model().coord_names.clone()
     }
 
     /// Names of every frame (one per kept link, then added frames), in frame-index order.
     #[getter]
     fn frame_names(&self) -> Vec<String> {
-        self.model.frame_names()
+        self.model().frame_names()
     }
 
     /// Lower position limits `(nq,)` (rad or m), `-inf` where unbounded.
     #[getter]
     fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        convert::vector_to_py(py, &self.model.lower)
+        convert::vector_to_py(py, &self.model().lower)
     }
 
     /// Upper position limits `(nq,)` (rad or m), `+inf` where unbounded.
     #[getter]
     fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        convert::vector_to_py(py, &self.model.upper)
+        convert::vector_to_py(py, &self.model().upper)
     }
 
     /// Velocity limits `(nq,)` (rad/s or m/s), `+inf` where not given.
     #[getter]
     fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        convert::vector_to_py(py, &self.model.velocity_limits)
+        convert::vector_to_py(py, &self.model().velocity_limits)
     }
 
     /// Effort limits `(nq,)` (N m or N), `+inf` where not given.
     #[getter]
     fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        convert::vector_to_py(py, &self.model.effort_limits)
+        convert::vector_to_py(py, &self.model().effort_limits)
     }
 
     /// The name of the default frame of `fk`/`jacobian` (settable by frame name).
     #[getter]
     fn get_end_effector(&self) -> String {
-        self.model.frames[self.model.end_effector].name.clone()
+        let m = self.model();
+        m.frames[m.end_effector].name.clone()
     }
 
     #[setter]
-    fn set_end_effector(&mut self, name: &str) -> PyResult<()> {
-        self.model.frame_index(name).py()?;
-        self.model_mut().set_end_effector(name).py()
+    fn set_end_effector(slf: &Bound<'_, Self>, name: &str) -> PyResult<()> {
+        Robot::update_model(slf, |m| m.set_end_effector(name))
     }
 
     /// The index of the frame called `name` (raises UnknownNameError).
     fn frame_index(&self, name: &str) -> PyResult<usize> {
-        match self.frame_lookup.get(name) {
+        let snap = self.snapshot();
+        match snap.frame_lookup.get(name) {
             Some(&i) => Ok(i),
-            None => self.model.frame_index(name).py(),
+            None => snap.model.frame_index(name).py(),
         }
     }
 
     /// The neutral configuration `(nq,)`: 0 where the limits allow it, else the mid-limit.
     fn neutral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        convert::vector_to_py(py, &self.model.neutral())
+        convert::vector_to_py(py, &self.model().neutral())
     }
 
     /// random_configurations(n, seed=0) -> (n, nq)
@@ -427,7 +490,7 @@ impl Robot {
     /// side only in a 2 pi window from its bound). Deterministic for a given seed.
     #[pyo3(signature = (n, seed=0))]
     fn random_configurations<'py>(&self, py: Python<'py>, n: usize, seed: u64) -> Bound<'py, PyArrayDyn<f64>> {
-        let m = &self.model;
+        let m = self.model();
         let out = convert::output(py, Some(n), &[m.nq]);
         // SAFETY: fresh array.
         let buf = unsafe { convert::output_slice(&out) };
@@ -451,19 +514,17 @@ impl Robot {
     ///
     /// Attaches a new frame `name` rigidly to the existing frame `parent`; `transform` (4x4 homogeneous) is
     /// `parent_from_frame`. Returns the new frame's index.
-    fn add_frame(&mut self, name: &str, parent: &str, transform: &Bound<'_, PyAny>) -> PyResult<usize> {
+    fn add_frame(slf: &Bound<'_, Self>, name: &str, parent: &str, transform: &Bound<'_, PyAny>) -> PyResult<usize> {
         let t = convert::batch(transform, "transform", &[4, 4])?;
         if t.batched {
             return Err(crate::errors::shape_err("transform: expected shape (4, 4), got a batch"));
         }
         let x = convert::read_se3(t.as_slice()).py()?;
-        let index = self.model_mut().add_frame(name, parent, x).py()?;
-        self.refresh();
-        Ok(index)
+        Robot::update_model(slf, |m| m.add_frame(name, parent, x))
     }
 
     fn __repr__(&self) -> String {
-        let m = &self.model;
+        let m = self.model();
         format!(
             "Robot('{}', nq={}, joints=[{}], frames={}, end_effector='{}')",
             m.name,
@@ -498,7 +559,7 @@ impl Robot {
     /// The pose `world_from_frame` of every frame, in `frame_names` order.
     fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
-        let nf = self.model.frames.len();
+        let nf = self.model().frames.len();
         self.map_overwrite(py, [(&q, "q")], &[nf, 4, 4], batch::CHEAP, |m, d, [q], o| {
             algo::forward_kinematics_frames(m, d, q);
             for (x, out) in d.world_from_frame.iter().zip(o.chunks_exact_mut(16)) {
@@ -524,7 +585,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
-        self.map_overwrite(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[6, self.model().nq], batch::CHEAP, |m, d, [q], o| {
             algo::frame_jacobian(m, d, q, f, r);
             convert::write_mat6x(&d.jacobian, o);
             Ok(())
@@ -547,7 +608,7 @@ impl Robot {
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
-        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[6, self.model.nq], batch::CHEAP, |m, d, [q, qd], o| {
+        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[6, self.model().nq], batch::CHEAP, |m, d, [q, qd], o| {
             algo::frame_jacobian_dot(m, d, q, qd, f, r);
             convert::write_mat6x(&d.jacobian_dot, o);
             Ok(())
@@ -617,7 +678,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let e = euler_arg(euler)?;
         let q = self.joint_input(q, "q")?;
-        self.map_overwrite(py, [(&q, "q")], &[6, self.model.nq], batch::CHEAP, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[6, self.model().nq], batch::CHEAP, |m, d, [q], o| {
             algo::analytic_jacobian(m, d, q, f, e)?;
             convert::write_mat6x(&d.jacobian, o);
             Ok(())

@@ -155,10 +155,12 @@ impl Data {
         }
     }
 
-    /// True when this `Data` was sized for `model` (used in debug assertions).
+    /// True when this `Data` can serve `model` (used in debug assertions): sized for its joints and
+    /// coordinates, with room for at least its frames (a `Data` made after frames were added to a copy of
+    /// the model still serves the original).
     pub fn fits(&self, model: &Model) -> bool {
         self.q_joint.len() == model.njoints()
-            && self.world_from_frame.len() == model.frames.len()
+            && self.world_from_frame.len() >= model.frames.len()
             && self.tau.len() == model.nq
     }
 }
