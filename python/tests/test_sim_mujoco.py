@@ -1,0 +1,88 @@
+"""MuJoCo as an independent oracle of the simulator: the same URDF (example-robot-data's Panda, fingers
+locked, and UR5; visuals stripped, contacts and limits off, no joint damping on either side), the same
+state, the same integrator: armkit and MuJoCo agree to 1e-8 rad after 1 s of free motion."""
+
+import os
+import re
+
+import numpy as np
+import pytest
+
+import armkit
+from conftest import ERD_ROBOTS, URDF_OK
+
+mujoco = pytest.importorskip("mujoco")
+
+ROBOTS = ["panda_description/urdf/panda.urdf", "ur_description/urdf/ur5_robot.urdf"]
+
+
+def prepared_urdf(rel, keep_damping=False):
+    """The URDF text with visuals, collisions (and, unless kept, <dynamics>) removed and the Panda's
+    fingers locked (fixed joints), so that both libraries read the same rigid 7- or 6-DoF chain."""
+    path = os.path.join(ERD_ROBOTS, rel)
+    if not URDF_OK or not os.path.exists(path):
+        pytest.skip("URDF parser or example-robot-data missing")
+    xml = open(path).read()
+    xml = re.sub(r"<visual.*?</visual>", "", xml, flags=re.S)
+    xml = re.sub(r"<collision.*?</collision>", "", xml, flags=re.S)
+    if not keep_damping:
+        xml = re.sub(r"<dynamics[^>]*/>", "", xml)
+    xml = re.sub(r'(<joint[^>]*name="panda_finger_joint\d"[^>]*type=")prismatic(")', r"\1fixed\2", xml)
+    xml = re.sub(r"<mimic[^>]*/>", "", xml)
+    return xml
+
+
+def mujoco_model(xml, integrator):
+    """MuJoCo's model of the URDF: no inertia balancing, no fusing, contacts and constraints (limits) off."""
+    compiler = '<mujoco><compiler discardvisual="true" balanceinertia="false" fusestatic="false"/></mujoco>'
+    m = mujoco.MjModel.from_xml_string(xml.replace("</robot>", compiler + "</robot>", 1))
+    m.opt.timestep = 1e-3
+    m.opt.integrator = integrator
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    assert np.all(m.dof_armature == 0.0)
+    return m
+
+
+def both_runs(rel, integrator, mj_integrator, seed, keep_damping=False):
+    xml = prepared_urdf(rel, keep_damping)
+    robot = armkit.Robot.from_urdf(xml)
+    m = mujoco_model(xml, mj_integrator)
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(m.njnt)]
+    assert names == list(robot.joint_names)
+    rng = np.random.default_rng(seed)
+    q0 = rng.uniform(-1.5, 1.5, robot.nq)
+    qd0 = rng.uniform(-1.0, 1.0, robot.nq)
+    d = mujoco.MjData(m)
+    d.qpos[:] = q0
+    d.qvel[:] = qd0
+    for _ in range(1000):
+        mujoco.mj_step(m, d)
+    damping = None if keep_damping else 0.0
+    sim = armkit.Simulation(robot, dt=1e-3, integrator=integrator, damping=damping, friction=0.0,
+                            limits=False, saturate=False)
+    if keep_damping:
+        assert np.any(m.dof_damping > 0), "the URDF should carry damping for this test"
+    sim.run(1.0, q0=q0, qd0=qd0)
+    return sim.q, d.qpos.copy(), sim.t, d.time
+
+
+@pytest.mark.parametrize("rel", ROBOTS)
+@pytest.mark.parametrize("seed", [0, 1])
+def test_rk4_agrees_with_mujoco_after_one_second(rel, seed):
+    q, q_mj, t, t_mj = both_runs(rel, "rk4", mujoco.mjtIntegrator.mjINT_RK4, seed)
+    assert abs(t - t_mj) < 1e-12
+    assert np.abs(q - q_mj).max() < 1e-8
+
+
+@pytest.mark.parametrize("rel", ROBOTS)
+def test_semi_implicit_euler_agrees_with_mujocos_euler_without_damping(rel):
+    # MuJoCo's Euler is semi-implicit (qd first, then q with the new qd); with damping it would treat
+    # damping implicitly, so none here
+    q, q_mj, _, _ = both_runs(rel, "semi_implicit_euler", mujoco.mjtIntegrator.mjINT_EULER, 3)
+    assert np.abs(q - q_mj).max() < 1e-8
+
+
+def test_rk4_with_the_urdf_damping_on_both_sides_agrees_with_mujoco():
+    # MuJoCo reads <dynamics damping> as joint damping, like armkit's default; RK4 treats it explicitly
+    q, q_mj, _, _ = both_runs(ROBOTS[0], "rk4", mujoco.mjtIntegrator.mjINT_RK4, 4, keep_damping=True)
+    assert np.abs(q - q_mj).max() < 1e-8
