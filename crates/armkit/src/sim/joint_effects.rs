@@ -75,7 +75,9 @@ impl JointEffects {
     /// The friction torque of coordinate `k`: `-D_k qd - F_k tanh(qd / v_s)`.
     #[inline]
     pub fn friction_torque(&self, k: usize, qd: Real) -> Real {
-        -self.damping[k] * qd - self.friction[k] * (qd / self.friction_velocity).tanh()
+        let f = self.friction[k];
+        let coulomb = if f == 0.0 { 0.0 } else { f * (qd / self.friction_velocity).tanh() };
+        -self.damping[k] * qd - coulomb
     }
 
     /// The limit torque of a coordinate at `q`, `qd` with bounds `[lo, hi]` and diagonal inertia `h_kk`:

@@ -98,21 +98,35 @@ impl Log {
     }
 
     /// Fills the derived rows `start..rows` (ee pose and twist of frame `ee`, energy) from the recorded
-    /// states. Allocates nothing.
+    /// states, with one velocity pass per row: `T = sum_i 1/2 v_i^T I_i v_i + sum_k 1/2 armature_k qd_k^2`,
+    /// `V = -g . sum_i (R_i h_i + m_i p_i)`, the twist `X_world_from_joint v_j` moved to the frame's
+    /// origin. Allocates nothing.
     pub fn finish(&mut self, model: &Model, data: &mut Data, ee: usize, start: usize) {
         let nq = self.nq;
+        let fj = model.frames[ee].joint;
         for i in start..self.rows {
             let q = &self.q[i * nq..(i + 1) * nq];
             let qd = &self.qd[i * nq..(i + 1) * nq];
-            let ke = algo::kinetic_energy(model, data, q, qd);
-            let v = algo::frame_velocity(model, data, q, qd, ee, Reference::World);
+            algo::forward_velocity(model, data, q, qd);
+            let mut ke = 0.0;
+            let mut moment = crate::math::Vec3::zeros();
+            for j in 1..model.njoints() {
+                let inertia = &model.inertias[j];
+                ke += inertia.kinetic_energy(&data.v[j]);
+                let x = &data.world_from_joint[j];
+                moment += x.rot * inertia.h + x.trans * inertia.mass;
+            }
+            for k in 0..nq {
+                ke += 0.5 * model.armature[k] * qd[k] * qd[k];
+            }
             let pose = algo::frame_placement(model, data, ee);
+            let v_spatial = data.world_from_joint[fj].act_motion(&data.v[fj]);
+            let v = algo::spatial_to_reference(&v_spatial, &pose, Reference::World);
             pose.write_row_major(Self::row_mut(&mut self.ee_pose, 16, i));
             let tw = Self::row_mut(&mut self.ee_twist, 6, i);
             tw[..3].copy_from_slice(v.lin.as_slice());
             tw[3..].copy_from_slice(v.ang.as_slice());
-            let pe = algo::potential_energy(model, data, q);
-            self.energy[i] = ke + pe;
+            self.energy[i] = ke - model.gravity.dot(&moment);
         }
     }
 }

@@ -1,0 +1,116 @@
+//! The simulation loop allocates nothing: a counting global allocator watches `run_into` and `step` with
+//! every stage active (friction, limits, saturation, contacts, sensor noise and filter, a pulse, a
+//! controller in the loop), for every integrator.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+use armkit::control::{ControlInput, Controller};
+use armkit::math::{Vec3, Vec6};
+use armkit::sim::{ContactPoint, Disturbance, ForceTorqueSensor, Integrator, Plane, Pulse, SimOptions, Simulation};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// A test-local PD law towards a fixed configuration, with a reference and an error.
+#[derive(Clone, Debug)]
+struct Pd {
+    q_ref: Vec<f64>,
+    err: Vec<f64>,
+}
+
+impl Controller for Pd {
+    fn name(&self) -> &'static str {
+        "TestPd"
+    }
+    fn nq(&self) -> usize {
+        self.q_ref.len()
+    }
+    fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [f64]) -> armkit::Result<()> {
+        for k in 0..tau.len() {
+            self.err[k] = self.q_ref[k] - input.q[k];
+            tau[k] = 400.0 * self.err[k] - 20.0 * input.qd[k];
+        }
+        Ok(())
+    }
+    fn reset(&mut self) {}
+    fn reference(&self) -> &[f64] {
+        &self.q_ref
+    }
+    fn error(&self) -> &[f64] {
+        &self.err
+    }
+    fn box_clone(&self) -> Box<dyn Controller> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}
+
+#[test]
+fn the_loop_allocates_nothing() {
+    let model = Arc::new(armkit::models::load("panda").unwrap());
+    let ee = model.end_effector;
+    for integrator in [Integrator::SemiImplicitEuler, Integrator::Euler, Integrator::Rk4, Integrator::Rk45] {
+        let mut sim = Simulation::new(model.clone());
+        sim.set_options(SimOptions {
+            integrator,
+            dt: 1e-3,
+            control_every: 2,
+            rtol: 1e-6,
+            atol: 1e-8,
+            ..SimOptions::default()
+        })
+        .unwrap();
+        let mut fx = sim.effects().clone();
+        fx.friction = vec![0.5; 7];
+        fx.damping = vec![0.1; 7];
+        sim.set_effects(fx).unwrap();
+        // the tool starts in contact with a table
+        let mut data = armkit::Data::new(&model);
+        let mut q0 = model.neutral();
+        // joint 4 starts beyond its upper limit (-0.07 rad), so the limit spring acts
+        q0[3] = 0.0;
+        armkit::algo::forward_kinematics_frames(&model, &mut data, &q0);
+        let z = data.world_from_frame[ee].trans.z;
+        let table = Plane::new(Vec3::new(0.0, 0.0, z + 0.005), Vec3::z(), 1e4, 1.0, 0.5).unwrap();
+        sim.set_environment(vec![table], vec![ContactPoint { frame: ee, offset: Vec3::zeros(), radius: 0.0 }]).unwrap();
+        let s = ForceTorqueSensor::new(ee).with(Vec6::zeros(), Vec6::repeat(0.1), 30.0, 3).unwrap();
+        sim.set_sensor(Some(s)).unwrap();
+        let push = Pulse { wrench: Vec6::new(0.0, 5.0, 0.0, 0.0, 0.0, 0.0), start: 0.01, end: 0.02 };
+        sim.add_disturbance(Disturbance { frame: ee, profile: Box::new(push) }).unwrap();
+        let mut ctrl = Pd { q_ref: q0.clone(), err: vec![0.0; 7] };
+        sim.reset(Some(&q0), None).unwrap();
+        let mut log = sim.new_log(50, 1, Some(&ctrl)).unwrap();
+        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        sim.run_into(&mut log, 50, Some(&mut ctrl), 1).unwrap();
+        for _ in 0..10 {
+            sim.step(&[1.0; 7]).unwrap();
+        }
+        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        assert_eq!(after - before, 0, "{integrator:?}: {} allocations", after - before);
+        // the stages really ran
+        assert!(log.contact_wrench[2] > 0.0 && log.limit_count[3] > 0, "{integrator:?}");
+        assert!(log.ft.iter().any(|&x| x != 0.0));
+    }
+}
