@@ -387,7 +387,154 @@ def _rtb_row(rtb, name, seeding, n):
     return _ik_row(name, "Robotics Toolbox ik_LM (C++)", seeding, times, ok, ok_in, n)
 
 
+
+# ---- sim: armkit.Simulation against MuJoCo (the sim engineer's group) ----
+
+SIM_STEPS = 1000
+SIM_BATCH = 16
+
+
+def _sim_urdf(rel="panda_description/urdf/panda.urdf"):
+    """example-robot-data's URDF prepared for both simulators: visuals, collisions and <dynamics> removed,
+    the Panda's fingers locked (fixed joints), so both read the same rigid 7-DoF chain."""
+    import re
+
+    with open(os.path.join(erd_robots_dir(), rel)) as f:
+        xml = f.read()
+    xml = re.sub(r"<visual.*?</visual>", "", xml, flags=re.S)
+    xml = re.sub(r"<collision.*?</collision>", "", xml, flags=re.S)
+    xml = re.sub(r"<dynamics[^>]*/>", "", xml)
+    xml = re.sub(r'(<joint[^>]*name="panda_finger_joint\d"[^>]*type=")prismatic(")', r"\1fixed\2", xml)
+    return re.sub(r"<mimic[^>]*/>", "", xml)
+
+
+def _sim_mujoco(xml, integrator):
+    import mujoco
+
+    compiler = '<mujoco><compiler discardvisual="true" balanceinertia="false" fusestatic="false"/></mujoco>'
+    m = mujoco.MjModel.from_xml_string(xml.replace("</robot>", compiler + "</robot>", 1))
+    m.opt.timestep = 1e-3
+    m.opt.integrator = integrator
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    return m
+
+
+def sim_cases(ctx):
+    """armkit.Simulation against MuJoCo on the same Panda URDF (fingers locked), contacts and limits off,
+    no damping, dt = 1 ms, in microseconds per step: open loop (``sim.run`` against ``mujoco.rollout``, both
+    recording every step), closed loop (a built-in controller in Rust when one exists, and a numpy PD +
+    bias law called from each library's loop), a batch of 16 x 1000 steps on 2 threads
+    (``sim.run_batch`` against ``rollout`` with 2 MjData), and ``sim.step(tau)`` from a Python loop
+    against ``mj_step``. armkit's log also computes the end-effector pose and twist and the energy of every
+    row (more work than MuJoCo's state rows)."""
+    try:
+        import mujoco
+        from mujoco import rollout
+    except ImportError:
+        return [Table("sim", "mujoco not importable: nothing to compare", [("what", "what", 10, "s")], [])]
+    steps = 50 if ctx["quick"] else SIM_STEPS
+    nb = 4 if ctx["quick"] else SIM_BATCH
+    repeat = ctx["repeat"]
+    xml = _sim_urdf()
+    robot = armkit.Robot.from_urdf(xml)
+    nq = robot.nq
+    rng = np.random.default_rng(0)
+    q0 = rng.uniform(-0.5, 0.5, nq)
+    Q0 = rng.uniform(-0.5, 0.5, (nb, nq))
+    kp, kd = 100.0, 10.0
+    rows = []
+    for name, mj_int in [("semi_implicit_euler", mujoco.mjtIntegrator.mjINT_EULER),
+                         ("rk4", mujoco.mjtIntegrator.mjINT_RK4)]:
+        m = _sim_mujoco(xml, mj_int)
+        d = mujoco.MjData(m)
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        state = np.zeros(mujoco.mj_stateSize(m, spec))
+        d.qpos[:] = q0
+        mujoco.mj_getState(m, d, state, spec)
+        states = np.zeros((nb, state.size))
+        for i in range(nb):
+            d.qpos[:] = Q0[i]
+            d.qvel[:] = 0
+            mujoco.mj_getState(m, d, states[i], spec)
+        sim = armkit.Simulation(robot, integrator=name, damping=0.0, friction=0.0, limits=False, saturate=False)
+        per = lambda ms, n=steps: 1e3 * ms / n  # noqa: E731  (ms per run -> us per step)
+
+        # open loop, 1 thread
+        ak = batch_ms(lambda _: sim.run(steps * 1e-3, q0=q0, qd0=np.zeros(nq)), None, repeat)
+        mj = batch_ms(lambda _: rollout.rollout(m, d, state[None], nstep=steps), None, repeat)
+        rows.append(dict(integrator=name, what="open loop, 1 thread", armkit_us=per(ak), mujoco_us=per(mj)))
+
+        # closed loop: a numpy PD + bias law called back from each library's loop
+        def law(t, q, qd, sensors, g=robot.gravity_torques):
+            return kp * (q0 - q) - kd * qd + g(q)
+
+        ak = batch_ms(lambda _: sim.run(steps * 1e-3, controller=law, q0=q0, qd0=np.zeros(nq)), None, repeat)
+
+        def mj_loop(_):
+            mujoco.mj_setState(m, d, state, spec)
+            for _k in range(steps):
+                d.qfrc_applied[:] = kp * (q0 - d.qpos) - kd * d.qvel + d.qfrc_bias
+                mujoco.mj_step(m, d)
+
+        mj = batch_ms(mj_loop, None, repeat)
+        rows.append(dict(integrator=name, what="closed loop, numpy PD", armkit_us=per(ak), mujoco_us=per(mj),
+                         note="armkit: callable in sim.run (gravity by robot.gravity_torques); MuJoCo: "
+                              "qfrc_applied = PD + qfrc_bias, mj_step"))
+
+        # closed loop with a built-in controller (no Python per step), when the branch has one
+        builtin = getattr(armkit.control, "PDGravity", None)
+        if builtin is not None:
+            try:
+                ctrl = builtin(robot, kp=kp, kd=kd, q_ref=q0)
+            except Exception as e:  # noqa: BLE001  (the constructor's keywords are another engineer's)
+                ctrl, why = None, str(e)
+            if ctrl is not None:
+                ak = batch_ms(lambda _: sim.run(steps * 1e-3, controller=ctrl, q0=q0, qd0=np.zeros(nq)), None,
+                              repeat)
+                rows.append(dict(integrator=name, what="closed loop, built-in", armkit_us=per(ak),
+                                 mujoco_us=per(mj), note="against MuJoCo's numpy PD + bias loop"))
+            else:
+                rows.append(dict(integrator=name, what="closed loop, built-in", note=f"not run: {why}"))
+
+        # batch of nb x steps on 2 threads
+        with armkit_threads(2):
+            sim.run_batch(steps * 1e-3, q0=Q0)
+            ak = batch_ms(lambda _: sim.run_batch(steps * 1e-3, q0=Q0), None, repeat)
+        datas = [mujoco.MjData(m) for _ in range(2)]
+        rollout.rollout(m, datas, states, nstep=steps)
+        mj = batch_ms(lambda _: rollout.rollout(m, datas, states, nstep=steps), None, repeat)
+        rows.append(dict(integrator=name, what=f"batch {nb} x {steps}, 2 thr", armkit_us=per(ak, nb * steps),
+                         mujoco_us=per(mj, nb * steps)))
+
+        # sim.step(tau) from a Python loop against mj_step
+        tau = np.zeros(nq)
+
+        def ak_steps(_):
+            sim.reset(q0)
+            for _k in range(steps):
+                sim.step(tau)
+
+        def mj_steps(_):
+            mujoco.mj_setState(m, d, state, spec)
+            for _k in range(steps):
+                d.qfrc_applied[:] = tau
+                mujoco.mj_step(m, d)
+
+        rows.append(dict(integrator=name, what="step(tau) from Python", armkit_us=per(batch_ms(ak_steps, None, repeat)),
+                         mujoco_us=per(batch_ms(mj_steps, None, repeat))))
+    for r in rows:
+        if r.get("armkit_us") and r.get("mujoco_us"):
+            r["goal"] = "met" if r["armkit_us"] <= (0.5 if "step(tau)" not in r["what"] else 1.0) * r["mujoco_us"] \
+                else "missed"
+    return [Table("sim vs MuJoCo", f"us per step, medians of {repeat}; Panda 7 DoF, dt = 1 ms, contacts and "
+                  f"limits off; goal: armkit <= 1/2 MuJoCo (step(tau): <= MuJoCo); mujoco {mujoco.__version__}",
+                  [("integrator", "integrator", 19, "s"), ("what", "case", 24, "s"), ("armkit_us", "armkit", 11, "us"),
+                   ("mujoco_us", "mujoco", 11, "us"), (("armkit_us", "mujoco_us"), "ratio", 7, "ratio"),
+                   ("goal", "goal", 6, "s"), ("note", "note", 1, "s")], rows)]
+
+
 SECTIONS = {"kin": kin_cases, "dyn": dyn_cases, "ik": ik_cases}
+SECTIONS["sim"] = sim_cases
 
 
 def per_call_us(stmt, env, repeat, target_s=0.05, number=None):
