@@ -1,5 +1,191 @@
-"""Joint and Cartesian trajectories, evaluated in Rust (`traj(t)`, `traj.sample(ts)`, `traj.duration`)."""
+"""Joint and Cartesian trajectories, evaluated in Rust.
 
+Every constructor returns a `JointTrajectory` or a `CartesianTrajectory`:
+
+- ``traj(t) -> (q, qd, qdd)``, each ``(dof,)`` (a joint trajectory), or ``(T (4, 4), twist (6,), acc (6,))``
+  (a Cartesian one: world axes, twist rows ``[v; w]`` with ``v`` the velocity of the frame's origin and
+  ``w`` the angular velocity, as ``robot.jacobian(q, reference="world") @ qd``; ``acc`` its derivative);
+- ``traj.sample(ts)``: the same at every time of ``ts`` (``(n,)``), stacked on a leading axis;
+- ``traj.duration`` (s) and, for joint trajectories, ``traj.dof``.
+
+A trajectory is held outside ``[0, duration]``: the start before 0, the end after ``duration``, both with
+zero velocity and acceleration. Trajectories are evaluated in the Rust core, so a controller given one
+(``armkit.control.PD(robot, reference=traj)``, ...) follows it inside the simulation loop without Python.
+They pickle (the constructor call is replayed).
+
+Time laws (``profile=``) are rest-to-rest scalar profiles ``s(t)`` from 0 to 1; a point-to-point motion
+is ``q(t) = q0 + (q1 - q0) s(t)``, the same ``s`` for every coordinate (they finish together):
+
+- ``"cubic"``: ``s = 3 tau^2 - 2 tau^3``, ``tau = t / T``; peak ``sd = 1.5 / T``, ``sdd = 6 / T^2``;
+- ``"quintic"`` = ``"minimum_jerk"``: ``s = 10 tau^3 - 15 tau^4 + 6 tau^5`` (zero boundary velocity and
+  acceleration; the minimiser of the integrated squared jerk, Flash & Hogan 1985); peak
+  ``sd = 1.875 / T``, ``sdd = 5.774 / T^2``;
+- ``"trapezoidal"`` (LSPB): constant acceleration ``A`` for ``ta``, cruise at ``V = A ta``, constant
+  deceleration, ``V (T - ta) = 1``;
+- ``"double_s"``: jerk-limited seven-segment profile (Biagiotti & Melchiorri 2008, sec. 3.4).
+
+Limits (``v_max``, ``a_max``, ``j_max``: a scalar or one per coordinate, ``inf`` = none; ``robot=`` takes
+``v_max = robot.velocity_limits``) make the motion synchronised and as short as allowed: with
+``h = q1 - q0``, the law runs at ``V = min_j v_max_j / |h_j|`` (likewise ``A``, ``J``), so the slowest
+coordinate reaches its limit and the others stay below theirs. Given both a duration and limits, the
+duration is used and checked against the limits (``ArmkitError`` when too short).
+
+Errors: ``armkit.ShapeError`` (wrong lengths, NaN), ``armkit.ArmkitError`` (non-positive durations,
+non-increasing times, limits ``<= 0``, a non-rigid transform, unknown profile or kind).
+"""
+
+import numpy as np
+
+from armkit import _core
 from armkit._core import CartesianTrajectory, JointTrajectory
 
-__all__ = ["JointTrajectory", "CartesianTrajectory"]
+__all__ = [
+    "JointTrajectory",
+    "CartesianTrajectory",
+    "cubic",
+    "quintic",
+    "minimum_jerk",
+    "trapezoidal",
+    "double_s",
+    "point_to_point",
+]
+
+
+def _recorded(traj, name, **kwargs):
+    """Remembers the public call `name(**kwargs)` that built `traj` (replayed by pickling)."""
+    clean = {}
+    for k, v in kwargs.items():
+        if isinstance(v, np.ndarray):
+            v = v.copy()
+        clean[k] = v
+    traj._set_recipe((name, clean))
+    return traj
+
+
+def _rebuild(name, kwargs):
+    """Rebuilds a trajectory from its recorded constructor call (used by pickle)."""
+    return globals()[name](**kwargs)
+
+
+def _limits(robot, v_max):
+    """`v_max`, defaulting to the robot's velocity limits when `robot` is given."""
+    if v_max is None and robot is not None:
+        return np.asarray(robot.velocity_limits, dtype=float)
+    return v_max
+
+
+def point_to_point(q0, q1, duration=None, profile="quintic", *, v_max=None, a_max=None, j_max=None, robot=None):
+    """A synchronised rest-to-rest joint motion ``q(t) = q0 + (q1 - q0) s(t)`` along the law ``profile``.
+
+    q0, q1: ``(dof,)`` start and goal (rad or m). duration: ``T`` (s) or None for the shortest motion
+    within the limits. profile: "cubic", "quintic", "minimum_jerk", "trapezoidal" or "double_s" (see the
+    module docstring for each ``s(t)``). v_max, a_max, j_max: scalars or ``(dof,)``, ``> 0`` (``inf`` =
+    none); robot: supplies ``v_max = robot.velocity_limits`` when v_max is None. The coordinate with the
+    smallest ``limit / |q1 - q0|`` sets the duration and every coordinate arrives at ``T``.
+
+    Returns a `JointTrajectory`. Errors: ``ShapeError`` (lengths, NaN), ``ArmkitError`` (bad duration,
+    limits, profile, a duration too short for the limits).
+    """
+    v_max = _limits(robot, v_max)
+    t = _core._joint_profile(q0, q1, profile, duration, v_max, a_max, j_max)
+    return _recorded(t, "point_to_point", q0=q0, q1=q1, duration=duration, profile=profile, v_max=v_max,
+                     a_max=a_max, j_max=j_max)
+
+
+def _nonzero(x):
+    return x is not None and np.any(np.asarray(x, dtype=float) != 0.0)
+
+
+def cubic(q0, q1, duration=None, qd0=None, qd1=None, *, v_max=None, a_max=None, robot=None):
+    """Cubic point-to-point motion, per coordinate ``q(t) = a0 + a1 t + a2 t^2 + a3 t^3``.
+
+    With ``h = q1 - q0``: ``a0 = q0``, ``a1 = qd0``, ``a2 = (3 h - (2 qd0 + qd1) T) / T^2``,
+    ``a3 = (-2 h + (qd0 + qd1) T) / T^3``, so that ``q(0) = q0``, ``q(T) = q1``, ``qd(0) = qd0``,
+    ``qd(T) = qd1`` (zeros by default). The acceleration is linear in t and jumps at the ends.
+
+    q0, q1, qd0, qd1: ``(dof,)``; duration ``T`` (s). Without a duration (rest to rest only) the shortest
+    cubic within the limits: ``T = max(1.5 |h_j| / v_max_j, sqrt(6 |h_j| / a_max_j))`` over j.
+    After ``T`` it holds ``q1`` at rest (also when ``qd1 != 0``).
+    """
+    if _nonzero(qd0) or _nonzero(qd1):
+        if duration is None:
+            raise _core.ArmkitError("cubic: boundary velocities need a duration")
+        t = _core._joint_polynomial(q0, q1, duration, 3, qd0, qd1)
+    else:
+        t = _core._joint_profile(q0, q1, "cubic", duration, _limits(robot, v_max), a_max, None)
+    return _recorded(t, "cubic", q0=q0, q1=q1, duration=duration, qd0=qd0, qd1=qd1, v_max=_limits(robot, v_max),
+                     a_max=a_max)
+
+
+def quintic(q0, q1, duration=None, qd0=None, qd1=None, qdd0=None, qdd1=None, *, v_max=None, a_max=None,
+            robot=None):
+    """Quintic point-to-point motion meeting position, velocity and acceleration at both ends.
+
+    Per coordinate ``q(t) = sum_{i<=5} a_i t^i`` with ``a0 = q0``, ``a1 = qd0``, ``a2 = qdd0 / 2`` and (with
+    ``h = q1 - q0``; Biagiotti & Melchiorri 2008, eq. 2.5)
+    ``a3 = (20 h - (8 qd1 + 12 qd0) T - (3 qdd0 - qdd1) T^2) / (2 T^3)``,
+    ``a4 = (-30 h + (14 qd1 + 16 qd0) T + (3 qdd0 - 2 qdd1) T^2) / (2 T^4)``,
+    ``a5 = (12 h - 6 (qd1 + qd0) T + (qdd1 - qdd0) T^2) / (2 T^5)``.
+    Rest to rest (the default) it is ``q0 + h (10 tau^3 - 15 tau^4 + 6 tau^5)``, ``tau = t / T``; then,
+    without a duration, the shortest one within the limits:
+    ``T = max(1.875 |h_j| / v_max_j, sqrt(5.774 |h_j| / a_max_j))``.
+
+    All vectors ``(dof,)``; duration ``T`` (s). After ``T`` it holds ``q1`` at rest.
+    """
+    if _nonzero(qd0) or _nonzero(qd1) or _nonzero(qdd0) or _nonzero(qdd1):
+        if duration is None:
+            raise _core.ArmkitError("quintic: boundary velocities or accelerations need a duration")
+        t = _core._joint_polynomial(q0, q1, duration, 5, qd0, qd1, qdd0, qdd1)
+    else:
+        t = _core._joint_profile(q0, q1, "quintic", duration, _limits(robot, v_max), a_max, None)
+    return _recorded(t, "quintic", q0=q0, q1=q1, duration=duration, qd0=qd0, qd1=qd1, qdd0=qdd0, qdd1=qdd1,
+                     v_max=_limits(robot, v_max), a_max=a_max)
+
+
+def minimum_jerk(q0, q1, duration=None, *, v_max=None, a_max=None, robot=None):
+    """Minimum-jerk rest-to-rest motion: ``q(t) = q0 + (q1 - q0) (10 tau^3 - 15 tau^4 + 6 tau^5)``.
+
+    ``tau = t / T``. Among motions from rest to rest in time ``T`` it minimises ``int |dddq|^2 dt``
+    (Flash & Hogan 1985), and equals the rest-to-rest quintic. q0, q1: ``(dof,)``; duration ``T`` (s) or
+    None with limits (see `quintic`).
+    """
+    t = _core._joint_profile(q0, q1, "minimum_jerk", duration, _limits(robot, v_max), a_max, None)
+    return _recorded(t, "minimum_jerk", q0=q0, q1=q1, duration=duration, v_max=_limits(robot, v_max),
+                     a_max=a_max)
+
+
+def trapezoidal(q0, q1, duration=None, *, v_max=None, a_max=None, robot=None):
+    """Trapezoidal-velocity (LSPB) synchronised motion ``q = q0 + (q1 - q0) s(t)``.
+
+    ``s`` accelerates at ``A`` for ``ta``, cruises at ``V = A ta``, decelerates at ``A``; ``V (T - ta) = 1``.
+
+    - ``v_max``/``a_max`` (or ``robot=`` and ``a_max``), no duration: the shortest motion,
+      ``V = min_j v_max_j / |h_j|``, ``A = min_j a_max_j / |h_j|``, ``ta = V / A``, ``T = 1 / V + V / A``;
+      triangular (``ta = 1 / sqrt(A)``, ``T = 2 ta``) when ``V^2 > A``.
+    - a duration and ``a_max``: the blend using the full acceleration (Siciliano et al., Robotics, 4.6),
+      ``ta = T / 2 - sqrt(A^2 T^2 - 4 A) / (2 A)`` (needs ``A >= 4 / T^2``), checked against ``v_max``.
+    - a duration only: ``ta = T / 3`` (``V = 1.5 / T``), or cruise exactly at ``v_max`` if that is lower.
+
+    q0, q1: ``(dof,)``; duration (s); limits scalars or ``(dof,)``. Errors: ``ArmkitError`` when the limits
+    cannot be met in the duration, or are ``<= 0``.
+    """
+    v_max = _limits(robot, v_max)
+    t = _core._joint_profile(q0, q1, "trapezoidal", duration, v_max, a_max, None)
+    return _recorded(t, "trapezoidal", q0=q0, q1=q1, duration=duration, v_max=v_max, a_max=a_max)
+
+
+def double_s(q0, q1, duration=None, *, v_max=None, a_max=None, j_max=None, robot=None):
+    """Jerk-limited double-S (seven-segment) synchronised motion ``q = q0 + (q1 - q0) s(t)``.
+
+    ``s`` has jerk ``+J, 0, -J`` while accelerating (the acceleration saturating at ``A`` if reached),
+    cruises at ``vlim <= V``, and mirrors while decelerating (Biagiotti & Melchiorri 2008, sec. 3.4, with
+    zero boundary velocities). With ``vlim`` the peak velocity the acceleration phase lasts
+    ``ta = A / J + vlim / A`` when ``vlim >= A^2 / J``, else ``2 sqrt(vlim / J)``; the shortest motion
+    cruises at ``V`` if ``V ta(V) <= 1``, else peaks at the ``vlim < V`` with ``vlim ta(vlim) = 1``.
+
+    v_max, a_max, j_max are required (scalars or ``(dof,)``; ``robot=`` supplies v_max); a duration, when
+    given, must be at least the minimum and stretches the law in time (all limits still hold).
+    """
+    v_max = _limits(robot, v_max)
+    t = _core._joint_profile(q0, q1, "double_s", duration, v_max, a_max, j_max)
+    return _recorded(t, "double_s", q0=q0, q1=q1, duration=duration, v_max=v_max, a_max=a_max, j_max=j_max)

@@ -7,14 +7,29 @@
 //! - [`CartesianTrajectory`]: `t -> (pose, twist, acceleration)` of a frame (lines, arcs, via poses).
 //!
 //! Both are held constant outside `[0, duration]`: before `t = 0` they return the start with zero
-//! velocity and acceleration, after `duration` the end with zero velocity and acceleration (or the end
-//! velocity a law was given, for laws with nonzero boundary velocities: see each type).
+//! velocity and acceleration, after `duration` the end with zero velocity and acceleration (also for laws
+//! given a nonzero end velocity: the hold is a rest).
+//!
+//! Files: [`time_law`] (scalar rest-to-rest laws `s(t)`: cubic, quintic = minimum jerk, trapezoidal,
+//! double-S), [`point_to_point`] (synchronised joint motions, polynomials with boundary conditions),
+//! [`piecewise`] (per-coordinate piecewise polynomials), [`spline`] (cubic and quintic splines, LSPB
+//! through via points), [`cartesian`] (lines, arcs and via poses in SE(3)).
 //!
 //! Trajectories are `Send + Sync` and shared by `Arc`: one trajectory can feed many controllers and many
 //! simulations at once.
 
 use crate::math::{Real, Vec6};
 use crate::spatial::Se3;
+
+pub mod piecewise;
+pub mod point_to_point;
+pub mod spline;
+pub mod time_law;
+
+pub use piecewise::{Pieces, PiecewisePolynomial};
+pub use point_to_point::{cubic_boundary, quintic_boundary, PointToPoint};
+pub use spline::{lspb_via, spline, SplineKind};
+pub use time_law::{NormalisedLimits, TimeLaw};
 
 /// A trajectory in joint space: a configuration, its velocity and its acceleration at every time.
 pub trait JointTrajectory: Send + Sync + std::fmt::Debug {
