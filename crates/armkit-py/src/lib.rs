@@ -19,6 +19,7 @@ pub mod dynamics;
 pub mod errors;
 pub mod ik;
 pub mod robot;
+pub mod robot_control;
 pub mod sim;
 pub mod spatial;
 pub mod threads;
@@ -36,6 +37,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     spatial::register(m)?;
     trajectory::register(m)?;
     control::register(m)?;
+    m.add_function(wrap_pyfunction!(control_joint::pd_equilibrium, m)?)?;
     sim::register(m)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;

@@ -9,8 +9,26 @@
 //!
 //! References are a constant or a trajectory: [`JointReference`] in joint space, [`PoseReference`] in
 //! task space.
+//!
+//! Joint-space laws: [`Pd`], [`PdGravity`], [`Pid`], [`Decentralized`], [`ComputedTorque`],
+//! [`InverseDynamicsFeedForward`]; their analysis: [`pd_equilibrium`], [`state_space`],
+//! [`closed_loop_matrix`].
 
 use std::sync::Arc;
+
+pub mod computed_torque;
+pub mod decentralized;
+pub mod equilibrium;
+pub mod gains;
+pub mod joint;
+pub mod pd;
+pub mod pid;
+
+pub use computed_torque::{ComputedTorque, InverseDynamicsFeedForward};
+pub use decentralized::{Decentralized, JointGains};
+pub use equilibrium::{closed_loop_matrix, closed_loop_poles, pd_equilibrium, state_space, Equilibrium};
+pub use pd::{Pd, PdGravity};
+pub use pid::{AntiWindup, Pid, PidLaw, PidOptions};
 
 use crate::math::{Real, Vec6};
 use crate::spatial::Se3;

@@ -1,0 +1,134 @@
+//! What every joint-space controller shares: the model it believes, its scratch [`Data`], the reference
+//! and the tracking errors `e = q_d - q`, `e_dot = qd_d - qd` of the last call ([`JointLoop`]), and the
+//! gain checks and allocation-free matrix-vector products the laws are written with.
+
+use std::sync::Arc;
+
+use crate::control::{ControlInput, JointReference};
+use crate::math::{DMat, Real};
+use crate::{Data, Error, Model, Result};
+
+/// The state a joint-space law reads at each call: the believed model, its scratch `Data`, the reference
+/// sample `(q_d, qd_d, qdd_d)` and the errors `e = q_d - q`, `e_dot = qd_d - qd` (all `nq`).
+#[derive(Clone, Debug)]
+pub struct JointLoop {
+    /// The model the controller believes (the "hats" `H_hat`, `h_hat` of the notes).
+    pub model: Arc<Model>,
+    /// Scratch space of the model-based terms (gravity, inverse dynamics).
+    pub data: Data,
+    /// The reference followed.
+    pub reference: JointReference,
+    /// `q_d(t)` of the last call (`nq`, rad or m).
+    pub q_d: Vec<Real>,
+    /// `qd_d(t)` of the last call (`nq`).
+    pub qd_d: Vec<Real>,
+    /// `qdd_d(t)` of the last call (`nq`).
+    pub qdd_d: Vec<Real>,
+    /// `e = q_d - q` of the last call (`nq`).
+    pub e: Vec<Real>,
+    /// `e_dot = qd_d - qd` of the last call (`nq`).
+    pub e_dot: Vec<Real>,
+    /// An `nq` scratch vector for the laws.
+    pub scratch: Vec<Real>,
+}
+
+impl JointLoop {
+    /// The loop of `model` following `reference` (`None`: hold the neutral configuration
+    /// `model.neutral()`). Errors: `Error::Shape` when the reference does not have `nq` coordinates,
+    /// `Error::NonFinite` for a non-finite constant reference.
+    pub fn new(model: Arc<Model>, reference: Option<JointReference>) -> Result<Self> {
+        let nq = model.nq;
+        let reference = reference.unwrap_or_else(|| JointReference::Constant(model.neutral()));
+        if reference.dof() != nq {
+            return Err(Error::length("reference", nq, reference.dof()));
+        }
+        if let JointReference::Constant(c) = &reference {
+            crate::error::check_finite("reference", c)?;
+        }
+        let data = Data::new(&model);
+        let mut s = JointLoop {
+            model,
+            data,
+            reference,
+            q_d: vec![0.0; nq],
+            qd_d: vec![0.0; nq],
+            qdd_d: vec![0.0; nq],
+            e: vec![0.0; nq],
+            e_dot: vec![0.0; nq],
+            scratch: vec![0.0; nq],
+        };
+        // the reference and error getters answer q_d(0) before the first call
+        s.reference.eval(0.0, &mut s.q_d, &mut s.qd_d, &mut s.qdd_d);
+        Ok(s)
+    }
+
+    /// Number of coordinates.
+    #[inline]
+    pub fn nq(&self) -> usize {
+        self.model.nq
+    }
+
+    /// Checks the lengths of `input` and `tau`, evaluates the reference at `input.t` and the errors
+    /// `e = q_d - q`, `e_dot = qd_d - qd`. Allocates nothing (except to build an error).
+    pub fn update(&mut self, input: &ControlInput<'_>, tau: &[Real]) -> Result<()> {
+        let nq = self.nq();
+        if input.q.len() != nq {
+            return Err(Error::length("q", nq, input.q.len()));
+        }
+        if input.qd.len() != nq {
+            return Err(Error::length("qd", nq, input.qd.len()));
+        }
+        if tau.len() != nq {
+            return Err(Error::length("tau", nq, tau.len()));
+        }
+        self.reference.eval(input.t, &mut self.q_d, &mut self.qd_d, &mut self.qdd_d);
+        for k in 0..nq {
+            self.e[k] = self.q_d[k] - input.q[k];
+            self.e_dot[k] = self.qd_d[k] - input.qd[k];
+        }
+        Ok(())
+    }
+}
+
+/// `out += m x` for an `n x n` matrix `m` (column-major loop, no allocation).
+#[inline]
+pub fn mul_add(m: &DMat, x: &[Real], out: &mut [Real]) {
+    debug_assert!(m.nrows() == out.len() && m.ncols() == x.len());
+    let data = m.as_slice();
+    for (j, &xj) in x.iter().enumerate() {
+        if xj == 0.0 {
+            continue;
+        }
+        let col = &data[j * out.len()..(j + 1) * out.len()];
+        for (o, &mij) in out.iter_mut().zip(col) {
+            *o += mij * xj;
+        }
+    }
+}
+
+/// Checks a gain matrix: `nq x nq`, finite, non-negative on the diagonal (`Error::Shape`,
+/// `Error::NonFinite`, `Error::Invalid` naming `what`).
+pub fn check_gain(what: &str, k: &DMat, nq: usize) -> Result<()> {
+    if k.nrows() != nq || k.ncols() != nq {
+        return Err(Error::Shape {
+            what: what.into(),
+            expected: format!("{nq} x {nq}"),
+            got: format!("{} x {}", k.nrows(), k.ncols()),
+        });
+    }
+    crate::error::check_finite(what, k.as_slice())?;
+    if (0..nq).any(|i| k[(i, i)] < 0.0) {
+        return Err(Error::invalid(what, "gains must be >= 0 on the diagonal"));
+    }
+    Ok(())
+}
+
+/// Checks an optional per-joint vector: `nq` entries, finite, each `> 0` (or `>= 0` when `allow_zero`).
+pub fn check_positive(what: &str, x: &[Real], nq: usize, allow_zero: bool) -> Result<()> {
+    crate::error::check_vector(what, x, nq)?;
+    if x.iter().any(|&v| v < 0.0 || (!allow_zero && v == 0.0)) {
+        let bound = if allow_zero { ">= 0" } else { "> 0" };
+        return Err(Error::invalid(what, format!("every entry must be {bound}")));
+    }
+    Ok(())
+}

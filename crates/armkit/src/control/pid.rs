@@ -1,0 +1,311 @@
+//! PID control (course notes, "PID control": the integral action supplies `g(q)` at equilibrium,
+//! `g(q_d) = Ki int e dt`), with the practical parts of a PID: anti-windup by clamping (conditional
+//! integration) or by back-calculation (Astrom & Hagglund, *Advanced PID Control*, 2006, sec. 3.5),
+//! an integral limit and a first-order filter on the derivative.
+//!
+//! `u = Kp e + Ki z + Kd d`, with `e = q_d - q`, `z` the integral of `e` and `d` the (filtered) error
+//! rate `e_dot = qd_d - qd`. Time steps are the differences between successive calls' `t`: the first
+//! call after construction or [`Controller::reset`] integrates nothing.
+
+use std::sync::Arc;
+
+use crate::control::joint::{check_gain, check_positive, mul_add, JointLoop};
+use crate::control::pd::joint_loop_items;
+use crate::control::{ControlInput, Controller, JointReference};
+use crate::math::{DMat, Real};
+use crate::{Error, Model, Result};
+
+/// How the integral is kept from winding up while the torque saturates.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AntiWindup {
+    /// Plain integration.
+    None,
+    /// Conditional integration: joint `k` stops integrating while `|u_k| > tau_max_k` and `e_k` pushes
+    /// `u_k` further out (same sign).
+    Clamping,
+    /// Back-calculation: `z_dot = e + Kb (sat(u) - u)`, `Kb_k = 1 / (T_t,k Ki_kk)`, with the tracking
+    /// time `T_t` (s, per joint; `None`: Astrom's rule `T_t = sqrt(Ti Td) = sqrt(Kd_kk / Ki_kk)`, or
+    /// `Ti = Kp_kk / Ki_kk` without derivative action).
+    BackCalculation {
+        /// The tracking time constant per joint (s, `> 0`), `None` for the default.
+        tracking_time: Option<Vec<Real>>,
+    },
+}
+
+/// The options of a PID beyond its gains.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PidOptions {
+    /// The anti-windup scheme.
+    pub anti_windup: AntiWindup,
+    /// The torque limits `|u_k| <= tau_max_k` (N m, `nq`, `> 0`). When set, the output is saturated to
+    /// them; the anti-windup schemes need them (`None` there: the model's effort limits).
+    pub tau_max: Option<Vec<Real>>,
+    /// Bounds on the integral, `|z_k| <= limit_k` (rad s, `nq`, `>= 0`); `None`: unbounded.
+    pub integral_limit: Option<Vec<Real>>,
+    /// The time constant `T_f` (s, `>= 0`) of the derivative filter `T_f d_dot + d = e_dot`
+    /// (discretised by backward Euler, `d += dt / (T_f + dt) (e_dot - d)`); 0: no filter.
+    pub derivative_filter: Real,
+}
+
+impl Default for PidOptions {
+    fn default() -> Self {
+        PidOptions { anti_windup: AntiWindup::None, tau_max: None, integral_limit: None, derivative_filter: 0.0 }
+    }
+}
+
+/// The PID law's gains, options and internal state, shared by [`Pid`] and
+/// [`crate::control::Decentralized`]: `u = u_ff + Kp e + Ki z + Kd d`.
+#[derive(Clone, Debug)]
+pub struct PidLaw {
+    /// `Kp` (`nq x nq`).
+    pub kp: DMat,
+    /// `Ki` (`nq x nq`).
+    pub ki: DMat,
+    /// `Kd` (`nq x nq`).
+    pub kd: DMat,
+    options: PidOptions,
+    /// The resolved torque limits (`nq`, `+inf` when unsaturated).
+    tau_max: Vec<Real>,
+    /// The back-calculation gains `Kb` (`nq`, 0 when unused).
+    kb: Vec<Real>,
+    /// The integral `z` (`nq`, rad s).
+    z: Vec<Real>,
+    /// The filtered error rate `d` (`nq`).
+    d: Vec<Real>,
+    /// The time of the last call, NaN before the first.
+    t_last: Real,
+    /// Scratch: the unsaturated torque.
+    u: Vec<Real>,
+}
+
+impl PidLaw {
+    /// The law for `model` (for its `nq` and effort limits). Errors: bad gains (`Error::Shape`,
+    /// `NonFinite`, `Invalid`), bad options (`Error::Invalid`, e.g. an anti-windup scheme with no
+    /// finite torque limit).
+    pub fn new(model: &Model, kp: DMat, ki: DMat, kd: DMat, options: PidOptions) -> Result<Self> {
+        let nq = model.nq;
+        check_gain("kp", &kp, nq)?;
+        check_gain("ki", &ki, nq)?;
+        check_gain("kd", &kd, nq)?;
+        if !(options.derivative_filter.is_finite() && options.derivative_filter >= 0.0) {
+            return Err(Error::invalid("derivative_filter", "the time constant must be finite and >= 0"));
+        }
+        if let Some(l) = &options.integral_limit {
+            check_positive("integral_limit", l, nq, true)?;
+        }
+        let tau_max = match (&options.tau_max, &options.anti_windup) {
+            (Some(t), _) => {
+                check_positive("tau_max", t, nq, false)?;
+                t.clone()
+            }
+            (None, AntiWindup::None) => vec![Real::INFINITY; nq],
+            (None, _) => {
+                let lim = &model.effort_limits;
+                if lim.iter().any(|&v| !(v.is_finite() && v > 0.0)) {
+                    return Err(Error::invalid(
+                        "tau_max",
+                        "anti-windup needs torque limits: the model has no finite effort limit on every joint",
+                    ));
+                }
+                lim.clone()
+            }
+        };
+        let mut kb = vec![0.0; nq];
+        if let AntiWindup::BackCalculation { tracking_time } = &options.anti_windup {
+            if let Some(tt) = tracking_time {
+                check_positive("tracking_time", tt, nq, false)?;
+            }
+            for k in 0..nq {
+                let ki_k = ki[(k, k)];
+                if ki_k <= 0.0 {
+                    continue;
+                }
+                let tt = match tracking_time {
+                    Some(tt) => tt[k],
+                    None if kd[(k, k)] > 0.0 => (kd[(k, k)] / ki_k).sqrt(),
+                    None => kp[(k, k)] / ki_k,
+                };
+                if tt > 0.0 {
+                    kb[k] = 1.0 / (tt * ki_k);
+                }
+            }
+        }
+        Ok(PidLaw {
+            kp,
+            ki,
+            kd,
+            options,
+            tau_max,
+            kb,
+            z: vec![0.0; nq],
+            d: vec![0.0; nq],
+            t_last: Real::NAN,
+            u: vec![0.0; nq],
+        })
+    }
+
+    /// The options.
+    pub fn options(&self) -> &PidOptions {
+        &self.options
+    }
+
+    /// The integral `z = int e dt` (`nq`, rad s).
+    pub fn integral(&self) -> &[Real] {
+        &self.z
+    }
+
+    /// Clears the integral, the filter and the time of the last call.
+    pub fn reset(&mut self) {
+        self.z.fill(0.0);
+        self.d.fill(0.0);
+        self.t_last = Real::NAN;
+    }
+
+    /// One call at time `t` with errors `e`, `e_dot` and feed-forward `u_ff` (all `nq`): writes `tau`
+    /// and advances the integral over `dt = t - t_last` (0 on the first call). Allocates nothing.
+    /// Errors: `Error::Invalid` when `t` is not finite or goes backwards.
+    pub fn step(&mut self, t: Real, e: &[Real], e_dot: &[Real], u_ff: &[Real], tau: &mut [Real]) -> Result<()> {
+        if !t.is_finite() {
+            return Err(Error::invalid("t", "the time must be finite"));
+        }
+        let first = self.t_last.is_nan();
+        let dt = if first { 0.0 } else { t - self.t_last };
+        if dt < 0.0 {
+            return Err(Error::invalid(
+                "t",
+                format!("time went backwards ({t} s after {} s): call reset() to restart", self.t_last),
+            ));
+        }
+        self.t_last = t;
+        // d: the error rate, through T_f d_dot + d = e_dot (backward Euler); the first call starts at e_dot
+        let tf = self.options.derivative_filter;
+        if first || tf == 0.0 {
+            self.d.copy_from_slice(e_dot);
+        } else {
+            let a = dt / (tf + dt);
+            for (d, &ed) in self.d.iter_mut().zip(e_dot) {
+                *d += a * (ed - *d);
+            }
+        }
+        // u = u_ff + Kp e + Ki z + Kd d with the integral of the previous call
+        self.u.copy_from_slice(u_ff);
+        mul_add(&self.kp, e, &mut self.u);
+        mul_add(&self.ki, &self.z, &mut self.u);
+        mul_add(&self.kd, &self.d, &mut self.u);
+        if dt > 0.0 {
+            let n = self.z.len();
+            match self.options.anti_windup {
+                AntiWindup::None => {
+                    for k in 0..n {
+                        self.z[k] += dt * e[k];
+                    }
+                }
+                AntiWindup::Clamping => {
+                    // integrate unless saturated with the error pushing further out
+                    for k in 0..n {
+                        let saturated = self.u[k].abs() > self.tau_max[k];
+                        if !(saturated && self.u[k] * e[k] > 0.0) {
+                            self.z[k] += dt * e[k];
+                        }
+                    }
+                }
+                AntiWindup::BackCalculation { .. } => {
+                    // z_dot = e + Kb (sat(u) - u)
+                    for k in 0..n {
+                        let sat = self.u[k].clamp(-self.tau_max[k], self.tau_max[k]);
+                        self.z[k] += dt * (e[k] + self.kb[k] * (sat - self.u[k]));
+                    }
+                }
+            }
+            if let Some(lim) = &self.options.integral_limit {
+                for (z, &l) in self.z.iter_mut().zip(lim) {
+                    *z = z.clamp(-l, l);
+                }
+            }
+            // the output uses the updated integral
+            self.u.copy_from_slice(u_ff);
+            mul_add(&self.kp, e, &mut self.u);
+            mul_add(&self.ki, &self.z, &mut self.u);
+            mul_add(&self.kd, &self.d, &mut self.u);
+        }
+        for k in 0..tau.len() {
+            tau[k] = self.u[k].clamp(-self.tau_max[k], self.tau_max[k]);
+        }
+        Ok(())
+    }
+
+    /// The state `[z (nq); d (nq); t_last]` (`t_last` NaN before the first call).
+    pub fn state(&self) -> Vec<Real> {
+        let mut s = Vec::with_capacity(2 * self.z.len() + 1);
+        s.extend_from_slice(&self.z);
+        s.extend_from_slice(&self.d);
+        s.push(self.t_last);
+        s
+    }
+
+    /// Restores [`PidLaw::state`] (`Error::Shape` for a wrong length).
+    pub fn set_state(&mut self, state: &[Real]) -> Result<()> {
+        let n = self.z.len();
+        if state.len() != 2 * n + 1 {
+            return Err(Error::length("controller state", 2 * n + 1, state.len()));
+        }
+        self.z.copy_from_slice(&state[..n]);
+        self.d.copy_from_slice(&state[n..2 * n]);
+        self.t_last = state[2 * n];
+        Ok(())
+    }
+}
+
+/// PID control `u = Kp e + Ki int e dt + Kd e_dot` (see the module documentation for the options).
+#[derive(Clone, Debug)]
+pub struct Pid {
+    lp: JointLoop,
+    law: PidLaw,
+    zeros: Vec<Real>,
+}
+
+impl Pid {
+    /// PID control of `model` with gains `kp`, `ki`, `kd` (`nq x nq`) and `options` towards `reference`
+    /// (`None`: the neutral configuration). Errors as [`PidLaw::new`].
+    pub fn new(
+        model: Arc<Model>,
+        kp: DMat,
+        ki: DMat,
+        kd: DMat,
+        reference: Option<JointReference>,
+        options: PidOptions,
+    ) -> Result<Self> {
+        let law = PidLaw::new(&model, kp, ki, kd, options)?;
+        let zeros = vec![0.0; model.nq];
+        Ok(Pid { lp: JointLoop::new(model, reference)?, law, zeros })
+    }
+    /// The law (gains, options, integral).
+    pub fn law(&self) -> &PidLaw {
+        &self.law
+    }
+    /// The model the controller believes.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.lp.model
+    }
+}
+
+impl Controller for Pid {
+    joint_loop_items!("PID");
+
+    fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
+        self.lp.update(input, tau)?;
+        self.law.step(input.t, &self.lp.e, &self.lp.e_dot, &self.zeros, tau)
+    }
+
+    fn reset(&mut self) {
+        self.law.reset();
+    }
+
+    fn state(&self) -> Vec<Real> {
+        self.law.state()
+    }
+
+    fn set_state(&mut self, state: &[Real]) -> Result<()> {
+        self.law.set_state(state)
+    }
+}
