@@ -10,6 +10,14 @@
 //! References are a constant or a trajectory: [`JointReference`] in joint space, [`PoseReference`] in
 //! task space.
 
+pub mod admittance;
+pub mod force;
+pub mod ik_computed_torque;
+pub mod impedance;
+pub mod orientation;
+pub mod task_common;
+pub mod task_space;
+
 use std::sync::Arc;
 
 use crate::math::{Real, Vec6};

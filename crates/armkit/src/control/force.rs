@@ -1,0 +1,220 @@
+//! Explicit force control: [`ForceMotion`], behind the Python classes `DirectForce` (force PI along one
+//! direction, motion held in the others) and `HybridForceMotion` (a selection matrix in a task frame),
+//! on top of operational-space motion control.
+
+use std::sync::Arc;
+
+use crate::control::task_common::{check_gain, TaskConfig, TaskCore};
+use crate::control::{ControlInput, Controller};
+use crate::math::{Mat3, Mat6, Real, Vec3, Vec6};
+use crate::model::Model;
+use crate::{Error, Result};
+
+/// Force/motion control with explicit force feedback (Raibert and Craig 1981; Khatib 1987).
+///
+/// `S_f` (3x3, world axes) projects onto the force-controlled directions, `Omega = I - S_f` onto the
+/// motion ones; the angular axes are always motion-controlled. With `f = -F_ext,lin` the force the tool
+/// applies to the environment (F/T sensor, world axes), `f_d` the desired force and `e_f = S_f (f_d - f)`:
+///
+/// `f_c = f_d + k_p,f e_f + k_i,f int e_f dt` (integral clamped to `|k_i,f int e_f| <= integral_limit`),
+/// `a = [Omega a_m,lin - S_f k_v v_lin; a_m,ang]`, `a_m = x''_d + K_d e' + K_p e` (motion error with its
+/// force-direction part removed),
+/// `u = J^T [Lambda (a - Jdot qd) + [S_f f_c; 0]] + h + N^T tau_0`.
+///
+/// "If f < f_d, push more": along the force directions the tool is driven by `f_c` against the damping
+/// `Lambda k_v v`; at rest in contact `f = f_c`, so the integral gives `f = f_d` for any environment
+/// stiffness, and after a loss of contact `f_c` drives the tool back (approach speed `~ f_c /
+/// (Lambda k_v)`). `error()` is the 6-D motion error (zero along `S_f`); the force error is a diagnostic.
+#[derive(Clone, Debug)]
+pub struct ForceMotion {
+    /// `"DirectForce"` or `"HybridForceMotion"`.
+    pub name: &'static str,
+    /// The shared task machinery.
+    pub core: TaskCore,
+    /// Motion `K_p` (1/s^2).
+    pub kp: Mat6,
+    /// Motion `K_d` (1/s).
+    pub kd: Mat6,
+    /// `S_f`, world axes.
+    pub selection: Mat3,
+    /// `f_d`, world axes (N), in the range of `S_f`.
+    pub force: Vec3,
+    /// `k_p,f` (dimensionless).
+    pub force_kp: Real,
+    /// `k_i,f` (1/s).
+    pub force_ki: Real,
+    /// `k_v` (1/s), the damping along the force directions.
+    pub force_damping: Real,
+    /// The bound on `|k_i,f int e_f|` (N).
+    pub integral_limit: Real,
+    /// `int e_f dt` (N s).
+    pub integral: Vec3,
+    /// The last measured `f` (world axes, N).
+    pub measured: Vec3,
+    /// The last `e_f` (N).
+    pub force_error: Vec3,
+    /// Time of the last call (NaN before the first).
+    pub t_prev: Real,
+}
+
+impl ForceMotion {
+    /// The law. `selection` must be a symmetric projector (`S^2 = S`). Errors: see [`TaskCore::new`];
+    /// non-finite or negative gains; a bad selection.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        name: &'static str,
+        model: Arc<Model>,
+        cfg: TaskConfig,
+        kp: Mat6,
+        kd: Mat6,
+        selection: Mat3,
+        force: Vec3,
+        gains: [Real; 4],
+    ) -> Result<Self> {
+        check_gain("kp", &kp)?;
+        check_gain("kd", &kd)?;
+        crate::error::check_finite("force", force.as_slice())?;
+        crate::error::check_finite("selection", selection.as_slice())?;
+        crate::error::check_finite("force gains", &gains)?;
+        if (selection * selection - selection).abs().max() > 1e-9
+            || (selection - selection.transpose()).abs().max() > 1e-9
+        {
+            return Err(Error::invalid("selection", "not a symmetric projector"));
+        }
+        if gains.iter().any(|&g| g < 0.0) {
+            return Err(Error::invalid(
+                "force gains",
+                "force_kp, force_ki, force_damping and integral_limit must be >= 0",
+            ));
+        }
+        if !cfg.mask[..3].iter().all(|&b| b) {
+            return Err(Error::invalid("mask", "force control needs the three linear axes"));
+        }
+        Ok(ForceMotion {
+            name,
+            core: TaskCore::new(model, cfg)?,
+            kp,
+            kd,
+            selection,
+            force: selection * force,
+            force_kp: gains[0],
+            force_ki: gains[1],
+            force_damping: gains[2],
+            integral_limit: gains[3],
+            integral: Vec3::zeros(),
+            measured: Vec3::zeros(),
+            force_error: Vec3::zeros(),
+            t_prev: Real::NAN,
+        })
+    }
+
+    /// `S_f = d d^T` and `f_d = f d` for a force `f` (N) along the unit direction `d` (world axes).
+    pub fn direction(d: &Vec3, f: Real) -> Result<(Mat3, Vec3)> {
+        let n = d.norm();
+        if !(n > 1e-12) || !n.is_finite() {
+            return Err(Error::invalid("direction", "must be a nonzero finite vector"));
+        }
+        let u = d / n;
+        Ok((u * u.transpose(), u * f))
+    }
+
+    /// `S_f = R diag(s) R^T` and `f_d = R (s .* f)` for the task frame `world_from_task` rotation `R`, the
+    /// force-controlled axes `s` of the task frame and the force `f` in task axes.
+    pub fn task_frame(rot: &Mat3, axes: [bool; 3], f: &Vec3) -> (Mat3, Vec3) {
+        let s = Vec3::new(axes[0] as u8 as Real, axes[1] as u8 as Real, axes[2] as u8 as Real);
+        let sel = rot * Mat3::from_diagonal(&s) * rot.transpose();
+        (sel, rot * f.component_mul(&s))
+    }
+}
+
+impl Controller for ForceMotion {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn nq(&self) -> usize {
+        self.core.model.nq
+    }
+    fn reference(&self) -> &[Real] {
+        &self.core.reference_buf
+    }
+    fn error(&self) -> &[Real] {
+        self.core.e.as_slice()
+    }
+    fn box_clone(&self) -> Box<dyn Controller> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+
+    fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
+        let c = &mut self.core;
+        c.bias(input.q, input.qd, true);
+        c.kinematics(input.q, input.qd, true);
+        if !c.read_wrench(input.t, input.sensors)? {
+            return Err(Error::invalid(self.name, "needs a force/torque sensor reading (mount one)"));
+        }
+        let s = c.cfg.reference.eval(input.t);
+        c.errors(&s)?;
+        c.task_inertia();
+        let omega = Mat3::identity() - self.selection;
+        // the motion error without its force-direction part
+        let el = omega * Vec3::new(c.e[0], c.e[1], c.e[2]);
+        let edl = omega * Vec3::new(c.edot[0], c.edot[1], c.edot[2]);
+        for r in 0..3 {
+            c.e[r] = el[r];
+            c.edot[r] = edl[r];
+        }
+        let mut a = c.accel_command(&(self.kp * c.e + self.kd * c.edot));
+        let v = Vec3::new(c.twist[0], c.twist[1], c.twist[2]);
+        let al = omega * Vec3::new(a[0], a[1], a[2]) - self.selection * v * self.force_damping;
+        a[0] = al.x;
+        a[1] = al.y;
+        a[2] = al.z;
+        // force PI: e_f = S_f (f_d - f)
+        self.measured = -Vec3::new(c.wrench_ext[0], c.wrench_ext[1], c.wrench_ext[2]);
+        self.force_error = self.selection * (self.force - self.measured);
+        if self.t_prev.is_finite() && input.t > self.t_prev {
+            self.integral += self.force_error * (input.t - self.t_prev);
+            let mag = self.force_ki * self.integral.norm();
+            if mag > self.integral_limit {
+                self.integral *= self.integral_limit / mag;
+            }
+        }
+        if !(self.t_prev >= input.t) {
+            self.t_prev = input.t;
+        }
+        let fc = self.selection * (self.force + self.force_error * self.force_kp + self.integral * self.force_ki);
+        tau.copy_from_slice(c.h.as_slice());
+        c.add_jt_lambda(&a, tau);
+        c.add_jt(&Vec6::new(fc.x, fc.y, fc.z, 0.0, 0.0, 0.0), tau);
+        c.add_posture(input.q, input.qd, tau);
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.core.reset();
+        self.integral = Vec3::zeros();
+        self.measured = Vec3::zeros();
+        self.force_error = Vec3::zeros();
+        self.t_prev = Real::NAN;
+    }
+
+    fn state(&self) -> Vec<Real> {
+        let mut s = self.core.state();
+        s.extend_from_slice(self.integral.as_slice());
+        s.push(self.t_prev);
+        s
+    }
+
+    fn set_state(&mut self, state: &[Real]) -> Result<()> {
+        let n = TaskCore::STATE_LEN;
+        if state.len() != n + 4 {
+            return Err(Error::length("controller state", n + 4, state.len()));
+        }
+        self.core.set_state(&state[..n])?;
+        self.integral.copy_from_slice(&state[n..n + 3]);
+        self.t_prev = state[n + 3];
+        Ok(())
+    }
+}
