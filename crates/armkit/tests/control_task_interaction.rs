@@ -162,7 +162,8 @@ fn direct_force(
         diag6(40.0, 40.0),
         sel,
         f,
-        [0.0, 10.0, 50.0, 10.0],
+        // k_v = 300 1/s: the impact on a 1e5 N/m table is about critically damped (Lambda k_v ~ 2 sqrt(Lambda k_e))
+        [0.0, 20.0, 300.0, 10.0],
     )
     .unwrap()
 }
