@@ -2,6 +2,7 @@
 //! `IKComputedTorque`, `DirectForce`, `HybridForceMotion`, `Impedance`, `Admittance`) from their Python
 //! parameters, and the `Controller.task_diagnostics()` method that reads their last evaluation.
 
+use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -197,11 +198,8 @@ pub fn build(kind: &str, robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<
                 if axes.len() != 3 {
                     return Err(shape_err(format!("force_axes: expected 3 entries, got {}", axes.len())));
                 }
-                let fv = if let Ok(x) = force.extract::<Real>() {
-                    Vec3::new(0.0, 0.0, x)
-                } else {
-                    vec3(&force, "force")?
-                };
+                let fv =
+                    if let Ok(x) = force.extract::<Real>() { Vec3::new(0.0, 0.0, x) } else { vec3(&force, "force")? };
                 ForceMotion::task_frame(&rot, [axes[0], axes[1], axes[2]], &fv)
             };
             let gains = [
@@ -264,6 +262,47 @@ fn core_of(c: &dyn Controller) -> Option<&TaskCore> {
 
 #[pymethods]
 impl PyController {
+    /// One evaluation of a task-space or interaction controller from Python: `tau` `(nq,)` for time `t`
+    /// (s), `q`, `qd` `(nq,)` and, optionally, a force/torque reading `wrench` `(6,)` `[f; n]` (the wrench
+    /// the environment exerts on the tool, in the axes of `sensor_frame` (default: the controlled frame),
+    /// moment about its origin). The direct call of the task family (the simulator calls the controller
+    /// without Python). `ShapeError` for wrong shapes, `ArmkitError` for a failing law (e.g. an Euler-angle
+    /// representation singularity, or a force law without `wrench`).
+    #[pyo3(signature = (t, q, qd, wrench=None, sensor_frame=None))]
+    fn task_compute<'py>(
+        &self,
+        py: Python<'py>,
+        t: Real,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        wrench: Option<&Bound<'py, PyAny>>,
+        sensor_frame: Option<usize>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<Real>>> {
+        let nq = self.with(|c| c.nq());
+        let q = vector(q, nq, "q")?;
+        let qd = vector(qd, nq, "qd")?;
+        let w = match wrench {
+            Some(w) if !w.is_none() => Some(Vec6::from_column_slice(&vector(w, 6, "wrench")?)),
+            _ => None,
+        };
+        let mut tau = vec![0.0; nq];
+        crate::errors::catch_panic(|| {
+            self.with(|c| {
+                let frame = match (sensor_frame, core_of(c.as_ref())) {
+                    (Some(f), _) => f,
+                    (None, Some(core)) => core.cfg.frame,
+                    (None, None) => 0,
+                };
+                let sensors = armkit::control::Sensors {
+                    ft: w.map(|wrench| armkit::control::ForceTorqueReading { frame, wrench }),
+                };
+                let input = armkit::control::ControlInput { t, q: &q, qd: &qd, sensors: &sensors };
+                c.compute(&input, &mut tau).py()
+            })
+        })?;
+        Ok(numpy::PyArray1::from_vec(py, tau))
+    }
+
     /// The last evaluation of a task-space or interaction controller, as a dict of numpy arrays and floats:
     /// `pose` (4x4 `world_from_frame`), `twist` (6, world axes), `error` and `error_rate` (6, the pose error
     /// `[p_d - p; e_O]` in the chosen representation), `task_inertia` (m x m `Lambda`, m = selected axes),
@@ -276,7 +315,8 @@ impl PyController {
     fn task_diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         self.with(|c| -> PyResult<()> {
-            let core = core_of(c.as_ref()).ok_or_else(|| value_err(format!("{} is not a task-space controller", c.name())))?;
+            let core =
+                core_of(c.as_ref()).ok_or_else(|| value_err(format!("{} is not a task-space controller", c.name())))?;
             let mut pose = [0.0; 16];
             convert::write_se3(&core.pose, &mut pose);
             d.set_item("pose", numpy::PyArray1::from_slice(py, &pose).reshape([4, 4])?)?;
