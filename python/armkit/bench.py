@@ -8,8 +8,9 @@ For each case it prints medians of:
 
 - per call from Python: one call on one configuration (``timeit``, statements without a lambda so both
   libraries pay only their own call overhead), the median over repeats;
-- a batch of 10,000 configurations: armkit's batched call against the fastest Pinocchio path (a Python
-  loop over the configurations);
+- a batch of 10,000 configurations: armkit's batched call on 1 thread against Pinocchio's fastest
+  1-thread path (a Python loop over the configurations), then armkit's batch on 2 threads as its scaling
+  (not a ratio to Pinocchio: the thread-count table of ``dyn`` compares both libraries on 1 and 2 threads);
 - native per-call figures, when JSON files are present: armkit's (``$ARMKIT_NATIVE_JSON``, default
   ``bench-results/armkit-native*.json`` as written by
   ``cargo bench -p armkit --bench native -- ROBOT.urdf TIP bench-results/armkit-native-ROBOT.json``, or the medians of the core's criterion benches named ``ROBOT/ALGO``
@@ -152,22 +153,27 @@ def kin_cases(ctx):
         m, d, r, fid = arm.pin_model, arm.pin_data, arm.robot, arm.pin_frame_id
         lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         env = dict(r=r, pin=pin, m=m, d=d, fid=fid, lwa=lwa, q=arm.q[0], qd=arm.qd[0], qdd=arm.qdd[0],
-                   fk=pin.forwardKinematics, upd=pin.updateFramePlacements, jac=pin.computeFrameJacobian)
+                   ffk=pin.framesForwardKinematics, jac=pin.computeFrameJacobian)
 
         def pin_fk_loop(Q, m=m, d=d):
-            fk, upd = pin.forwardKinematics, pin.updateFramePlacements
+            ffk = pin.framesForwardKinematics
             for q in Q:
-                fk(m, d, q)
-                upd(m, d)
+                ffk(m, d, q)
 
         def pin_jac_loop(Q, m=m, d=d, fid=fid):
             jac = pin.computeFrameJacobian
             for q in Q:
                 jac(m, d, q, fid, lwa)
 
-        cases.append(Case(arm.name, "fk + all frames", "r.fk_all(q)", "fk(m, d, q); upd(m, d)", env,
+        nbody = sum(f.type == pin.FrameType.BODY for f in m.frames)
+        cases.append(Case(arm.name, "fk + all frames", "r.fk_all(q)", "ffk(m, d, q)", env,
                           armkit_batch=r.fk_all, pin_batch=pin_fk_loop,
-                          native=(("fk_all", "fk_frames"), "fk+updateFramePlacements")))
+                          native=(("fk_all", "fk_frames"), "fk+updateFramePlacements"),
+                          notes=[f"fk + all frames: armkit's fk_all places its {len(r.frame_names)} link frames "
+                                 f"and returns them as an array; pin.framesForwardKinematics (one call, its "
+                                 f"fastest Python path) places all {m.nframes} of its frames ({nbody} BODY "
+                                 "frames, one per link, and one per joint besides): Pinocchio does more work "
+                                 "here; the native column times its BODY frames only (equal work)"]))
         cases.append(Case(arm.name, "fk, one frame", "r.fk(q)", None, env, armkit_batch=r.fk,
                           native=(("fk", "fk_frame"), None)))
         cases.append(Case(arm.name, "jacobian (world / LWA)", "r.jacobian(q)", "jac(m, d, q, fid, lwa)", env,
@@ -199,8 +205,12 @@ def dyn_cases(ctx):
         m, d, r = arm.pin_model, arm.pin_data, arm.robot
         Q, QD, QDD = arm.q, arm.qd, arm.qdd
         TAU = r.inverse_dynamics(Q, QD, QDD)
+        world = pin.Convention.WORLD
         env = dict(r=r, m=m, d=d, q=Q[0], qd=QD[0], qdd=QDD[0], tau=TAU[0], rnea=pin.rnea, crba=pin.crba,
-                   aba=pin.aba, grav=pin.computeGeneralizedGravity)
+                   aba=pin.aba, grav=pin.computeGeneralizedGravity, world=world)
+
+        def aba_world(m, d, q, qd, tau, world=world):
+            return pin.aba(m, d, q, qd, tau, world)
 
         def loop(f, *arrays, m=m, d=d):
             def run_loop(_):
@@ -218,9 +228,12 @@ def dyn_cases(ctx):
                           notes=["pin.crba's Python binding returns the full symmetric matrix (pin 4.1: the C++ "
                                  "fills the upper triangle, the binding copies it down), as armkit does: same "
                                  "work"]))
-        cases.append(Case(arm.name, "forward dynamics", "r.forward_dynamics(q, qd, tau)", "aba(m, d, q, qd, tau)",
-                          env, armkit_batch=lambda _, r=r, Q=Q, QD=QD, TAU=TAU: r.forward_dynamics(Q, QD, TAU),
-                          pin_batch=loop(pin.aba, Q, QD, TAU), native=(("forward_dynamics", "aba"), "aba")))
+        cases.append(Case(arm.name, "forward dynamics", "r.forward_dynamics(q, qd, tau)",
+                          "aba(m, d, q, qd, tau, world)", env,
+                          armkit_batch=lambda _, r=r, Q=Q, QD=QD, TAU=TAU: r.forward_dynamics(Q, QD, TAU),
+                          pin_batch=loop(aba_world, Q, QD, TAU), native=(("forward_dynamics", "aba"), "aba"),
+                          notes=["forward dynamics: pin.aba with pin.Convention.WORLD, its faster convention "
+                                 "(the native column is the faster of LOCAL and WORLD)"]))
         cases.append(Case(arm.name, "gravity torques", "r.gravity_torques(q)", "grav(m, d, q)", env,
                           armkit_batch=r.gravity_torques, pin_batch=loop(pin.computeGeneralizedGravity, Q),
                           native=(("gravity_torques", "gravity"), "computeGeneralizedGravity")))
@@ -498,7 +511,8 @@ def run(sections, repeat=7, out=None, quick=False, meta=None):
     w = (out or sys.stdout).write
     load = os.getloadavg() if hasattr(os, "getloadavg") else None
     w(f"armkit {armkit.__version__} vs Pinocchio {pin.__version__}, one process, {os.cpu_count()} cores, "
-      f"armkit batches on {armkit.get_num_threads()} threads, load average "
+      f"batch columns: armkit on 1 thread against Pinocchio's 1-thread loop (ratio), then armkit on 2 threads "
+      f"(scaling = 1-thread time / 2-thread time), load average "
       f"{' '.join(f'{x:.2f}' for x in load) if load else '?'}{' (QUICK: not measurements)' if quick else ''}\n"
       f"medians of {repeat} repeats; ratio = Pinocchio time / armkit time (> 1: armkit faster)\n")
     for name in sections:
@@ -511,14 +525,22 @@ def run(sections, repeat=7, out=None, quick=False, meta=None):
             continue
         if cases:
             w(f"  {'robot':6} {'operation':24} {'armkit/call':>12} {'pin/call':>12} {'ratio':>7} "
-              f"{'armkit ' + str(n):>13} {'pin loop ' + str(n):>14} {'ratio':>7} {'native ak':>11} "
-              f"{'native pin':>11}\n")
+              f"{'armkit 1 thr':>13} {'pin loop':>14} {'ratio':>7} {'armkit 2 thr':>13} {'scaling':>7} "
+              f"{'native ak':>11} {'native pin':>11}\n")
         notes = []
         for c in cases:
             arm = next(a for a in ctx["arms"] if a.name == c.arm)
             ak = per_call_us(c.armkit_stmt, c.env, repeat, number=number)
             pn = per_call_us(c.pin_stmt, c.env, repeat, number=number) if c.pin_stmt else None
-            akb = batch_ms(c.armkit_batch, arm.q, repeat) if c.armkit_batch else None
+            # equal work and equal threads: armkit's batch on 1 thread against Pinocchio's (1-thread) loop;
+            # the 2-thread figure is armkit's scaling, not a comparison
+            akb = ak2 = None
+            if c.armkit_batch:
+                with armkit_threads(1):
+                    akb = batch_ms(c.armkit_batch, arm.q, repeat)
+                with armkit_threads(2):
+                    c.armkit_batch(arm.q)  # warm-up: the pool's threads start
+                    ak2 = batch_ms(c.armkit_batch, arm.q, repeat)
             pnb = batch_ms(c.pin_batch, arm.q, max(3, repeat // 2) if not quick else 1) if c.pin_batch else None
             keys = (c.native[0],) if isinstance(c.native[0], str) else (c.native[0] or ())
             # benches/native.rs writes Pinocchio's algorithm names (the same protocol as bench_pin.cpp)
@@ -526,12 +548,12 @@ def run(sections, repeat=7, out=None, quick=False, meta=None):
             nak = next((native_ak[c.arm][k] for k in keys if k in native_ak.get(c.arm, {})), None)
             npn = native_pin.get(c.arm, {}).get(c.native[1]) if c.native[1] else None
             w(f"  {c.arm:6} {c.what:24} {fmt(ak, 'us'):>12} {fmt(pn, 'us'):>12} {ratio(ak, pn):>7} "
-              f"{fmt(akb, 'ms'):>13} {fmt(pnb, 'ms'):>14} {ratio(akb, pnb):>7} {fmt(nak, 'us'):>11} "
-              f"{fmt(npn, 'us'):>11}\n")
+              f"{fmt(akb, 'ms'):>13} {fmt(pnb, 'ms'):>14} {ratio(akb, pnb):>7} {fmt(ak2, 'ms'):>13} "
+              f"{ratio(ak2, akb):>7} {fmt(nak, 'us'):>11} {fmt(npn, 'us'):>11}\n")
             notes += [x for x in c.notes if x not in notes]
             results.append(dict(section=name, table="per call and batch", robot=c.arm, what=c.what, armkit_us=ak,
-                                pin_us=pn, batch=n, armkit_batch_ms=akb, pin_batch_ms=pnb, native_armkit_us=nak,
-                                native_pin_us=npn, notes=c.notes))
+                                pin_us=pn, batch=n, armkit_batch_ms=akb, pin_batch_ms=pnb, armkit_batch_2t_ms=ak2,
+                                native_armkit_us=nak, native_pin_us=npn, notes=c.notes))
         for x in notes:
             w(f"  note: {x}\n")
         for t in tables:

@@ -1,6 +1,7 @@
 """Shared fixtures: the robots under test (embedded ones, DH arms, example-robot-data URDFs) and
 finite-difference oracles built only from `fk`."""
 
+import importlib
 import os
 import sys
 import sysconfig
@@ -10,6 +11,29 @@ import pytest
 
 import armkit
 
+
+def in_ci():
+    """True when the environment variable CI is set (to anything but "", "0", "false" or "no")."""
+    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
+
+
+def require(module):
+    """`import module` for a test module or a test: a skip when it is missing on a developer's machine, a
+    failure when CI is set (CI installs every test dependency: a missing one must not pass as skipped).
+    Use at module level (`pin = require("pinocchio")`) or inside a test."""
+    try:
+        return importlib.import_module(module)
+    except ImportError as e:
+        if in_ci():
+            pytest.fail(f"{module} is required when CI is set, and it does not import: {e}", pytrace=False)
+        pytest.skip(f"{module} is not installed", allow_module_level=True)
+
+
+def skip_or_fail(reason):
+    """A skip on a developer's machine, a failure when CI is set (for missing data files)."""
+    if in_ci():
+        pytest.fail(f"{reason} (CI is set: every test dependency must be installed)", pytrace=False)
+    pytest.skip(reason, allow_module_level=True)
 
 
 def find_erd_robots():
@@ -40,23 +64,19 @@ ERD_ARMS = [
 REQUIRED = {"panda", "panda_tcp", "ur5"}
 
 
-def urdf_parser_available():
-    try:
-        armkit.Robot.from_urdf("<robot name='x'><link name='a'/></robot>")
-        return True
-    except armkit.ArmkitError as e:
-        return "not implemented" not in str(e) and "not supported" not in str(e)
-
-
-URDF_OK = urdf_parser_available()
+def require_erd():
+    """example-robot-data's robots/ folder; a skip without it (a failure when CI is set)."""
+    if not os.path.isdir(ERD_ROBOTS):
+        skip_or_fail(f"example-robot-data's robots are not at {ERD_ROBOTS}")
+    return ERD_ROBOTS
 
 
 def load_erd(case_id):
-    """The armkit robot of an ERD_ARMS entry, or a pytest skip (parser missing, optional arm unloadable)."""
+    """The armkit robot of an ERD_ARMS entry. Without example-robot-data: a skip, a failure when CI is
+    set. An optional arm that this version of example-robot-data lacks, or that armkit does not load, is
+    skipped (the required ones fail)."""
     _, rel, tip = next(c for c in ERD_ARMS if c[0] == case_id)
-    path = os.path.join(ERD_ROBOTS, rel)
-    if not URDF_OK:
-        pytest.skip("the URDF parser has not landed in the core yet")
+    path = os.path.join(require_erd(), rel)
     if not os.path.exists(path):
         if case_id in REQUIRED:
             pytest.fail(f"example-robot-data file missing: {path}")
@@ -67,6 +87,36 @@ def load_erd(case_id):
         if case_id in REQUIRED:
             raise
         pytest.skip(f"armkit does not load {rel}: {e}")
+
+
+# A 4-joint arm whose inertials sit off the link origins and are rotated (rpy), with mixed axes,
+# a prismatic joint and a fixed link that carries mass.
+OFFCENTRE_URDF = """<?xml version="1.0"?>
+<robot name="offcentre">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.03 -0.02 0.12" rpy="0.3 -0.2 0.7"/><mass value="2.1"/>
+    <inertia ixx="0.021" ixy="0.001" ixz="-0.002" iyy="0.018" iyz="0.0015" izz="0.012"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.15 0.01 -0.03" rpy="-0.5 0.4 0.1"/><mass value="1.4"/>
+    <inertia ixx="0.004" ixy="0.0003" ixz="0.0" iyy="0.011" iyz="-0.0004" izz="0.010"/></inertial></link>
+  <link name="l3"><inertial><origin xyz="-0.02 0.07 0.05" rpy="1.1 0.0 -0.6"/><mass value="0.9"/>
+    <inertia ixx="0.003" ixy="0.0" ixz="0.0002" iyy="0.002" iyz="0.0" izz="0.0025"/></inertial></link>
+  <link name="l3b"><inertial><origin xyz="0.05 0.0 0.02" rpy="0.2 0.9 0.0"/><mass value="0.35"/>
+    <inertia ixx="0.0008" ixy="0.0" ixz="0.0" iyy="0.0006" iyz="0.0" izz="0.0005"/></inertial></link>
+  <link name="l4"><inertial><origin xyz="0.0 0.01 0.06" rpy="0.0 -0.3 0.8"/><mass value="0.5"/>
+    <inertia ixx="0.0009" ixy="0.0001" ixz="0.0" iyy="0.0011" iyz="0.0" izz="0.0006"/></inertial></link>
+  <link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0.2"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="3"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.02 0.0 0.25" rpy="1.5707963267948966 0 0.1"/><axis xyz="0 0.6 0.8"/><limit lower="-2" upper="2" effort="50" velocity="3"/></joint>
+  <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.3 0.0 0.0" rpy="0 0.3 0"/><axis xyz="1 0 0"/><limit lower="-0.1" upper="0.2" effort="50" velocity="1"/></joint>
+  <joint name="j3b" type="fixed"><parent link="l3"/><child link="l3b"/><origin xyz="0.1 0.05 0.0" rpy="0.4 0 0"/></joint>
+  <joint name="j4" type="revolute"><parent link="l3"/><child link="l4"/>
+    <origin xyz="0.05 0.1 0.02" rpy="0 -0.4 0.9"/><axis xyz="-1 0 0"/><limit lower="-3" upper="3" effort="10" velocity="3"/></joint>
+  <joint name="jt" type="fixed"><parent link="l4"/><child link="tool"/><origin xyz="0 0 0.1" rpy="0 0 0"/></joint>
+</robot>
+"""
 
 
 def planar3r():

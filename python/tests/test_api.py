@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import armkit
-from conftest import ERD_ROBOTS
+from conftest import ERD_ROBOTS, skip_or_fail
 
 TWO_LINKS = """
   <robot name="two">
@@ -34,7 +34,7 @@ def test_from_urdf_text_and_path(tmp_path):
 def test_from_urdf_chain():
     path = pathlib.Path(ERD_ROBOTS) / "panda_description" / "urdf" / "panda.urdf"
     if not path.exists():
-        pytest.skip("example-robot-data not installed")
+        skip_or_fail("example-robot-data not installed")
     full = armkit.Robot.from_urdf(path)
     arm = armkit.Robot.from_urdf(path, tip="panda_hand_tcp")
     assert full.nq == 8 and arm.nq == 7 and arm.end_effector == "panda_hand_tcp"

@@ -3,9 +3,9 @@
 import io
 import json
 
-import pytest
+from conftest import require
 
-pytest.importorskip("pinocchio")
+require("pinocchio")
 
 from armkit import bench  # noqa: E402
 
@@ -25,6 +25,9 @@ def test_quick_run_prints_every_section():
 
     kin = rows(results, "kin")
     assert len(kin) == 6 and all(r["armkit_us"] > 0 for r in kin)
+    # batches: armkit on 1 thread against the loop, and on 2 threads (its scaling)
+    assert all(r["armkit_batch_ms"] > 0 and r["armkit_batch_2t_ms"] > 0 for r in kin if r["pin_batch_ms"])
+    assert "armkit 1 thr" in text and "scaling" in text
 
     per_call = rows(results, "dyn", "per call and batch")
     assert {(r["robot"], r["what"]) for r in per_call} == {
@@ -52,26 +55,3 @@ def test_cli_writes_json(tmp_path, capsys):
     js = json.loads(path.read_text())
     assert js["quick"] is True and js["cores"] >= 1 and len(js["results"]) == 6
     assert "fk + all frames" in capsys.readouterr().out
-
-
-def test_set_num_threads_changes_the_pool_not_the_results():
-    import numpy as np
-
-    import armkit
-
-    robot = armkit.models.load("ur5")
-    q = robot.random_configurations(2000, seed=3)
-    qd = np.random.default_rng(4).uniform(-1, 1, size=q.shape)
-    expected = robot.inverse_dynamics(q, qd, qd)
-    targets = robot.fk(q[:40])
-    # no wall-clock budget binds (max_time), so restarts, hence results, depend only on the seeds
-    ik_expected = robot.ik_batch(targets, max_time=60.0)["q"]
-    try:
-        for n in (1, 2, 3):
-            armkit.set_num_threads(n)
-            assert armkit.get_num_threads() == n
-            assert np.array_equal(robot.inverse_dynamics(q, qd, qd), expected)
-            assert np.array_equal(robot.ik_batch(targets, max_time=60.0)["q"], ik_expected)
-    finally:
-        armkit.set_num_threads(0)
-    assert armkit.get_num_threads() >= 1

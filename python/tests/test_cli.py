@@ -23,7 +23,6 @@ def test_info_unknown_robot(capsys):
     assert "unknown robot 'no_such_robot'" in capsys.readouterr().err
 
 
-@pytest.mark.skipif("panda" not in armkit.models.names(), reason="the embedded panda has not landed yet")
 def test_python_m_armkit_info_panda():
     r = subprocess.run([sys.executable, "-m", "armkit", "info", "panda"], capture_output=True, text=True,
                        timeout=60)

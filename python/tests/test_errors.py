@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import armkit
-from conftest import URDF_OK, planar3r
+from conftest import planar3r
 
 
 @pytest.fixture
@@ -131,7 +131,6 @@ def test_urdf_file_not_found():
         armkit.Robot.from_urdf(42)
 
 
-@pytest.mark.skipif(not URDF_OK, reason="the URDF parser has not landed in the core yet")
 @pytest.mark.parametrize(
     "xml",
     [
@@ -149,7 +148,6 @@ def test_malformed_urdf(xml):
     assert str(info.value)
 
 
-@pytest.mark.skipif(not URDF_OK, reason="the URDF parser has not landed in the core yet")
 def test_unknown_chain_links():
     xml = ("<robot name='r'><link name='a'/><link name='b'/><joint name='j' type='continuous'>"
            "<parent link='a'/><child link='b'/><axis xyz='0 0 1'/></joint></robot>")

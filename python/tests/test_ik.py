@@ -102,19 +102,63 @@ def test_ik_batch_matches_single(panda):
 def test_ik_analytic_and_ik_all_on_ur5(ur5):
     q = np.array([0.3, -1.1, 1.4, -0.6, 1.2, 0.4])
     target = ur5.fk(q)
-    branches = ur5.ik_analytic(target, copies=False)
+    wrap = lambda a: (a + np.pi) % (2 * np.pi) - np.pi
+    lo, hi = ur5.lower, ur5.upper
+    # default: the distinct branches within limits, as many as ik_all finds (8 on a UR5)
+    branches = ur5.ik_analytic(target)
     assert branches.shape == (8, 6)
     for b in branches:
-        x = ur5.fk(b)
-        assert np.allclose(x, target, atol=1e-9)
-    assert ur5.ik_analytic(target).shape == (8 * 64, 6)
+        np.testing.assert_allclose(ur5.fk(b), target, atol=1e-9)
+        assert np.all(b >= lo) and np.all(b <= hi)
+    for i in range(8):
+        for j in range(i):
+            assert np.abs(wrap(branches[i] - branches[j])).max() > 1e-6  # distinct modulo 2 pi
+    # the former unfiltered spelling: the same branches, wrapped to (-pi, pi]
+    wrapped = ur5.ik_analytic(target, copies=False)
+    assert wrapped.shape == (8, 6)
+    np.testing.assert_allclose(wrap(branches), wrap(wrapped), atol=1e-12)
+    # aliases=True: every in-limit 2 pi alias, each of which wraps onto one default branch
+    aliases = ur5.ik_analytic(target, aliases=True)
+    assert aliases.shape == (8 * 64, 6)  # limits +-2 pi: each joint has 2 aliases
+    np.testing.assert_array_equal(ur5.ik_analytic(target, copies=True), aliases)
+    assert np.all(aliases >= lo) and np.all(aliases <= hi)
+    for a in aliases[::37]:
+        np.testing.assert_allclose(ur5.fk(a), target, atol=1e-9)
+        assert min(np.abs(wrap(a - b)).max() for b in branches) < 1e-9
     all_ = ur5.ik_all(target, attempts=300, rng_seed=1)
-    assert all_.shape == (8, 6)
-    wrap = lambda a: (a + np.pi) % (2 * np.pi) - np.pi
+    assert all_.shape == branches.shape
     for b in branches:
         assert min(np.abs(wrap(s - b)).max() for s in all_) < 1e-3
     with pytest.raises(armkit.ArmkitError):
         armkit.models.load("panda").ik_analytic(np.eye(4))
+    with pytest.raises(armkit.ShapeError):
+        ur5.ik_analytic(np.stack([target, target]))
+
+
+def test_ik_analytic_respects_narrow_limits():
+    # the embedded UR5 with the elbow limited to [0, pi]: of the 8 branches, those with the elbow in
+    # (-pi, 0) (elbow down, mod 2 pi) have no in-limit alias and are dropped; the rest stay, one row each
+    import os
+    import re
+
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "models", "ur5.urdf")
+    with open(path) as f:
+        text = f.read()
+    a = text.index('<joint name="elbow_joint"')
+    b = text.index("</joint>", a)
+    elbow = re.sub(r'lower="[^"]*"', 'lower="0.0"', text[a:b])
+    elbow = re.sub(r'upper="[^"]*"', f'upper="{np.pi}"', elbow)
+    robot = armkit.Robot.from_urdf(text[:a] + elbow + text[b:], tip="tool0")
+    assert robot.lower[2] == 0.0 and robot.upper[2] == np.pi
+    target = robot.fk(np.array([0.3, -1.1, 1.4, -0.6, 1.2, 0.4]))
+    wrapped = robot.ik_analytic(target, copies=False)
+    kept = robot.ik_analytic(target)
+    expect = [w for w in wrapped if 0.0 <= w[2] <= np.pi]
+    assert 0 < len(kept) == len(expect) < len(wrapped)
+    np.testing.assert_allclose(np.sort(kept[:, 2]), np.sort([w[2] for w in expect]), atol=1e-12)
+    assert np.all(kept >= robot.lower) and np.all(kept <= robot.upper)
+    for k in kept:
+        np.testing.assert_allclose(robot.fk(k), target, atol=1e-9)
 
 
 def test_diff_ik_nullspace(panda):

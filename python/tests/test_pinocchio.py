@@ -13,9 +13,9 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from conftest import ERD_ARMS, load_erd
+from conftest import ERD_ARMS, load_erd, require
 
-pin = pytest.importorskip("pinocchio")
+pin = require("pinocchio")
 
 TOL = 1e-10
 PIN_REF = {

@@ -152,7 +152,7 @@ impl Robot {
     }
 
     /// A scalar per item: a Python float unbatched, `(n,)` batched.
-    fn map_scalar<'py, const K: usize, F>(
+    pub(crate) fn map_scalar<'py, const K: usize, F>(
         &self,
         py: Python<'py>,
         xs: [(&Batch<'py>, &str); K],

@@ -7,9 +7,10 @@ use rayon::prelude::*;
 
 use armkit::algo::{self, redundancy, singularity};
 use armkit::ik::{self, analytic::AnalyticIk, IkMode, IkOptions, IkWorkspace};
-use armkit::math::{DMat, Real, Vec6};
+use armkit::math::{DMat, DVec, Real, Vec6};
 use armkit::spatial::{Force, Se3};
 
+use crate::batch::{self, In, Out};
 use crate::convert;
 use crate::errors::{shape_err, value_err, IntoPyResult};
 use crate::robot::{reference_arg, Robot};
@@ -115,12 +116,34 @@ fn matrix_to_py<'py>(py: Python<'py>, m: &DMat) -> Bound<'py, PyArrayDyn<f64>> {
     out
 }
 
-fn vec6_arg(x: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec6> {
-    let b = convert::batch(x, what, &[6])?;
-    if b.batched {
-        return Err(shape_err(format!("{what}: expected shape (6,)")));
+/// One row per distinct branch (wrapped to (-pi, pi]) that the joint limits admit: each joint at the
+/// in-limit `b + 2 pi m` nearest `b` (clamped onto a bound within rounding, as `AnalyticIk::solve` does).
+/// Branches that coincide within 1e-9 rad (at singular configurations) are kept once.
+fn distinct_in_limit_branches(model: &armkit::Model, branches: &[[Real; 6]]) -> Vec<Vec<Real>> {
+    let tau = std::f64::consts::TAU;
+    let mut out: Vec<Vec<Real>> = Vec::new();
+    'branch: for b in branches {
+        let mut row = Vec::with_capacity(6);
+        for (i, &bi) in b.iter().enumerate() {
+            let (lo, hi) = (model.lower[i], model.upper[i]);
+            if !(lo.is_finite() && hi.is_finite()) {
+                row.push(bi);
+                continue;
+            }
+            let best = (-3..=3)
+                .map(|m| bi + tau * m as Real)
+                .filter(|t| *t >= lo - 1e-12 && *t <= hi + 1e-12)
+                .min_by(|a, c| (a - bi).abs().total_cmp(&(c - bi).abs()));
+            match best {
+                Some(t) => row.push(t.clamp(lo, hi)),
+                None => continue 'branch,
+            }
+        }
+        if !out.iter().any(|r| r.iter().zip(&row).all(|(a, c)| (a - c).abs() < 1e-9)) {
+            out.push(row);
+        }
     }
-    Ok(Vec6::from_column_slice(b.as_slice()))
+    out
 }
 
 impl Robot {
@@ -322,31 +345,46 @@ impl Robot {
         Ok(matrix_to_py(py, &m))
     }
 
-    /// ik_analytic(target, frame=None, *, copies=True) -> (k, 6)
+    /// ik_analytic(target, frame=None, *, aliases=False, copies=None) -> (k, 6)
     ///
     /// Closed-form IK for a 6R arm whose geometry is detected from the model: axes 2, 3, 4 parallel (the
-    /// UR family) or a spherical wrist with axes 2, 3 parallel (PUMA, KUKA KR). `copies=True`: every
-    /// solution within limits, with each `+-2 pi` copy the limits admit; `copies=False`: the (up to 8)
-    /// branches wrapped to (-pi, pi], not filtered by limits. Raises ArmkitError for another geometry.
-    #[pyo3(signature = (target, frame=None, *, copies=true))]
+    /// UR family) or a spherical wrist with axes 2, 3 parallel (PUMA, KUKA KR). Rows are joint vectors
+    /// (rad) whose FK is `target`, a (4, 4) `world_from_frame` transform.
+    /// - default: the distinct closed-form branches (at most 8) that the joint limits admit, one row each:
+    ///   every joint at the `+-2 pi` alias nearest its value wrapped to (-pi, pi] (that value itself when
+    ///   it is within limits), like the 8 rows `ik_all` finds on a UR5;
+    /// - `aliases=True`: every in-limit solution, each branch with all the `+-2 pi` aliases the limits
+    ///   admit (8 branches x 2^6 = 512 rows on a UR5 with +-2 pi limits);
+    /// - `copies=False` (the former spelling): the branches wrapped to (-pi, pi], not filtered by limits;
+    ///   `copies=True` is `aliases=True`.
+    /// Raises ArmkitError for another geometry, ShapeError for a target that is not one (4, 4) transform.
+    #[pyo3(signature = (target, frame=None, *, aliases=false, copies=None))]
     fn ik_analytic<'py>(
         &self,
         py: Python<'py>,
         target: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
-        copies: bool,
+        aliases: bool,
+        copies: Option<bool>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
         let x = target_arg(target)?;
         let solver = AnalyticIk::new(self.model(), f).py()?;
-        let sols: Vec<Vec<Real>> =
-            if copies { solver.solve(&x).py()? } else { solver.branches(&x).iter().map(|b| b.to_vec()).collect() };
+        let sols: Vec<Vec<Real>> = match (aliases, copies) {
+            (true, _) | (false, Some(true)) => solver.solve(&x).py()?,
+            (false, Some(false)) => solver.branches(&x).iter().map(|b| b.to_vec()).collect(),
+            (false, None) => {
+                // validates the target like `solve` does, then one in-limit row per distinct branch
+                solver.solve(&x).py()?;
+                distinct_in_limit_branches(self.model(), &solver.branches(&x))
+            }
+        };
         let m = DMat::from_fn(sols.len(), 6, |r, c| sols[r][c]);
         Ok(matrix_to_py(py, &m))
     }
 
     /// diff_ik(q, v, frame=None, reference="world", *, damping=0.0, weights=None, nullspace=None,
-    ///         gain=1.0, q_ref=None, qd0=None) -> (nq,)
+    ///         gain=1.0, q_ref=None, qd0=None) -> (nq,) or (n, nq)
     ///
     /// `qd = J# v + (I - J+ J) qd0`: the joint velocity for the frame twist `v` (6,) `[linear; angular]`
     /// in `reference`, with the damped (`damping` = lambda) pseudo-inverse weighted by the joint weights
@@ -357,6 +395,10 @@ impl Robot {
     /// - `"joint_limits"`: `qd0 = -gain grad H_lim(q)`, away from the limits (Liégeois' measure);
     /// - `"manipulability"`: `qd0 = +gain grad w(q)`, Yoshikawa's manipulability of the frame.
     /// `qd0=` is accepted as a synonym of an array `nullspace`.
+    ///
+    /// Batch axis: `q`, `v`, `weights`, an array `nullspace` and `q_ref` each take a leading axis of `n`
+    /// items (or none: broadcast); the result is then `(n, nq)`, each row equal to the single call, computed
+    /// on all cores with the GIL released.
     #[pyo3(signature = (q, v, frame=None, reference="world", *, damping=0.0, weights=None, nullspace=None,
                         gain=1.0, q_ref=None, qd0=None))]
     #[allow(clippy::too_many_arguments)]
@@ -376,9 +418,9 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
-        let q = self.single_q(q, "q")?;
-        let v = vec6_arg(v, "v")?;
-        let w = weights.map(|w| self.single_q(w, "weights")).transpose()?;
+        let q = self.joint_input(q, "q")?;
+        let v = convert::batch(v, "v", &[6])?;
+        let w = weights.map(|w| self.joint_input(w, "weights")).transpose()?;
         if !gain.is_finite() {
             return Err(value_err("gain must be finite"));
         }
@@ -389,67 +431,88 @@ impl Robot {
             (None, None) => None,
         };
         let model = self.model();
-        let z: Option<Vec<Real>> = match task {
-            None => None,
+        let nq = model.nq;
+        let (kind, z) = match task {
+            None => (Secondary::None, None),
             Some(t) => match t.extract::<String>() {
-                Ok(name) => Some(match name.as_str() {
-                    "posture" => {
-                        let target =
-                            match q_ref {
-                                Some(x) => self.single_q(x, "q_ref")?,
-                                None => (0..model.nq)
-                                    .map(|k| {
-                                        if model.is_bounded(k) {
-                                            0.5 * (model.lower[k] + model.upper[k])
-                                        } else {
-                                            0.0
-                                        }
-                                    })
-                                    .collect(),
-                            };
-                        redundancy::posture_gradient(&q, &target).iter().map(|g| -gain * g).collect()
-                    }
-                    "joint_limits" => redundancy::joint_limit_gradient(model, &q).iter().map(|g| -gain * g).collect(),
-                    "manipulability" => self
-                        .with_data(|d| redundancy::manipulability_gradient(model, d, &q, f, None))
-                        .iter()
-                        .map(|g| gain * g)
-                        .collect(),
+                Ok(name) => match name.as_str() {
+                    "posture" => (Secondary::Posture, None),
+                    "joint_limits" => (Secondary::JointLimits, None),
+                    "manipulability" => (Secondary::Manipulability, None),
                     other => {
                         return Err(value_err(format!(
                         "nullspace '{other}': expected 'posture', 'joint_limits', 'manipulability' or an array (nq,)"
                     )))
                     }
-                }),
-                Err(_) => Some(self.single_q(t, "nullspace")?),
+                },
+                Err(_) => (Secondary::Array, Some(self.joint_input(t, "nullspace")?)),
             },
         };
-        let qd = self
-            .with_data(|d| redundancy::diff_ik(model, d, &q, &v, f, r, damping, w.as_deref(), z.as_deref()))
-            .py()?;
-        Ok(convert::vector_to_py(py, qd.as_slice()))
+        let q_ref = match (kind, q_ref) {
+            (Secondary::Posture, Some(x)) => Some(self.joint_input(x, "q_ref")?),
+            _ => None,
+        };
+        let mid: Vec<Real> =
+            (0..nq).map(|k| if model.is_bounded(k) { 0.5 * (model.lower[k] + model.upper[k]) } else { 0.0 }).collect();
+        let mut named: Vec<(&convert::Batch<'py>, &str)> = vec![(&q, "q"), (&v, "v")];
+        for (b, what) in [(&w, "weights"), (&z, "nullspace"), (&q_ref, "q_ref")] {
+            if let Some(b) = b {
+                named.push((b, what));
+            }
+        }
+        let (n, batched) = convert::common_batch(&named)?;
+        let none: [f64; 0] = [];
+        let ins = [
+            In::of(&q),
+            In::of(&v),
+            w.as_ref().map(In::of).unwrap_or(In::broadcast(&none)),
+            z.as_ref().map(In::of).unwrap_or(In::broadcast(&none)),
+            q_ref.as_ref().map(In::of).unwrap_or(In::broadcast(&mid)),
+        ];
+        let out = convert::output(py, batched.then_some(n), &[nq]);
+        {
+            // SAFETY: `out` is fresh and not yet visible to Python.
+            let buf = unsafe { convert::output_slice(&out) };
+            batch::run(py, self, n, ins, [Out::of(buf, nq)], batch::CHEAP, |m, d, [q, v, w, z, q_ref], [o]| {
+                let v = Vec6::from_column_slice(v);
+                let qd0: Option<DVec> = match kind {
+                    Secondary::None => None,
+                    Secondary::Array => Some(DVec::from_column_slice(z)),
+                    Secondary::Posture => Some(-gain * redundancy::posture_gradient(q, q_ref)),
+                    Secondary::JointLimits => Some(-gain * redundancy::joint_limit_gradient(m, q)),
+                    Secondary::Manipulability => Some(gain * redundancy::manipulability_gradient(m, d, q, f, None)),
+                };
+                let w = (!w.is_empty()).then_some(w);
+                let qd = redundancy::diff_ik(m, d, q, &v, f, r, damping, w, qd0.as_ref().map(|x| x.as_slice()))?;
+                o.copy_from_slice(qd.as_slice());
+                Ok(())
+            })?;
+        }
+        Ok(out)
     }
 
-    /// condition_number(q, frame=None, reference="world") -> float
+    /// condition_number(q, frame=None, reference="world") -> float or (n,)
     ///
-    /// `sigma_max / sigma_min` of the frame Jacobian (inf at a singularity).
+    /// `sigma_max / sigma_min` of the frame Jacobian (inf at a singularity). `q` (nq,) or (n, nq).
     #[pyo3(signature = (q, frame=None, reference="world"))]
-    fn condition_number(
+    fn condition_number<'py>(
         &self,
-        q: &Bound<'_, PyAny>,
-        frame: Option<&Bound<'_, PyAny>>,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
         reference: &str,
-    ) -> PyResult<f64> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
-        let q = self.single_q(q, "q")?;
-        Ok(self.with_data(|d| singularity::condition_number(self.model(), d, &q, f, r)))
+        let q = self.joint_input(q, "q")?;
+        self.map_scalar(py, [(&q, "q")], |m, d, [q]| singularity::condition_number(m, d, q, f, r))
     }
 
-    /// null_space(q, frame=None, tol=1e-6) -> (nq, k)
+    /// null_space(q, frame=None, tol=1e-6) -> (nq, k), or a list of n such arrays
     ///
     /// An orthonormal basis of the null space of the world-reference frame Jacobian: joint motions
-    /// `qd` with `|J qd| <= tol |qd|` (k = nq - rank J).
+    /// `qd` with `|J qd| <= tol |qd|` (k = nq - rank J). Batch axis: `q` (n, nq) gives a list of n arrays
+    /// (a list, not one array, because k varies with q), computed on all cores with the GIL released.
     #[pyo3(signature = (q, frame=None, tol=1e-6))]
     fn null_space<'py>(
         &self,
@@ -457,17 +520,24 @@ impl Robot {
         q: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
         tol: f64,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let f = self.frame_arg(frame)?;
-        let q = self.single_q(q, "q")?;
-        let n = self.with_data(|d| singularity::null_space(self.model(), d, &q, f, tol));
-        Ok(matrix_to_py(py, &n))
+        let q = self.joint_input(q, "q")?;
+        let nq = self.model().nq;
+        let (basis, k) = self.variable_columns(py, &q, nq, |m, d, q| singularity::null_space(m, d, q, f, tol))?;
+        let mats: Vec<_> = (0..q.n).map(|i| columns_to_py(py, &basis[i * nq * nq..], nq, k[i] as usize)).collect();
+        if q.batched {
+            Ok(pyo3::types::PyList::new(py, mats)?.into_any())
+        } else {
+            Ok(mats.into_iter().next().expect("one item").into_any())
+        }
     }
 
     /// velocity_ellipsoid(q, frame=None, reference="world") -> (axes (6, 6), lengths (6,))
     ///
     /// The velocity manipulability ellipsoid `{J qd : |qd| <= 1}`: principal axes as unit columns and
-    /// their semi-axis lengths (the singular values of J, 0 along lost directions).
+    /// their semi-axis lengths (the singular values of J, 0 along lost directions). `q` (n, nq) gives
+    /// `(axes (n, 6, 6), lengths (n, 6))`.
     #[pyo3(signature = (q, frame=None, reference="world"))]
     fn velocity_ellipsoid<'py>(
         &self,
@@ -482,7 +552,8 @@ impl Robot {
     /// force_ellipsoid(q, frame=None, reference="world") -> (axes (6, 6), lengths (6,))
     ///
     /// The force manipulability ellipsoid `{F : |J^T F| <= 1}`: the same axes as the velocity ellipsoid,
-    /// lengths `1 / sigma` (inf along a lost direction, where a wrench needs no joint torque).
+    /// lengths `1 / sigma` (inf along a lost direction, where a wrench needs no joint torque). `q` (n, nq)
+    /// gives `(axes (n, 6, 6), lengths (n, 6))`.
     #[pyo3(signature = (q, frame=None, reference="world"))]
     fn force_ellipsoid<'py>(
         &self,
@@ -494,7 +565,7 @@ impl Robot {
         self.ellipsoid(py, q, frame, reference, true)
     }
 
-    /// singular_values(q, frame=None, reference="world") -> (min(6, nq),)
+    /// singular_values(q, frame=None, reference="world") -> (min(6, nq),) or (n, min(6, nq))
     ///
     /// Singular values of the 6 x nq frame Jacobian, in decreasing order (rows mix m/s and rad/s).
     #[pyo3(signature = (q, frame=None, reference="world"))]
@@ -507,25 +578,35 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
-        let q = self.single_q(q, "q")?;
-        let s = self.with_data(|d| singularity::singular_values(self.model(), d, &q, f, r));
-        Ok(convert::vector_to_py(py, s.as_slice()))
+        let q = self.joint_input(q, "q")?;
+        let k = self.model().nq.min(6);
+        self.map(py, [(&q, "q")], &[k], batch::CHEAP, |m, d, [q], o| {
+            o.copy_from_slice(singularity::singular_values(m, d, q, f, r).as_slice());
+            Ok(())
+        })
     }
 
-    /// manipulability(q, frame=None) -> float
+    /// manipulability(q, frame=None) -> float or (n,)
     ///
-    /// Yoshikawa's manipulability `sqrt(det(J J^T))` of the frame Jacobian.
+    /// Yoshikawa's manipulability `sqrt(det(J J^T))` of the frame Jacobian. `q` (nq,) or (n, nq).
     #[pyo3(signature = (q, frame=None))]
-    fn manipulability(&self, q: &Bound<'_, PyAny>, frame: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
+    fn manipulability<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let f = self.frame_arg(frame)?;
-        let q = self.single_q(q, "q")?;
-        Ok(self.with_data(|d| singularity::manipulability(self.model(), d, &q, f)))
+        let q = self.joint_input(q, "q")?;
+        self.map_scalar(py, [(&q, "q")], |m, d, [q]| singularity::manipulability(m, d, q, f))
     }
 
-    /// singular_directions(q, frame=None, reference="world", tol=1e-6) -> (task (6, k), joint (nq, l))
+    /// singular_directions(q, frame=None, reference="world", tol=1e-6) -> (task (6, k), joint (nq, l)),
+    /// or a list of n such pairs
     ///
     /// Lost task directions (unit columns `u` with `|J^T u| <= tol`) and null-space joint motions (unit
-    /// columns `v` with `|J v| <= tol`).
+    /// columns `v` with `|J v| <= tol`). Batch axis: `q` (n, nq) gives a list of n pairs (k and l vary
+    /// with q), computed on all cores with the GIL released.
     #[pyo3(signature = (q, frame=None, reference="world", tol=1e-6))]
     fn singular_directions<'py>(
         &self,
@@ -534,28 +615,76 @@ impl Robot {
         frame: Option<&Bound<'py, PyAny>>,
         reference: &str,
         tol: f64,
-    ) -> PyResult<ArrayPair<'py>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
-        let q = self.single_q(q, "q")?;
-        let d = self.with_data(|d| singularity::singular_directions(self.model(), d, &q, f, r, tol));
-        Ok((matrix_to_py(py, &d.task), matrix_to_py(py, &d.joint)))
+        let q = self.joint_input(q, "q")?;
+        let nq = self.model().nq;
+        let (n, ts, js) = (q.n, 36, nq * nq);
+        let mut task = vec![0.0; n * ts];
+        let mut joint = vec![0.0; n * js];
+        let mut counts = vec![0.0; n * 2];
+        batch::run(
+            py,
+            self,
+            n,
+            [In::of(&q)],
+            [Out::of(&mut task, ts), Out::of(&mut joint, js), Out::of(&mut counts, 2)],
+            batch::CHEAP,
+            |m, d, [q], [t, j, c]| {
+                let s = singularity::singular_directions(m, d, q, f, r, tol);
+                write_columns(&s.task, t);
+                write_columns(&s.joint, j);
+                c[0] = s.task.ncols() as f64;
+                c[1] = s.joint.ncols() as f64;
+                Ok(())
+            },
+        )?;
+        let pairs: Vec<_> = (0..n)
+            .map(|i| {
+                let t = columns_to_py(py, &task[i * ts..], 6, counts[2 * i] as usize);
+                let j = columns_to_py(py, &joint[i * js..], nq, counts[2 * i + 1] as usize);
+                (t, j)
+            })
+            .collect();
+        if q.batched {
+            Ok(pyo3::types::PyList::new(py, pairs)?.into_any())
+        } else {
+            Ok(pairs.into_iter().next().expect("one item").into_pyobject(py)?.into_any())
+        }
     }
 
-    /// is_singular(q, frame=None, tol=1e-6) -> bool
+    /// is_singular(q, frame=None, tol=1e-6) -> bool, or (n,) bool
     ///
     /// True when the frame Jacobian has a singular value below `tol` (rank < min(6, nq)).
     #[pyo3(signature = (q, frame=None, tol=1e-6))]
-    fn is_singular(&self, q: &Bound<'_, PyAny>, frame: Option<&Bound<'_, PyAny>>, tol: f64) -> PyResult<bool> {
+    fn is_singular<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&Bound<'py, PyAny>>,
+        tol: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let f = self.frame_arg(frame)?;
-        let q = self.single_q(q, "q")?;
-        Ok(self.with_data(|d| singularity::is_singular(self.model(), d, &q, f, tol)))
+        let q = self.joint_input(q, "q")?;
+        let out = self.map(py, [(&q, "q")], &[], batch::CHEAP, |m, d, [q], o| {
+            o[0] = if singularity::is_singular(m, d, q, f, tol) { 1.0 } else { 0.0 };
+            Ok(())
+        })?;
+        if q.batched {
+            out.call_method1("astype", ("bool",))
+        } else {
+            // SAFETY: `out` is ours and holds one scalar.
+            let v = unsafe { convert::output_slice(&out) }[0];
+            Ok(pyo3::types::PyBool::new(py, v != 0.0).to_owned().into_any())
+        }
     }
 
-    /// joint_torques_from_wrench(q, wrench, frame=None, reference="world") -> (nq,)
+    /// joint_torques_from_wrench(q, wrench, frame=None, reference="world") -> (nq,) or (n, nq)
     ///
     /// `tau = J^T F` for the wrench `F = [f; n]` (6,) applied at `frame`, expressed like the Jacobian's
-    /// twists in `reference` ("world": force and moment about the frame origin in world axes).
+    /// twists in `reference` ("world": force and moment about the frame origin in world axes). `q` (n, nq)
+    /// and/or `wrench` (n, 6) give `(n, nq)` (the other one broadcast).
     #[pyo3(signature = (q, wrench, frame=None, reference="world"))]
     fn joint_torques_from_wrench<'py>(
         &self,
@@ -567,15 +696,70 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
-        let q = self.single_q(q, "q")?;
-        let w = Force::from_vec(&vec6_arg(wrench, "wrench")?);
-        let tau = self.with_data(|d| algo::joint_torques_from_wrench(self.model(), d, &q, &w, f, r)).py()?;
-        Ok(convert::vector_to_py(py, &tau))
+        let q = self.joint_input(q, "q")?;
+        let w = convert::batch(wrench, "wrench", &[6])?;
+        let nq = self.model().nq;
+        self.map(py, [(&q, "q"), (&w, "wrench")], &[nq], batch::CHEAP, |m, d, [q, w], o| {
+            let w = Force::from_vec(&Vec6::from_column_slice(w));
+            algo::joint_torques_from_wrench_into(m, d, q, &w, f, r, o)
+        })
     }
 }
 
+/// The secondary task of `diff_ik`.
+#[derive(Clone, Copy)]
+enum Secondary {
+    None,
+    Array,
+    Posture,
+    JointLimits,
+    Manipulability,
+}
+
+/// Writes the columns of `m` one after the other (column-major) into `out`.
+fn write_columns(m: &DMat, out: &mut [f64]) {
+    out[..m.len()].copy_from_slice(m.as_slice());
+}
+
+/// The `rows x cols` matrix stored column-major at the start of `buf`, as a new (rows, cols) array.
+fn columns_to_py<'py>(py: Python<'py>, buf: &[f64], rows: usize, cols: usize) -> Bound<'py, PyArrayDyn<f64>> {
+    matrix_to_py(py, &DMat::from_column_slice(rows, cols, &buf[..rows * cols]))
+}
+
 impl Robot {
-    /// The velocity (`force = false`) or force manipulability ellipsoid of a frame's Jacobian.
+    /// Per item of `q`, a matrix of `rows` rows and at most `rows` columns (`f`'s result): the buffers
+    /// (column-major, `rows * rows` scalars per item) and each item's column count.
+    fn variable_columns<F>(
+        &self,
+        py: Python<'_>,
+        q: &convert::Batch<'_>,
+        rows: usize,
+        f: F,
+    ) -> PyResult<(Vec<f64>, Vec<f64>)>
+    where
+        F: Fn(&armkit::Model, &mut armkit::Data, &[f64]) -> DMat + Sync,
+    {
+        let n = q.n;
+        let mut buf = vec![0.0; n * rows * rows];
+        let mut cols = vec![0.0; n];
+        batch::run(
+            py,
+            self,
+            n,
+            [In::of(q)],
+            [Out::of(&mut buf, rows * rows), Out::of(&mut cols, 1)],
+            batch::CHEAP,
+            |m, d, [q], [b, c]| {
+                let x = f(m, d, q);
+                write_columns(&x, b);
+                c[0] = x.ncols() as f64;
+                Ok(())
+            },
+        )?;
+        Ok((buf, cols))
+    }
+
+    /// The velocity (`force = false`) or force manipulability ellipsoid of a frame's Jacobian, per item of `q`.
     fn ellipsoid<'py>(
         &self,
         py: Python<'py>,
@@ -586,9 +770,37 @@ impl Robot {
     ) -> PyResult<ArrayPair<'py>> {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
-        let q = self.single_q(q, "q")?;
-        let j = self.with_data(|d| singularity::task_jacobian(self.model(), d, &q, f, r, None));
-        let e = if force { singularity::force_ellipsoid_of(&j) } else { singularity::velocity_ellipsoid_of(&j) };
-        Ok((matrix_to_py(py, &e.axes), convert::vector_to_py(py, e.lengths.as_slice())))
+        let q = self.joint_input(q, "q")?;
+        let lead = q.lead();
+        let axes = convert::output(py, lead, &[6, 6]);
+        let lengths = convert::output(py, lead, &[6]);
+        {
+            // SAFETY: both arrays are fresh and not yet visible to Python.
+            let (a, l) = unsafe { (convert::output_slice(&axes), convert::output_slice(&lengths)) };
+            batch::run(
+                py,
+                self,
+                q.n,
+                [In::of(&q)],
+                [Out::of(a, 36), Out::of(l, 6)],
+                batch::CHEAP,
+                |m, d, [q], [a, l]| {
+                    let j = singularity::task_jacobian(m, d, q, f, r, None);
+                    let e = if force {
+                        singularity::force_ellipsoid_of(&j)
+                    } else {
+                        singularity::velocity_ellipsoid_of(&j)
+                    };
+                    for row in 0..6 {
+                        for col in 0..6 {
+                            a[row * 6 + col] = e.axes[(row, col)];
+                        }
+                    }
+                    l.copy_from_slice(e.lengths.as_slice());
+                    Ok(())
+                },
+            )?;
+        }
+        Ok((axes, lengths))
     }
 }

@@ -1,6 +1,7 @@
 //! Inverse kinematics: the numerical solver (convergence, limits, modes, errors, determinism, no
 //! allocation), `solve_all`, and the closed forms checked against FK and against the numerical solver.
 
+mod ci;
 mod ik_common;
 
 use armkit::algo;
@@ -347,8 +348,7 @@ fn analytic_on_embedded_and_example_robot_data_ur_urdfs() {
     let ur5 = armkit::models::load("ur5").unwrap();
     check_analytic(&ur5, Geometry::ThreeParallel, 200, true);
     let Some(dir) = erd_robots() else {
-        eprintln!("example-robot-data not installed: URDF part skipped");
-        return;
+        return ci::missing("example-robot-data not installed: URDF part");
     };
     for name in ["ur3_robot", "ur5_robot", "ur10_robot"] {
         let text = std::fs::read_to_string(dir.join(format!("ur_description/urdf/{name}.urdf"))).unwrap();

@@ -3,8 +3,8 @@
 //! Oracles: the published end-effector positions of the embedded robots (models/README.md), a hand
 //! computation of merged inertias, and Pinocchio (`pin` from PyPI, run through `python3`) for the
 //! forward kinematics of every frame of the embedded models and of example-robot-data's URDFs. Tests
-//! that need Python, Pinocchio or example-robot-data print a message and return when they are missing.
-//! `ARMKIT_ERD_DIR` overrides the example-robot-data `robots/` directory.
+//! that need Python, Pinocchio or example-robot-data print a message and return when they are missing,
+//! and fail when `CI` is set (`ci::missing`). `ARMKIT_ERD_DIR` overrides the example-robot-data `robots/` directory.
 
 use std::collections::{HashMap, HashSet};
 use std::io::Write;
@@ -20,6 +20,8 @@ use armkit::spatial::Se3;
 use armkit::{algo, models, Data, Error, Model};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+
+mod ci;
 
 // ---------------------------------------------------------------------------------------------------
 // Helpers
@@ -46,7 +48,7 @@ fn erd_dir() -> Option<&'static Path> {
 fn erd_file(rel: &str) -> Option<PathBuf> {
     let path = erd_dir().map(|d| d.join(rel)).filter(|p| p.is_file());
     if path.is_none() {
-        eprintln!("skipped: example-robot-data file {rel} not found (set ARMKIT_ERD_DIR)");
+        ci::missing(&format!("example-robot-data file {rel} not found (set ARMKIT_ERD_DIR)"));
     }
     path
 }
@@ -123,13 +125,16 @@ for block in blocks[1:]:
             print(frame.name, " ".join(repr(float(x)) for x in vals))
     print("---")
 "#;
-    let mut child = Command::new("python3")
+    let child = Command::new("python3")
         .args(["-c", SCRIPT])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
-        .spawn()
-        .ok()?;
+        .spawn();
+    let Ok(mut child) = child else {
+        ci::missing("python3 not found: Pinocchio comparison");
+        return None;
+    };
     let mut input = format!("{}\n", path.display());
     for config in configurations {
         input.push_str("---\n");
@@ -140,7 +145,7 @@ for block in blocks[1:]:
     child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
     let out = child.wait_with_output().unwrap();
     if out.status.code() == Some(3) {
-        eprintln!("skipped: Pinocchio (pin) is not installed");
+        ci::missing("Pinocchio (pin) is not installed");
         return None;
     }
     assert!(out.status.success(), "pinocchio script failed: {}", String::from_utf8_lossy(&out.stderr));
@@ -609,10 +614,11 @@ fn pinocchio_mass_and_com(path: &Path, mass: Real, com_world: Vec3) {
          print(pin.computeTotalMass(m), *c)",
         path.display().to_string()
     );
-    let Ok(out) = Command::new("python3").args(["-c", &script]).output() else { return };
+    let Ok(out) = Command::new("python3").args(["-c", &script]).output() else {
+        return ci::missing("python3 not found: Pinocchio comparison");
+    };
     if !out.status.success() {
-        eprintln!("skipped: Pinocchio comparison ({})", String::from_utf8_lossy(&out.stderr));
-        return;
+        return ci::missing(&format!("Pinocchio comparison ({})", String::from_utf8_lossy(&out.stderr)));
     }
     let v: Vec<Real> = String::from_utf8(out.stdout).unwrap().split_whitespace().map(|s| s.parse().unwrap()).collect();
     assert!((v[0] - mass).abs() < 1e-12);
@@ -967,7 +973,7 @@ fn long_attribute_values_are_clipped_in_messages() {
 
 #[test]
 fn every_erd_urdf_loads_or_gives_a_typed_error() {
-    let Some(dir) = erd_dir() else { return eprintln!("skipped: example-robot-data not found") };
+    let Some(dir) = erd_dir() else { return ci::missing("example-robot-data not found") };
     let mut files = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
