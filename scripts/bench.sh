@@ -1,13 +1,19 @@
 #!/usr/bin/env bash
-# The side-by-side comparison behind README.md's tables (run it on a quiet machine; nothing here is a test):
+# The side-by-side comparison behind README.md's "Measured speed" tables (nothing here is a test). Each
+# benchmark runs RUNS times (default 3), the libraries alternating within each run, with the load average
+# logged before each step; scripts/bench_tables.py then prints the medians as the README's tables.
 #   1. armkit natively (crates/armkit/benches/native.rs, the protocol of bench_pin.cpp) on
 #      example-robot-data's panda.urdf (fingers locked: tip panda_hand_tcp) and ur5_robot.urdf;
-#   2. Pinocchio natively (-O3 -march=native) with ../shared/bench/pinocchio-native/run.sh, when present;
-#   3. python -m armkit.bench all: per call from Python, batches of 10,000, IK, with the native columns
-#      read from bench-results/*.json.
+#   2. Pinocchio natively (-O3 -march=native) with ../shared/bench/pinocchio-native/run.sh, when present
+#      (its FK row places the BODY frames only, one per link like armkit's; ABA is its faster convention);
+#   3. python -m armkit.bench all: per call from Python, batches of 10,000 (armkit on 1 thread against
+#      Pinocchio's 1-thread loop, then armkit's 2-thread scaling), IK.
 # Needs: pip install .[bench] cmeel-eigen (Pinocchio's headers for step 2).
+#   RUNS=3 bash scripts/bench.sh            # results in bench-results/run-K/, the log in bench-results/log.txt
+#   python3 scripts/bench_tables.py bench-results
 set -euo pipefail
 cd "$(dirname "$0")/.."
+runs=${RUNS:-3}
 mkdir -p bench-results
 robots=$(python3 -c '
 import os, sys
@@ -20,16 +26,29 @@ for p in sys.path:
 [ -n "$robots" ] || { echo "example-robot-data not found: pip install .[bench]" >&2; exit 1; }
 panda=$robots/panda_description/urdf/panda.urdf
 ur5=$robots/ur_description/urdf/ur5_robot.urdf
-uptime
-cargo bench -q -p armkit --bench native -- "$panda" panda_hand_tcp "$PWD/bench-results/armkit-native-panda.json"
-cargo bench -q -p armkit --bench native -- "$ur5" tool0 "$PWD/bench-results/armkit-native-ur5.json"
 pinbench=../shared/bench/pinocchio-native/run.sh
-if [ -f "$pinbench" ]; then
-  export WORK=${WORK:-$PWD/bench-results/pinocchio-build}
-  mkdir -p "$WORK"
-  OUT=bench-results/pinocchio-native-panda.json bash "$pinbench" "$panda" panda_hand_tcp panda_finger_joint1 panda_finger_joint2
-  OUT=bench-results/pinocchio-native-ur5.json bash "$pinbench" "$ur5" tool0
-fi
-uptime
-python3 -m armkit.bench all --json bench-results/bench.json
-uptime
+log=bench-results/log.txt
+export WORK=${WORK:-$PWD/bench-results/pinocchio-build}
+mkdir -p "$WORK"
+note() { echo "$(date -u +%H:%M:%S) $1 | $(uptime | sed 's/.*load average/load average/')" | tee -a "$log"; }
+cargo bench -q -p armkit --bench native --no-run
+for k in $(seq 1 "$runs"); do
+  out=$PWD/bench-results/run-$k
+  mkdir -p "$out"
+  for robot in panda ur5; do
+    if [ "$robot" = panda ]; then urdf=$panda; tip=panda_hand_tcp; lock="panda_finger_joint1 panda_finger_joint2"
+    else urdf=$ur5; tip=tool0; lock=""; fi
+    note "run $k: armkit native $robot"
+    cargo bench -q -p armkit --bench native -- "$urdf" "$tip" "$out/armkit-native-$robot.json"
+    if [ -f "$pinbench" ]; then
+      note "run $k: pinocchio native $robot"
+      # shellcheck disable=SC2086
+      OUT=$out/pinocchio-native-$robot.json bash "$pinbench" "$urdf" "$tip" $lock
+    fi
+  done
+  note "run $k: python -m armkit.bench all"
+  ARMKIT_NATIVE_JSON="$out/armkit-native*.json" PINOCCHIO_NATIVE_JSON="$out/pinocchio-native*.json" \
+    python3 -m armkit.bench all --json "$out/bench.json" | tee "$out/bench.txt"
+done
+note "done"
+python3 scripts/bench_tables.py bench-results

@@ -131,29 +131,92 @@ def test_urdf_file_not_found():
         armkit.Robot.from_urdf(42)
 
 
+LIMIT = "<limit lower='0' upper='1' effort='1' velocity='1'/>"
+AB = "<robot name='r'><link name='a'/><link name='b'/>"
+
+
 @pytest.mark.parametrize(
-    "xml",
+    "xml, cls, names",
     [
-        "<robot name='r'><link name='a'>",  # not well-formed
-        "<robot name='r'><link name='a'/><joint name='j' type='revolute'><parent link='a'/>"
-        "<child link='missing'/></joint></robot>",  # unknown link
-        "<robot name='r'><link name='a'/><link name='b'/><joint name='j' type='hinge'><parent link='a'/>"
-        "<child link='b'/></joint></robot>",  # unknown joint type
-        "<notarobot/>",
+        ("<robot name='r'><link name='a'>", armkit.UrdfError, ["malformed XML"]),
+        ("<notarobot/>", armkit.UrdfError, ["root element", "<notarobot>"]),
+        ("<robot name='r'><link name='a'/><joint name='j' type='revolute'><parent link='a'/>"
+         f"<child link='missing'/><axis xyz='0 0 1'/>{LIMIT}</joint></robot>",
+         armkit.UrdfError, ["joint 'j' <child link>", "'missing'"]),
+        (AB + f"<joint name='j' type='revolute'><parent link='ghost'/><child link='b'/>{LIMIT}</joint></robot>",
+         armkit.UrdfError, ["joint 'j' <parent link>", "'ghost'"]),
+        (AB + "<joint name='j' type='hinge'><parent link='a'/><child link='b'/></joint></robot>",
+         armkit.UrdfError, ["joint 'j'", "'hinge'"]),
+        (AB + "<joint name='j' type='revolute'><parent link='a'/><child link='b'/></joint></robot>",
+         armkit.UrdfError, ["joint 'j'", "<limit>"]),
+        ("<robot name='r'><link name='a'/><link name='a'/></robot>", armkit.UrdfError, ["link 'a'", "twice"]),
+        (AB + "<joint name='j' type='revolute'><parent link='a'/><child link='b'/><origin xyz='0 0 abc'/>"
+         f"{LIMIT}</joint></robot>", armkit.UrdfError, ["joint 'j' <origin xyz>", "'0 0 abc'"]),
+        ("<robot name='r'><link name='a'><inertial><mass value='1'/></inertial></link></robot>",
+         armkit.UrdfError, ["link 'a' <inertial>", "<inertia>"]),
+        (AB + f"<joint name='j' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 0'/>{LIMIT}"
+         "</joint></robot>", armkit.ModelError, ["joint 'j'", "axis"]),
+        (AB + "<joint name='j' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>"
+         "<limit lower='2' upper='1' effort='1' velocity='1'/></joint></robot>",
+         armkit.ModelError, ["joint 'j'", "lower = 2 > upper = 1"]),
+        (AB + f"<joint name='j' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>{LIMIT}"
+         "<mimic joint='zz'/></joint></robot>", armkit.ModelError, ["joint 'j'", "'zz'"]),
+        (AB + "<link name='c'/><joint name='j1' type='fixed'><parent link='a'/><child link='c'/></joint>"
+         "<joint name='j2' type='fixed'><parent link='b'/><child link='c'/></joint></robot>",
+         armkit.ModelError, ["link 'c'", "'j1'", "'j2'"]),
+        # every link is a child: no root at all
+        (AB + "<joint name='j1' type='fixed'><parent link='a'/><child link='b'/></joint>"
+         "<joint name='j2' type='fixed'><parent link='b'/><child link='a'/></joint></robot>",
+         armkit.ModelError, ["no root link", "cycle"]),
+        # a root exists (a) but b and c form a cycle beside it: the builder's "lies on a cycle" branch
+        (AB + "<link name='c'/><joint name='j1' type='fixed'><parent link='b'/><child link='c'/></joint>"
+         "<joint name='j2' type='fixed'><parent link='c'/><child link='b'/></joint></robot>",
+         armkit.ModelError, ["link 'b'", "lies on a cycle"]),
     ],
 )
-def test_malformed_urdf(xml):
-    with pytest.raises((armkit.UrdfError, armkit.ModelError)) as info:
+def test_malformed_urdf(xml, cls, names):
+    with pytest.raises(armkit.ArmkitError) as info:
         armkit.Robot.from_urdf(xml)
-    assert str(info.value)
+    # the exact class, not a sibling: UrdfError (the text) vs ModelError (the structure it describes)
+    assert type(info.value) is cls, f"{type(info.value).__name__}: {info.value}"
+    for n in names:
+        assert n in str(info.value), (n, str(info.value))
 
 
 def test_unknown_chain_links():
     xml = ("<robot name='r'><link name='a'/><link name='b'/><joint name='j' type='continuous'>"
            "<parent link='a'/><child link='b'/><axis xyz='0 0 1'/></joint></robot>")
     assert armkit.Robot.from_urdf(xml).nq == 1
-    with pytest.raises(armkit.ArmkitError):
-        armkit.Robot.from_urdf(xml, tip="zzz")
+    for kw in (dict(tip="zzz"), dict(base="zzz")):
+        with pytest.raises(armkit.UnknownNameError, match="unknown link 'zzz'") as info:
+            armkit.Robot.from_urdf(xml, **kw)
+        assert type(info.value) is armkit.UnknownNameError
+    with pytest.raises(armkit.ModelError, match="link 'a'.*not below the base link 'b'") as info:
+        armkit.Robot.from_urdf(xml, base="b", tip="a")
+    assert type(info.value) is armkit.ModelError
+
+
+def test_error_classes_of_robot_calls():
+    robot = armkit.models.load("panda")
+    q = robot.neutral()
+    cases = [
+        (lambda: robot.fk(q, "nope"), armkit.UnknownNameError, "unknown frame 'nope'"),
+        (lambda: robot.jacobian(q[:3]), armkit.ShapeError, "q: expected shape (7,) or (n, 7), got (3,)"),
+        (lambda: robot.diff_ik(q, np.zeros(5)), armkit.ShapeError, "v: expected shape (6,)"),
+        (lambda: robot.joint_torques_from_wrench(q, np.zeros(5)), armkit.ShapeError, "wrench: expected shape (6,)"),
+        (lambda: robot.manipulability(np.full(7, np.nan)), armkit.ShapeError, "non-finite"),
+        (lambda: armkit.models.load("nope"), armkit.UnknownNameError, "unknown robot 'nope'"),
+        (lambda: robot.add_frame("x", "nope", np.eye(4)), armkit.UnknownNameError, "unknown frame 'nope'"),
+        (lambda: robot.add_frame("panda_hand", "panda_link0", np.eye(4)), armkit.ModelError,
+         "frame 'panda_hand'"),
+        (lambda: robot.ik(np.eye(3)), armkit.ShapeError, "target"),
+        (lambda: robot.rnea(q, q, q, f_ext={"ghost": np.zeros(6)}), armkit.UnknownNameError, "'ghost'"),
+    ]
+    for call, cls, text in cases:
+        with pytest.raises(armkit.ArmkitError) as info:
+            call()
+        assert type(info.value) is cls, f"{text}: got {type(info.value).__name__}: {info.value}"
+        assert text in str(info.value), (text, str(info.value))
 
 
 def test_spatial_errors():

@@ -1,5 +1,9 @@
 """Jacobians (all three references), their time derivatives, frame velocities and accelerations, and
-the analytic Jacobian against finite differences of fk, on every robot under test."""
+the analytic Jacobian against finite differences of fk, on every robot under test.
+
+Tolerances are what central differences with h = 1e-6 allow: truncation O(h^2) ~ 1e-12 and rounding
+~ 1e-16 |x| / h ~ 1e-10 per entry, so 1e-9 on J and 1e-8 on Jdot (a difference of Jacobians along qd,
+|qd| ~ 3) and on the Euler-rate rows (amplified by the Euler map away from its singularities)."""
 
 import numpy as np
 import pytest
@@ -29,13 +33,13 @@ def check_robot(robot, nconf=4, seed=0):
             j_fd = fd_jacobian_world(robot, q, frame)
             for ref in REFS:
                 jac = robot.jacobian(q, frame, reference=ref)
-                np.testing.assert_allclose(jac, world_to_reference(j_fd, pose, ref), atol=2e-7,
+                np.testing.assert_allclose(jac, world_to_reference(j_fd, pose, ref), atol=1e-9,
                                            err_msg=f"{robot.name} {frame} {ref}")
                 # Jdot = dJ/dt along qd
                 h = 1e-6
                 jd_fd = (robot.jacobian(q + h * qd, frame, ref) - robot.jacobian(q - h * qd, frame, ref)) / (2 * h)
                 jd = robot.jacobian_dot(q, qd, frame, reference=ref)
-                np.testing.assert_allclose(jd, jd_fd, atol=2e-6, err_msg=f"{robot.name} {frame} {ref} Jdot")
+                np.testing.assert_allclose(jd, jd_fd, atol=1e-8, err_msg=f"{robot.name} {frame} {ref} Jdot")
                 # twist = J qd; acceleration = J qdd + Jdot qd
                 np.testing.assert_allclose(robot.frame_velocity(q, qd, frame, reference=ref), jac @ qd,
                                            atol=1e-12)
@@ -65,7 +69,7 @@ def check_analytic(robot, q, frame):
             tp, tm = robot.fk(q + dq, frame), robot.fk(q - dq, frame)
             fd[:3, k] = (tp[:3, 3] - tm[:3, 3]) / (2 * h)
             fd[3:, k] = unwrap(to_angles(tp[:3, :3]) - to_angles(tm[:3, :3])) / (2 * h)
-        np.testing.assert_allclose(ja, fd, atol=1e-6, err_msg=f"{robot.name} {frame} {euler}")
+        np.testing.assert_allclose(ja, fd, atol=1e-8, err_msg=f"{robot.name} {frame} {euler}")
 
 
 @pytest.mark.parametrize("robot", MODEL_ROBOTS, ids=robot_id)

@@ -41,6 +41,16 @@ def test_ik_reaches_random_targets(panda):
     assert "IkResult(success=True" in repr(r)
 
 
+MODES = [
+    ("pose", {}),
+    ("position", dict(mode="position")),
+    ("orientation", dict(mode="orientation")),
+    ("masked", dict(weights=[1, 1, 1, 1, 1, 0], error_frame="local")),
+    ("weighted", dict(weights=[3.0, 0.5, 1.0, 2.0, 0.2, 1.0])),
+    ("weighted_local", dict(weights=[1.0, 2.0, 0.5, 0.0, 1.0, 1.0], error_frame="local")),
+]
+
+
 def test_ik_modes_and_weights(panda):
     target = panda.fk(panda.random_configurations(1, seed=3)[0])
     r = panda.ik(target, mode="position", max_time=1.0)
@@ -50,6 +60,30 @@ def test_ik_modes_and_weights(panda):
     r = panda.ik(target, weights=[1, 1, 1, 1, 1, 0], error_frame="local", max_time=1.0)
     x = panda.fk(r.q)
     assert r.success and np.allclose(x[:3, 2], target[:3, 2], atol=1e-5)
+
+
+@pytest.mark.parametrize("name, kw", MODES, ids=[m[0] for m in MODES])
+@pytest.mark.parametrize("robot_name", ["panda", "ur5", "iiwa14"])
+def test_ik_stays_within_limits_in_every_mode(robot_name, name, kw):
+    robot = armkit.models.load(robot_name)
+    targets = robot.fk(robot.random_configurations(12, seed=21))
+    # from seeds at and near the limits, and unreachable targets too (the best answer must stay inside)
+    seeds = np.vstack([robot.lower + 1e-9, robot.upper - 1e-9, robot.random_configurations(10, seed=22)])
+    far = np.eye(4)
+    far[:3, 3] = [2.5, -1.0, 0.4]
+    for i, t in enumerate(list(targets) + [far]):
+        r = robot.ik(t, seed=seeds[i % len(seeds)], rng_seed=i, max_time=0.05, **kw)
+        assert within(robot, r.q), (name, i, r.q)
+        if i < len(targets):
+            assert r.success, (name, i)
+        else:
+            assert r.success == (name == "orientation"), (name, r)
+    out = robot.ik_batch(np.concatenate([targets, far[None]]), seeds=seeds[:13] if len(seeds) >= 13 else None,
+                         max_time=0.05, **kw)
+    q = out["q"]
+    assert np.all(q >= robot.lower) and np.all(q <= robot.upper), name
+    # the far target is out of reach in every mode that weighs a position axis
+    assert out["success"][:-1].all() and out["success"][-1] == (name == "orientation")
 
 
 def test_ik_unreachable_and_deterministic(panda):
