@@ -21,8 +21,11 @@ For each case it prints medians of:
 
 Both JSON files use the layout ``{"robots": {ROBOT: {"algos": {ALGO: {"median_us": x}}}}}``.
 
-Sections: ``kin`` (FK, Jacobians), ``dyn`` (inverse/forward dynamics, mass matrix, gravity; then the batch
-of inverse and forward dynamics on 1 and 2 threads against ``pin.rneaInParallel``/``pin.abaInParallel``),
+Sections: ``kin`` (FK, Jacobians; Pinocchio's FK is its one-call ``framesForwardKinematics``, which places
+all of its frames, a frame per joint besides one per link: more work than armkit's link frames, said in the
+printed note), ``dyn`` (inverse/forward dynamics, mass matrix, gravity; Pinocchio's ABA in its faster
+``pin.Convention.WORLD``; then the batch of inverse and forward dynamics on 1 and 2 threads against
+``pin.rneaInParallel``/``pin.abaInParallel``),
 ``ik`` (``robot.ik`` against Pinocchio's textbook CLIK loop and, when ``roboticstoolbox`` is importable,
 the Robotics Toolbox's C++ ``ik_LM``: success rates and times per solve; ``ik_batch`` throughput).
 

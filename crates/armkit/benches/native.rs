@@ -8,7 +8,11 @@
 //! robot's name); the JSON has the layout `python -m armkit.bench` reads:
 //! `{"library": "armkit", "robots": {NAME: {"nq": n, "algos": {ALGO: {"median_us": x, ...}}}}}`, with
 //! Pinocchio's algorithm names (`fk+updateFramePlacements`, `computeFrameJacobian`, `rnea`, `crba`, `aba`,
-//! `computeGeneralizedGravity`).
+//! `computeGeneralizedGravity`), each the same work as bench_pin.cpp's row of that name: FK places every
+//! link frame (armkit keeps one frame per link; bench_pin.cpp's row updates Pinocchio's BODY frames, one
+//! per link, and prints its all-frames call beside it); the Jacobian is the world (LOCAL_WORLD_ALIGNED)
+//! one; CRBA fills the whole symmetric matrix (Pinocchio's C++ fills the upper triangle only, so this row
+//! does slightly more work than Pinocchio's); ABA against the faster of Pinocchio's two conventions.
 
 use std::hint::black_box;
 use std::time::Instant;

@@ -1,11 +1,12 @@
 //! The hot paths allocate nothing once `Data::new` has run: a counting global allocator watches FK,
-//! frame Jacobians, RNEA, CRBA, ABA, gravity, nonlinear effects, the Coriolis matrix, the inverse mass
+//! frame Jacobians in the three references, their time derivatives, frame velocities and accelerations,
+//! analytic (Euler-rate) Jacobians, RNEA, CRBA, ABA, gravity, nonlinear effects, the Coriolis matrix, the inverse mass
 //! matrix, energies and the task-space inertia on every embedded model and on a mimic model.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use armkit::algo::{self, ExternalWrench, Reference, TaskSelection};
+use armkit::algo::{self, Euler, ExternalWrench, Reference, TaskSelection};
 use armkit::math::Vec3;
 use armkit::model::{InertialSpec, JointSpec, JointType, LinkSpec, ModelBuilder};
 use armkit::spatial::Se3;
@@ -65,8 +66,21 @@ fn count_allocations(model: &Model, data: &mut Data) -> usize {
     let f_ext = [ExternalWrench::new(frame, Vec3::new(1.0, 2.0, 3.0), Vec3::new(0.1, 0.2, 0.3))];
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     algo::forward_kinematics_frames(model, data, &q);
-    algo::frame_jacobian(model, data, &q, frame, Reference::World);
-    algo::frame_jacobian(model, data, &q, frame, Reference::Local);
+    for r in [Reference::World, Reference::Local, Reference::Spatial] {
+        algo::frame_jacobian(model, data, &q, frame, r);
+        algo::frame_jacobian_dot(model, data, &q, &qd, frame, r);
+        std::hint::black_box(algo::frame_velocity(model, data, &q, &qd, frame, r));
+        std::hint::black_box(algo::frame_acceleration(model, data, &q, &qd, &qdd, frame, r));
+    }
+    let mut error_allocations = 0;
+    for e in [Euler::Rpy, Euler::Zyz] {
+        // at an Euler singularity (ZYZ on a planar arm) the error carries its message: only the success
+        // path is a hot path
+        let at = ALLOCATIONS.load(Ordering::SeqCst);
+        if algo::analytic_jacobian(model, data, &q, frame, e).is_err() {
+            error_allocations += ALLOCATIONS.load(Ordering::SeqCst) - at;
+        }
+    }
     algo::inverse_dynamics(model, data, &q, &qd, &qdd, &f_ext);
     algo::mass_matrix(model, data, &q);
     algo::forward_dynamics(model, data, &q, &qd, &qdd, &f_ext);
@@ -80,7 +94,7 @@ fn count_allocations(model: &Model, data: &mut Data) -> usize {
     std::hint::black_box(algo::center_of_mass_jacobian(model, data, &q));
     algo::task_space_inertia(model, data, &q, frame, Reference::World, TaskSelection::POSITION, 1e-4);
     algo::task_space_inertia(model, data, &q, frame, Reference::World, TaskSelection::FULL, 1e-4);
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.load(Ordering::SeqCst) - before - error_allocations
 }
 
 #[test]

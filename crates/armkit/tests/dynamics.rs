@@ -11,6 +11,8 @@ use armkit::{Data, Model};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+mod ci;
+
 fn rand_vec3(rng: &mut StdRng, s: Real) -> Vec3 {
     Vec3::new(rng.gen_range(-s..s), rng.gen_range(-s..s), rng.gen_range(-s..s))
 }
@@ -130,19 +132,26 @@ fn test_models() -> Vec<Model> {
 }
 
 /// example-robot-data's panda.urdf (fixed joints, a mimic finger) and ur5_robot.urdf, when the Python
-/// package is installed (found through `python3`); none otherwise.
+/// package is installed (found through `python3`); none otherwise, which fails under CI (`ci::missing`).
 fn erd_models() -> Vec<Model> {
     let Ok(out) = std::process::Command::new("python3")
         .args(["-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"])
         .output()
     else {
+        ci::missing("python3 not found: the example-robot-data models");
         return Vec::new();
     };
     let purelib = String::from_utf8_lossy(&out.stdout).trim().to_string();
     let robots = std::path::Path::new(&purelib).join("cmeel.prefix/share/example-robot-data/robots");
     ["panda_description/urdf/panda.urdf", "ur_description/urdf/ur5_robot.urdf"]
         .iter()
-        .filter_map(|rel| std::fs::read_to_string(robots.join(rel)).ok())
+        .filter_map(|rel| match std::fs::read_to_string(robots.join(rel)) {
+            Ok(xml) => Some(xml),
+            Err(e) => {
+                ci::missing(&format!("example-robot-data file {rel} ({e})"));
+                None
+            }
+        })
         .map(|xml| armkit::io::urdf::model_from_urdf(&xml, None, None).unwrap())
         .collect()
 }
@@ -325,7 +334,8 @@ fn hdot_minus_two_c_is_skew() {
             let c = algo::coriolis_matrix(&model, &mut data, &q, &qd).clone();
             let n = &hdot - &c * 2.0;
             let err = max_abs(&(&n + n.transpose()));
-            assert!(err < 1e-7 * (1.0 + max_abs(&hdot)), "{}: Hdot - 2C skew, err {err:.2e}", model.name);
+            // central differences, eps = 1e-6: rounding ~ 1e-16 |H| / eps ~ 1e-10 |H|, truncation ~ eps^2
+            assert!(err < 2e-9 * (1.0 + max_abs(&hdot)), "{}: Hdot - 2C skew, err {err:.2e}", model.name);
         }
     }
 }
@@ -356,7 +366,12 @@ fn coriolis_matches_christoffel_symbols() {
         for i in 0..nq {
             for j in 0..nq {
                 let cij: Real = (0..nq).map(|k| 0.5 * (dh[k][(i, j)] + dh[j][(i, k)] - dh[i][(j, k)]) * qd[k]).sum();
-                assert!((c[(i, j)] - cij).abs() < 1e-7, "{}: C[{i},{j}] = {} vs {cij}", model.name, c[(i, j)]);
+                assert!(
+                    (c[(i, j)] - cij).abs() < 2e-8 * (1.0 + cij.abs()),
+                    "{}: C[{i},{j}] = {} vs {cij}",
+                    model.name,
+                    c[(i, j)]
+                );
             }
         }
     }
@@ -386,7 +401,8 @@ fn energy_balance() {
             };
             let de = (energy(h) - energy(-h)) / (2.0 * h);
             let power: Real = (0..nq).map(|k| qd[k] * tau[k]).sum();
-            assert!((de - power).abs() < 1e-6 * (1.0 + power.abs()), "{}: dE/dt {de} vs {power}", model.name);
+            // h = 1e-5: rounding ~ 1e-16 |E| / h, truncation ~ h^2 |E'''|
+            assert!((de - power).abs() < 1e-8 * (1.0 + power.abs()), "{}: dE/dt {de} vs {power}", model.name);
             let g = algo::gravity_torques(&model, &mut data, &q).clone();
             for k in 0..nq {
                 let mut qp = q.clone();
@@ -396,7 +412,7 @@ fn energy_balance() {
                 let dv = (algo::potential_energy(&model, &mut data, &qp)
                     - algo::potential_energy(&model, &mut data, &qm))
                     / (2.0 * h);
-                assert!((dv - g[k]).abs() < 1e-6, "{}: dV/dq_{k}", model.name);
+                assert!((dv - g[k]).abs() < 1e-8 * (1.0 + g[k].abs()), "{}: dV/dq_{k}", model.name);
             }
         }
     }
@@ -496,7 +512,7 @@ fn center_of_mass_jacobian_matches_finite_differences() {
             let (cp, _) = algo::center_of_mass(&model, &mut data, &qp);
             let (cm, _) = algo::center_of_mass(&model, &mut data, &qm);
             let fd = (cp - cm) / (2.0 * eps);
-            assert!((fd - jc.column(k)).abs().max() < 1e-7, "{}: J_com column {k}", model.name);
+            assert!((fd - jc.column(k)).abs().max() < 1e-9, "{}: J_com column {k}", model.name);
         }
     }
 }

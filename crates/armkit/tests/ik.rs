@@ -203,6 +203,26 @@ fn solve_in_place_allocates_nothing() {
         ik::solve_in_place(&model, &mut ws, t, frame, Some(&seed), &o).unwrap();
     }
     assert_eq!(allocations() - before, 0);
+    // every mode, masked and weighted axes, the local error frame, and the random-restart path: an
+    // unreachable target (2 m beyond the reach) uses all its restarts
+    let far = Se3::from_translation(Vec3::new(3.0, 0.0, 0.5));
+    let variants = [
+        IkOptions { mode: IkMode::Position, ..opts() },
+        IkOptions { mode: IkMode::Orientation, ..opts() },
+        IkOptions { weights: [1.0, 1.0, 1.0, 0.0, 0.0, 1.0], ..opts() },
+        IkOptions { weights: [2.0, 0.5, 1.0, 0.3, 1.0, 4.0], error_frame: ErrorFrame::Local, ..opts() },
+        IkOptions { max_restarts: 7, max_time: Duration::from_secs(60), ..opts() },
+    ];
+    for (k, o) in variants.iter().enumerate() {
+        let target = if k == 4 { &far } else { &targets[k] };
+        ik::solve_in_place(&model, &mut ws, target, frame, Some(&seed), o).unwrap();
+        let before = allocations();
+        let s = ik::solve_in_place(&model, &mut ws, target, frame, Some(&seed), o).unwrap();
+        assert_eq!(allocations() - before, 0, "variant {k}");
+        if k == 4 {
+            assert!(!s.success && s.restarts == 7, "the unreachable target used {} restarts", s.restarts);
+        }
+    }
 }
 
 fn same_branch_tol(a: &[f64], b: &[f64], tol: f64) -> bool {

@@ -121,8 +121,8 @@ fn manipulability_gradient_matches_the_planar_closed_form() {
         let g = manipulability_gradient(&model, &mut data, &[q1, q2], frame, Some(&[0, 1]));
         let j = task_jacobian(&model, &mut data, &[q1, q2], frame, Reference::World, Some(&[0, 1]));
         assert!((sing::manipulability_of(&j) - 0.8 * f64::sin(q2).abs()).abs() < 1e-12);
-        assert!(g[0].abs() < 1e-7);
-        assert!((g[1] - 0.8 * q2.cos() * q2.sin().signum()).abs() < 1e-7);
+        assert!(g[0].abs() < 1e-9);
+        assert!((g[1] - 0.8 * q2.cos() * q2.sin().signum()).abs() < 1e-9);
     }
 }
 

@@ -519,8 +519,8 @@ proptest! {
             e[i] = h;
             let col_w = (log_so3(&(exp_so3(&e) * r)) - log_so3(&(exp_so3(&-e) * r))) / (2.0 * h);
             let col_b = (log_so3(&(r * exp_so3(&e))) - log_so3(&(r * exp_so3(&-e)))) / (2.0 * h);
-            prop_assert!((col_w - jw.column(i)).norm() < 1e-7, "{col_w} vs {}", jw.column(i));
-            prop_assert!((col_b - jb.column(i)).norm() < 1e-7);
+            prop_assert!((col_w - jw.column(i)).norm() < 1e-8, "{col_w} vs {}", jw.column(i));
+            prop_assert!((col_b - jb.column(i)).norm() < 1e-8);
         }
     }
 }
@@ -596,7 +596,7 @@ proptest! {
         let (tp, tm) = (t * Se3::exp(&(xi * h)), t * Se3::exp(&(xi * -h)));
         let tdot = (tp.to_homogeneous() - tm.to_homogeneous()) / (2.0 * h);
         let world = vee6(&(tdot * t.inverse().to_homogeneous()));
-        prop_assert!((world - t.act_motion_vec(&xi)).norm() < 1e-7 * (1.0 + xi.norm()));
+        prop_assert!((world - t.act_motion_vec(&xi)).norm() < 1e-8 * (1.0 + xi.norm()));
     }
 
     #[test]
@@ -629,12 +629,12 @@ proptest! {
             let (tp, tm) = (Se3::exp(&(xi + e)), Se3::exp(&(xi - e)));
             let col_l = (tp.compose(&t.inverse()).log() - tm.compose(&t.inverse()).log()) / (2.0 * h);
             let col_r = (t.inv_compose(&tp).log() - t.inv_compose(&tm).log()) / (2.0 * h);
-            prop_assert!((col_l - jl.column(i)).norm() < 1e-7, "left col {i}: {col_l} vs {}", jl.column(i));
-            prop_assert!((col_r - jr.column(i)).norm() < 1e-7, "right col {i}: {col_r} vs {}", jr.column(i));
+            prop_assert!((col_l - jl.column(i)).norm() < 1e-8, "left col {i}: {col_l} vs {}", jl.column(i));
+            prop_assert!((col_r - jr.column(i)).norm() < 1e-8, "right col {i}: {col_r} vs {}", jr.column(i));
             let col_lb = ((t * Se3::exp(&e)).log() - (t * Se3::exp(&-e)).log()) / (2.0 * h);
             let col_lw = ((Se3::exp(&e) * t).log() - (Se3::exp(&-e) * t).log()) / (2.0 * h);
-            prop_assert!((col_lb - jlog.column(i)).norm() < 1e-7);
-            prop_assert!((col_lw - jlog_w.column(i)).norm() < 1e-7);
+            prop_assert!((col_lb - jlog.column(i)).norm() < 1e-8);
+            prop_assert!((col_lw - jlog_w.column(i)).norm() < 1e-8);
         }
         prop_assert!(max_abs(&(left_jacobian_inv_se3(&xi) * jl - Mat6::identity())) < 1e-11);
         prop_assert!(max_abs(&(right_jacobian_inv_se3(&xi) * jr - Mat6::identity())) < 1e-11);
