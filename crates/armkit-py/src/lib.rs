@@ -18,6 +18,7 @@ pub mod convert;
 pub mod dynamics;
 pub mod errors;
 pub mod ik;
+pub mod pickle;
 pub mod robot;
 pub mod sim;
 pub mod spatial;
@@ -33,6 +34,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ik::PyIkResult>()?;
     m.add_function(wrap_pyfunction!(robot::load_model, m)?)?;
     m.add_function(wrap_pyfunction!(robot::model_names, m)?)?;
+    m.add_function(wrap_pyfunction!(pickle::_robot_from_state, m)?)?;
     spatial::register(m)?;
     trajectory::register(m)?;
     control::register(m)?;

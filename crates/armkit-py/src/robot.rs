@@ -41,33 +41,71 @@ pub struct Robot {
     data: Mutex<Data>,
 }
 
-/// One version of a robot's model, with the name -> index map of its frames.
-struct Snapshot {
-    model: Arc<Model>,
+/// One version of a robot's model, with the name -> index map of its frames and the recipe that
+/// re-creates it (for pickling).
+pub(crate) struct Snapshot {
+    pub(crate) model: Arc<Model>,
     frame_lookup: HashMap<String, usize>,
+    pub(crate) recipe: Option<Recipe>,
 }
 
 impl Snapshot {
-    fn new(model: Arc<Model>) -> Arc<Self> {
+    fn new(model: Arc<Model>, recipe: Option<Recipe>) -> Arc<Self> {
         let frame_lookup = model.frames.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
-        Arc::new(Snapshot { model, frame_lookup })
+        Arc::new(Snapshot { model, frame_lookup, recipe })
     }
+}
+
+/// Where a robot's model came from.
+///
+/// Pickling re-creates a robot from its source plus the mutations applied since, rather than from a
+/// serialised `Model`: the builder is deterministic, so the rebuilt model is bit-identical; the pickle
+/// does not depend on `Model`'s private layout (which grows with the core, and a hand-written serialiser
+/// would silently drop any field it forgot); and the source is what a user can read and trust (a URDF,
+/// a DH table, an embedded name). The cost is a re-parse on unpickling (a 20,000-link URDF: about 0.3 s).
+#[derive(Clone)]
+pub enum Source {
+    /// `Robot.from_urdf(xml, base, tip)` (the XML text, shared between versions).
+    Urdf { xml: Arc<str>, base: Option<String>, tip: Option<String> },
+    /// `Robot.from_dh(rows, convention, name)` (the parsed rows).
+    Dh { rows: Arc<Vec<DhRow>>, convention: DhConvention, name: String },
+    /// `load_model(name)`.
+    Embedded(String),
+}
+
+/// A robot's source and the recorded mutations that are not visible in the model's own fields
+/// (`add_frame` calls, in order). The end effector and gravity are read from the model when pickling.
+#[derive(Clone)]
+pub(crate) struct Recipe {
+    pub(crate) source: Source,
+    /// `(name, parent, parent_from_frame as 16 row-major floats)` of every `add_frame`.
+    pub(crate) frames: Vec<(String, String, [f64; 16])>,
 }
 
 /// Helpers for the `#[pymethods]` blocks of every binding file.
 impl Robot {
-    /// A robot owning `model`.
+    /// A robot owning `model`, without a known source (such a robot cannot be pickled; see
+    /// [`Robot::with_source`]).
     pub fn new(model: Model) -> Self {
+        Robot::from_parts(Arc::new(model), None)
+    }
+
+    /// A robot owning `model`, built from `source` (re-created from it when unpickled).
+    pub fn with_source(model: Model, source: Source) -> Self {
+        Robot::from_parts(Arc::new(model), Some(Recipe { source, frames: Vec::new() }))
+    }
+
+    pub(crate) fn from_parts(model: Arc<Model>, recipe: Option<Recipe>) -> Self {
         let data = Mutex::new(Data::new(&model));
         Robot {
-            current: RwLock::new(Snapshot::new(Arc::new(model))),
+            current: RwLock::new(Snapshot::new(model, recipe)),
             retired: Mutex::new(Vec::new()),
             writer: Mutex::new(()),
             data,
         }
     }
 
-    fn snapshot(&self) -> Arc<Snapshot> {
+    pub(crate) fn snapshot(&self) -> Arc<Snapshot> {
         self.current.read().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
@@ -116,21 +154,38 @@ impl Robot {
     /// meanwhile keep the model they started with. `change` must only append frames (indices stay valid).
     pub fn update_model<R>(slf: &Bound<'_, Self>, change: impl FnOnce(&mut Model) -> armkit::Result<R>) -> PyResult<R> {
         // no other borrow of the robot (no call running in any thread): free the retired versions
+        let me = Robot::collect(slf)?;
+        me.update_model_shared(change)
+    }
+
+    /// Frees the retired model versions when no call holds the robot (no borrow in any thread), then
+    /// borrows it.
+    fn collect<'py>(slf: &Bound<'py, Self>) -> PyResult<PyRef<'py, Self>> {
         if let Ok(mut me) = slf.try_borrow_mut() {
             me.retired.get_mut().unwrap_or_else(|e| e.into_inner()).clear();
         }
-        let me = slf.try_borrow().map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-        me.update_model_shared(change)
+        slf.try_borrow().map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
     }
 
     /// [`Robot::update_model`] through a shared reference (retired versions are kept until a later
     /// exclusive access).
+    ///
+    /// Pickling keeps the end effector, gravity and `add_frame` calls; a binding that adds another kind of
+    /// mutation must record it in the robot's recipe (`robot.rs`) or it is lost in a pickle round trip.
     pub fn update_model_shared<R>(&self, change: impl FnOnce(&mut Model) -> armkit::Result<R>) -> PyResult<R> {
+        self.update(|m, _| change(m))
+    }
+
+    pub(crate) fn update<R>(
+        &self,
+        change: impl FnOnce(&mut Model, &mut Option<Recipe>) -> armkit::Result<R>,
+    ) -> PyResult<R> {
         let _writer = self.writer.lock().unwrap_or_else(|e| e.into_inner());
         let old = self.snapshot();
         let mut model: Model = (*old.model).clone();
-        let r = change(&mut model).py()?;
-        let new = Snapshot::new(Arc::new(model));
+        let mut recipe = old.recipe.clone();
+        let r = change(&mut model, &mut recipe).py()?;
+        let new = Snapshot::new(Arc::new(model), recipe);
         let replaced = std::mem::replace(&mut *self.current.write().unwrap_or_else(|e| e.into_inner()), new);
         self.retired.lock().unwrap_or_else(|e| e.into_inner()).push(replaced);
         Ok(r)
@@ -255,6 +310,19 @@ fn urdf_text(arg: &Bound<'_, PyAny>) -> PyResult<String> {
     let path: std::path::PathBuf = arg.extract().map_err(|_| {
         PyTypeError::new_err("from_urdf expects the URDF XML text or a path to a .urdf file (str or os.PathLike)")
     })?;
+    // refuse an oversized file before reading it (the parser would refuse its text anyway)
+    if let Ok(meta) = std::fs::metadata(&path) {
+        if meta.len() > armkit::io::urdf::MAX_URDF_BYTES as u64 {
+            return Err(to_py(armkit::Error::Urdf {
+                element: format!("file '{}'", path.display()),
+                message: format!(
+                    "is {:.1} MiB, more than armkit's limit of {} MiB",
+                    meta.len() as f64 / (1u64 << 20) as f64,
+                    armkit::io::urdf::MAX_URDF_BYTES >> 20
+                ),
+            }));
+        }
+    }
     std::fs::read_to_string(&path).map_err(|e| {
         if e.kind() == std::io::ErrorKind::NotFound {
             PyFileNotFoundError::new_err(format!(
@@ -268,7 +336,7 @@ fn urdf_text(arg: &Bound<'_, PyAny>) -> PyResult<String> {
 }
 
 /// One DH row from a Python sequence `(a, alpha, d, theta)` or a dict.
-fn dh_row(row: &Bound<'_, PyAny>, index: usize) -> PyResult<DhRow> {
+pub(crate) fn dh_row(row: &Bound<'_, PyAny>, index: usize) -> PyResult<DhRow> {
     let el = format!("DH row {}", index + 1);
     let bad = |msg: String| ModelError::new_err(format!("model error at {el}: {msg}"));
     let Ok(dict) = row.cast::<PyDict>() else {
@@ -383,7 +451,8 @@ impl Robot {
     fn from_urdf(path_or_xml: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
         let xml = urdf_text(path_or_xml)?;
         let model = armkit::io::urdf::model_from_urdf(&xml, base, tip).py()?;
-        Ok(Robot::new(model))
+        let source = Source::Urdf { xml: xml.into(), base: base.map(str::to_string), tip: tip.map(str::to_string) };
+        Ok(Robot::with_source(model, source))
     }
 
     /// Robot.from_dh(rows, convention="standard", name="dh_robot")
@@ -407,7 +476,7 @@ impl Robot {
             parsed.push(dh_row(&row?, i)?);
         }
         let model = armkit::model::dh::builder_from_dh(name, &parsed, convention).and_then(|b| b.build()).py()?;
-        Ok(Robot::new(model))
+        Ok(Robot::with_source(model, Source::Dh { rows: Arc::new(parsed), convention, name: name.to_string() }))
     }
 
     /// Number of independent joint coordinates (the length of `q`).
@@ -520,7 +589,16 @@ impl Robot {
             return Err(crate::errors::shape_err("transform: expected shape (4, 4), got a batch"));
         }
         let x = convert::read_se3(t.as_slice()).py()?;
-        Robot::update_model(slf, |m| m.add_frame(name, parent, x))
+        let mut raw = [0.0; 16];
+        raw.copy_from_slice(&t.as_slice()[..16]);
+        let me = Robot::collect(slf)?;
+        me.update(|m, recipe| {
+            let index = m.add_frame(name, parent, x)?;
+            if let Some(r) = recipe {
+                r.frames.push((name.to_string(), parent.to_string(), raw));
+            }
+            Ok(index)
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -689,7 +767,8 @@ impl Robot {
 /// load_model(name) -> Robot: an embedded robot (see `model_names()`).
 #[pyfunction]
 pub fn load_model(name: &str) -> PyResult<Robot> {
-    armkit::models::load(name).map(Robot::new).map_err(to_py)
+    let model = armkit::models::load(name).map_err(to_py)?;
+    Ok(Robot::with_source(model, Source::Embedded(name.to_string())))
 }
 
 /// model_names() -> list[str]: the names of the embedded robots.

@@ -1,5 +1,11 @@
 //! [`Data`]: every buffer that one evaluation of an algorithm writes, sized once from a [`Model`].
 //! One `Data` per thread; algorithms take `(&Model, &mut Data, inputs)` and allocate nothing.
+//!
+//! Memory is linear in the model size except for the dense `nq x nq` matrices (`mass_matrix`,
+//! `mass_matrix_inv`, `coriolis`, `scratch_qq`, `mass_matrix_joint`): for `nq <= EAGER_DENSE_MAX_NQ` they
+//! are allocated by [`Data::new`]; above, they start empty (`0 x 0`) and the algorithm that needs one
+//! sizes it on its first call (one allocation, then none). A 20,000-joint chain thus costs tens of MB for
+//! kinematics and RNEA instead of gigabytes up front.
 
 use crate::algo::aba::ArticulatedInertia;
 use crate::algo::crba::BodyFactors;
@@ -47,13 +53,16 @@ pub struct Data {
     /// Generalised forces, `nq` (`inverse_dynamics`, `gravity_torques`, `nonlinear_effects`).
     pub tau: DVec,
     /// The joint-space mass matrix `H`, `nq x nq`, symmetric, armature on the diagonal (`mass_matrix`).
+    /// Lazily sized (see the module docs): `0 x 0` until the first `mass_matrix` when
+    /// `nq > EAGER_DENSE_MAX_NQ`.
     pub mass_matrix: DMat,
     /// The mass matrix over all moving joints, `(njoints-1) x (njoints-1)` (reserved; the algorithms fold
-    /// mimic joints straight onto `mass_matrix`).
+    /// mimic joints straight onto `mass_matrix`). `0 x 0` when `nq > EAGER_DENSE_MAX_NQ`.
     pub mass_matrix_joint: DMat,
-    /// Its inverse `H^-1`, `nq x nq` (`inverse_mass_matrix`).
+    /// Its inverse `H^-1`, `nq x nq` (`inverse_mass_matrix`). Lazily sized.
     pub mass_matrix_inv: DMat,
     /// The Coriolis matrix `C(q, qd)`, `nq x nq`, with `Hdot - 2C` skew-symmetric (`coriolis_matrix`).
+    /// Lazily sized.
     pub coriolis: DMat,
     /// Composite-body inertias, `njoints` entries: in each joint's frame (`mass_matrix`), or in world
     /// axes about the world origin (`coriolis_matrix`).
@@ -97,7 +106,8 @@ pub struct Data {
     pub support: Vec<usize>,
     /// A general `nq` scratch vector.
     pub scratch_q: DVec,
-    /// A general `nq x nq` scratch matrix.
+    /// A general `nq x nq` scratch matrix (Cholesky factors). Lazily sized: call
+    /// [`Data::ensure_square`] before using it outside armkit's algorithms.
     pub scratch_qq: DMat,
     /// Each body's inertia in the factored form `mass_matrix` rotates cheaply, `njoints` entries.
     pub(crate) body_factors: Vec<BodyFactors>,
@@ -106,8 +116,23 @@ pub struct Data {
     pub(crate) body_factors_of: Vec<Inertia>,
 }
 
+/// The largest `nq` for which [`Data::new`] allocates the dense `nq x nq` matrices up front (64: at most
+/// 32 KiB each). Above, they are sized on first use.
+pub const EAGER_DENSE_MAX_NQ: usize = 64;
+
+/// An `n x n` zero matrix when `n <= EAGER_DENSE_MAX_NQ`, else an empty one (sized on first use).
+fn dense(n: usize) -> DMat {
+    if n <= EAGER_DENSE_MAX_NQ {
+        DMat::zeros(n, n)
+    } else {
+        DMat::zeros(0, 0)
+    }
+}
+
 impl Data {
-    /// Buffers for `model`; the only allocation of an evaluation.
+    /// Buffers for `model`; the only allocation of an evaluation (the dense `nq x nq` matrices of a model
+    /// with `nq > EAGER_DENSE_MAX_NQ` excepted: they are allocated by the first algorithm that needs them).
+    /// Memory: `O(njoints + nframes)`, plus `O(nq^2)` only when `nq <= EAGER_DENSE_MAX_NQ`.
     pub fn new(model: &Model) -> Self {
         let nj = model.njoints();
         let nq = model.nq;
@@ -127,10 +152,10 @@ impl Data {
             jacobian_dot: Mat6X::zeros(nq),
             tau_joint: vec![0.0; nj],
             tau: DVec::zeros(nq),
-            mass_matrix: DMat::zeros(nq, nq),
-            mass_matrix_joint: DMat::zeros(nj - 1, nj - 1),
-            mass_matrix_inv: DMat::zeros(nq, nq),
-            coriolis: DMat::zeros(nq, nq),
+            mass_matrix: dense(nq),
+            mass_matrix_joint: if nq <= EAGER_DENSE_MAX_NQ { dense(nj - 1) } else { DMat::zeros(0, 0) },
+            mass_matrix_inv: dense(nq),
+            coriolis: dense(nq),
             composite: vec![Inertia::zero(); nj],
             composite_b: vec![Mat6::zeros(); nj],
             s_dot_world: vec![Motion::zero(); nj],
@@ -149,9 +174,18 @@ impl Data {
             scratch_q6: DMat::zeros(nq, 6),
             support: Vec::with_capacity(nj),
             scratch_q: DVec::zeros(nq),
-            scratch_qq: DMat::zeros(nq, nq),
+            scratch_qq: dense(nq),
             body_factors: vec![BodyFactors::default(); nj],
             body_factors_of: vec![Inertia { mass: Real::NAN, ..Inertia::zero() }; nj],
+        }
+    }
+
+    /// Sizes `m` to `n x n` (zeros) unless it has that size already: the lazy allocation of the dense
+    /// buffers, a no-op after the first call.
+    #[inline]
+    pub fn ensure_square(m: &mut DMat, n: usize) {
+        if m.nrows() != n || m.ncols() != n {
+            *m = DMat::zeros(n, n);
         }
     }
 

@@ -218,6 +218,7 @@ fn forward_dynamics_cholesky<'a>(
         data.qdd[k] = tau[k] - data.tau[k];
     }
     mass_matrix(model, data, q);
+    Data::ensure_square(&mut data.scratch_qq, model.nq);
     data.scratch_qq.copy_from(&data.mass_matrix);
     if cholesky_in_place(&mut data.scratch_qq) {
         cholesky_solve_in_place(&data.scratch_qq, data.qdd.as_mut_slice());

@@ -89,6 +89,7 @@ pub fn coriolis_matrix<'a>(model: &Model, data: &'a mut Data, q: &[Real], qd: &[
         data.composite_b[i] = coriolis_factor(&inertia, &v);
         data.composite[i] = inertia;
     }
+    Data::ensure_square(&mut data.coriolis, model.nq);
     data.coriolis.fill(0.0);
     // Backward pass: the subtree sums are plain sums in world coordinates.
     for i in (1..n).rev() {

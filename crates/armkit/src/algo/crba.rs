@@ -37,6 +37,7 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a DMat {
 pub(crate) fn mass_matrix_after_placements(model: &Model, data: &mut Data) {
     let n = model.njoints();
     let nq = model.nq;
+    Data::ensure_square(&mut data.mass_matrix, nq);
     let mimic = model.has_mimic();
     // Forward: S_i and the body inertias in world coordinates
     let stale = model.inertias[1..].iter().zip(&data.body_factors_of[1..]).fold(0, |d, (a, b)| d | bit_diff(a, b));
@@ -262,8 +263,10 @@ pub(crate) fn s_transpose(kind: &JointKind, f: &Force) -> Real {
 /// filled with NaN.
 pub fn inverse_mass_matrix<'a>(model: &Model, data: &'a mut Data, q: &[Real]) -> &'a DMat {
     mass_matrix(model, data, q);
-    data.scratch_qq.copy_from(&data.mass_matrix);
     let nq = model.nq;
+    Data::ensure_square(&mut data.scratch_qq, nq);
+    Data::ensure_square(&mut data.mass_matrix_inv, nq);
+    data.scratch_qq.copy_from(&data.mass_matrix);
     if !cholesky_in_place(&mut data.scratch_qq) {
         data.mass_matrix_inv.fill(Real::NAN);
         return &data.mass_matrix_inv;

@@ -77,6 +77,7 @@ pub fn task_space_inertia(
     data.task_inertia.fill(0.0);
     data.jacobian_bar.fill(0.0);
     // H = L L^T
+    Data::ensure_square(&mut data.scratch_qq, nq);
     data.scratch_qq.copy_from(&data.mass_matrix);
     if !cholesky_in_place(&mut data.scratch_qq) {
         data.task_inertia.fill(Real::NAN);

@@ -30,6 +30,16 @@ use crate::{Error, Result};
 /// `lower`/`upper`. `<mimic>` defaults to multiplier 1, offset 0; `<dynamics>` to damping and friction 0.
 /// Every number must be finite.
 pub fn parse_urdf(xml: &str) -> Result<ModelBuilder> {
+    if xml.len() > MAX_URDF_BYTES {
+        return Err(Error::Urdf {
+            element: "the document".into(),
+            message: format!(
+                "is {:.1} MiB, more than armkit's limit of {} MiB",
+                xml.len() as f64 / (1 << 20) as f64,
+                MAX_URDF_BYTES >> 20
+            ),
+        });
+    }
     check_nesting(xml)?;
     let options = ParsingOptions { allow_dtd: false, ..ParsingOptions::default() };
     let doc = Document::parse_with_options(xml, options).map_err(|e| Error::Urdf {
@@ -90,6 +100,11 @@ pub fn parse_urdf(xml: &str) -> Result<ModelBuilder> {
 pub fn model_from_urdf(xml: &str, base: Option<&str>, tip: Option<&str>) -> Result<Model> {
     parse_urdf(xml)?.build_chain(base, tip)
 }
+
+/// The largest URDF document accepted: 16 MiB (a 20,000-link chain is about 2.6 MiB; real robots are
+/// well under 1 MiB, their meshes being separate files). Parsing takes about 11 bytes of memory per byte
+/// of text (measured in `tests/big_models.rs`), so this bounds a hostile document to about 200 MB.
+pub const MAX_URDF_BYTES: usize = 16 << 20;
 
 /// The deepest element nesting accepted. URDF needs about 5 levels; the XML parser recurses once per
 /// level, so unbounded nesting would overflow the stack.

@@ -126,6 +126,11 @@ pub struct ModelBuilder {
     pub end_effector: Option<String>,
 }
 
+/// The most links (and the most joints) a model may have: 100,000. Memory is linear in the model size
+/// (about 3 KB per link for the model, a `Data` and the URDF document), so this bounds what a hostile
+/// description can take to a few hundred MB; larger descriptions are refused with [`Error::Model`].
+pub const MAX_LINKS: usize = 100_000;
+
 fn model_err(element: String, message: impl Into<String>) -> Error {
     Error::Model { element, message: message.into() }
 }
@@ -495,6 +500,14 @@ impl ModelBuilder {
     fn validate(&self) -> Result<()> {
         if self.links.is_empty() {
             return Err(model_err("the robot".into(), "has no link"));
+        }
+        for (what, n) in [("links", self.links.len()), ("joints", self.joints.len())] {
+            if n > MAX_LINKS {
+                return Err(model_err(
+                    "the robot".into(),
+                    format!("has {n} {what}, more than armkit's limit of {MAX_LINKS}"),
+                ));
+            }
         }
         let mut seen = HashMap::new();
         for link in &self.links {
