@@ -1,0 +1,375 @@
+"""Type stubs of ``armkit._core``, the compiled half of armkit (checked by ``mypy.stubtest``:
+``python -m mypy.stubtest armkit._core``, see ``python/tests/test_stubs.py``).
+
+Conventions: arrays are float64; ``q``, ``qd``, ``qdd``, ``tau`` are ``(nq,)`` or a batch ``(n, nq)`` and
+every result gains the same leading axis ``n`` when an input is batched. Transforms are 4x4 homogeneous
+``a_from_b``; 6-vectors are ``[linear; angular]`` (twists ``[v; w]``, wrenches ``[f; n]``); quaternions are
+``[w, x, y, z]``; SI units and radians. Frames are named by string, by index, or ``None`` (the end
+effector). Errors: ``ArmkitError`` (a ``ValueError``) and its subclasses.
+"""
+
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__version__: str
+__all__ = [
+    "__version__", "ArmkitError", "UrdfError", "ModelError", "ShapeError", "UnknownNameError",
+    "SimulationError", "Robot", "IkResult", "load_model", "model_names", "_robot_from_state",
+    "rpy_to_matrix", "matrix_to_rpy", "zyz_to_matrix", "matrix_to_zyz", "axis_angle_to_matrix",
+    "rotvec_to_matrix", "matrix_to_rotvec", "_matrix_to_axis_angle", "_quat_to_axis_angle",
+    "quat_to_matrix", "matrix_to_quat", "quat_multiply", "quat_conjugate", "quat_normalize",
+    "axis_angle_to_quat", "rotvec_to_quat", "quat_to_rotvec", "interpolate_rotation", "nearest_rotation",
+    "exp_so3", "log_so3", "left_jacobian_so3", "left_jacobian_inv_so3", "exp_se3", "log_se3", "skew",
+    "unskew", "adjoint", "transform_twist", "transform_wrench", "inverse_transform", "JointTrajectory",
+    "CartesianTrajectory", "Controller", "set_num_threads", "get_num_threads",
+]
+
+_Array = NDArray[np.float64]
+_Frame = Union[str, int, None]
+_Rows = Union[str, Sequence[int], None]
+
+# ------------------------------------------------------------------------------------------------
+# Errors
+
+class ArmkitError(ValueError):
+    """Base class of every error armkit raises (a ValueError)."""
+
+class UrdfError(ArmkitError):
+    """A URDF document could not be turned into a robot (names the line and the element)."""
+
+class ModelError(ArmkitError):
+    """A robot description (DH table, frame, model) is inconsistent, or above armkit's size limits."""
+
+class ShapeError(ArmkitError):
+    """An array has the wrong shape, or contains NaN or infinity."""
+
+class UnknownNameError(ArmkitError):
+    """A frame, joint, link or robot name the model does not have."""
+
+class SimulationError(ArmkitError):
+    """A simulation could not go on (controller failure, NaN, divergence)."""
+
+# ------------------------------------------------------------------------------------------------
+# Robot
+
+@final
+class IkResult:
+    """The outcome of ``Robot.ik``."""
+
+    @property
+    def q(self) -> _Array:
+        """The configuration found, ``(nq,)``, within the limits (the best one when ``success`` is False)."""
+    @property
+    def success(self) -> bool:
+        """True when both tolerances are met."""
+    @property
+    def iterations(self) -> int:
+        """Solver iterations, all runs together."""
+    @property
+    def restarts(self) -> int:
+        """Random restarts used."""
+    @property
+    def position_error(self) -> float:
+        """Norm of the masked position error (m)."""
+    @property
+    def rotation_error(self) -> float:
+        """Norm of the masked rotation error (rad)."""
+
+@final
+class Robot:
+    """A robot: an immutable model (copy-on-write, shared by threads) and scratch buffers.
+
+    Not constructible directly: use ``Robot.from_urdf``, ``Robot.from_dh`` or ``load_model``. Picklable
+    (source + mutations), copyable (``copy.copy``/``deepcopy`` share the immutable model).
+    """
+
+    @staticmethod
+    def from_urdf(path_or_xml: Any, base: Optional[str] = None, tip: Optional[str] = None) -> Robot:
+        """A robot from URDF text or a path; ``base``/``tip`` extract a chain (the rest locked).
+        Raises UrdfError/ModelError, FileNotFoundError. Documents above 16 MiB and models above 100,000
+        links are refused."""
+    @staticmethod
+    def from_dh(rows: Any, convention: str = "standard", name: str = "dh_robot") -> Robot:
+        """A serial robot from DH rows ``(a, alpha, d, theta)`` or dicts (see the docstring at runtime);
+        ``convention``: 'standard' or 'modified'."""
+    # ---- model description
+    @property
+    def nq(self) -> int:
+        """Number of independent joint coordinates (the length of ``q``)."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def joint_names(self) -> List[str]:
+        """Coordinate names, in the order of ``q``."""
+    @property
+    def frame_names(self) -> List[str]:
+        """Every frame name, in frame-index order."""
+    @property
+    def lower(self) -> _Array:
+        """``(nq,)`` lower position limits (rad or m), -inf where unbounded."""
+    @property
+    def upper(self) -> _Array:
+        """``(nq,)`` upper position limits (rad or m), +inf where unbounded."""
+    @property
+    def velocity_limits(self) -> _Array:
+        """``(nq,)`` (rad/s or m/s), +inf where not given."""
+    @property
+    def effort_limits(self) -> _Array:
+        """``(nq,)`` (N m or N), +inf where not given."""
+    @property
+    def end_effector(self) -> str:
+        """The default frame of ``fk``/``jacobian``; settable by frame name."""
+    @end_effector.setter
+    def end_effector(self, name: str) -> None: ...
+    @property
+    def gravity(self) -> _Array:
+        """``(3,)`` gravity acceleration in the world frame (m/s^2); settable."""
+    @gravity.setter
+    def gravity(self, g: ArrayLike) -> None: ...
+    @property
+    def total_mass(self) -> float:
+        """Total mass of the moving bodies (kg)."""
+    def frame_index(self, name: str) -> int: ...
+    def neutral(self) -> _Array:
+        """``(nq,)``: 0 where the limits allow it, else the mid-limit."""
+    def random_configurations(self, n: int, seed: int = 0) -> _Array:
+        """``(n, nq)`` uniform samples within the limits."""
+    def add_frame(self, name: str, parent: str, transform: ArrayLike) -> int:
+        """Attach frame ``name`` to ``parent`` at ``parent_from_frame`` (4, 4); returns its index."""
+    def __copy__(self) -> Robot: ...
+    def __deepcopy__(self, _memo: Any) -> Robot: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Dict[str, Any]]]: ...
+    # ---- kinematics
+    def fk(self, q: ArrayLike, frame: _Frame = None) -> _Array:
+        """``world_from_frame``: (4, 4) or (n, 4, 4)."""
+    def fk_all(self, q: ArrayLike) -> _Array:
+        """Every frame: (nframes, 4, 4) or (n, nframes, 4, 4)."""
+    def jacobian(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> _Array:
+        """(6, nq) or (n, 6, nq), rows [linear; angular]; reference 'world', 'local' or 'spatial'."""
+    def jacobian_dot(self, q: ArrayLike, qd: ArrayLike, frame: _Frame = None, reference: str = "world") -> _Array:
+        """dJ/dt along qd: (6, nq) or (n, 6, nq)."""
+    def frame_velocity(self, q: ArrayLike, qd: ArrayLike, frame: _Frame = None, reference: str = "world") -> _Array:
+        """Twist ``J qd``: (6,) or (n, 6)."""
+    def frame_acceleration(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, frame: _Frame = None, reference: str = "world"
+    ) -> _Array:
+        """``J qdd + Jdot qd``: (6,) or (n, 6)."""
+    def analytic_jacobian(self, q: ArrayLike, frame: _Frame = None, euler: str = "rpy") -> _Array:
+        """Origin velocity and Euler-angle rates ('rpy' or 'zyz'): (6, nq) or (n, 6, nq)."""
+    # ---- dynamics
+    def inverse_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> _Array:
+        """RNEA ``tau = H qdd + C qd + g - sum J_f^T F_f``: (nq,) or (n, nq)."""
+    def rnea(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> _Array: ...
+    def forward_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> _Array:
+        """ABA ``qdd = H^-1 (tau - C qd - g + sum J_f^T F_f)``: (nq,) or (n, nq)."""
+    def aba(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> _Array: ...
+    def mass_matrix(self, q: ArrayLike) -> _Array:
+        """CRBA ``H(q)``: (nq, nq) or (n, nq, nq)."""
+    def crba(self, q: ArrayLike) -> _Array: ...
+    def inverse_mass_matrix(self, q: ArrayLike) -> _Array:
+        """``H^-1``: (nq, nq) or (n, nq, nq)."""
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> _Array:
+        """Christoffel ``C(q, qd)``, ``Hdot - 2C`` skew: (nq, nq) or (n, nq, nq)."""
+    def nonlinear_effects(self, q: ArrayLike, qd: ArrayLike) -> _Array:
+        """``C qd + g``: (nq,) or (n, nq)."""
+    def gravity_torques(self, q: ArrayLike) -> _Array:
+        """``g(q)``: (nq,) or (n, nq)."""
+    def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> Union[float, _Array]:
+        """``qd^T H qd / 2`` (J): float or (n,)."""
+    def potential_energy(self, q: ArrayLike) -> Union[float, _Array]:
+        """``-sum m_i g . c_i`` (J): float or (n,)."""
+    def center_of_mass(self, q: ArrayLike) -> _Array:
+        """World-frame centre of mass (m): (3,) or (n, 3)."""
+    def center_of_mass_jacobian(self, q: ArrayLike) -> _Array:
+        """``dc/dq``: (3, nq) or (n, 3, nq)."""
+    def task_space_inertia(
+        self, q: ArrayLike, frame: _Frame = None, rows: _Rows = None, reference: str = "world", damping: float = 0.0
+    ) -> _Array:
+        """``Lambda = (J_s H^-1 J_s^T)^-1``: (m, m) or (n, m, m) for the m selected rows."""
+    def dynamically_consistent_inverse(
+        self, q: ArrayLike, frame: _Frame = None, rows: _Rows = None, reference: str = "world", damping: float = 0.0
+    ) -> _Array:
+        """``J-bar = H^-1 J_s^T Lambda``: (nq, m) or (n, nq, m)."""
+    # ---- inverse kinematics
+    def ik(
+        self,
+        target: ArrayLike,
+        frame: _Frame = None,
+        seed: Optional[ArrayLike] = None,
+        *,
+        mode: str = "pose",
+        position_tolerance: float = 1e-6,
+        rotation_tolerance: float = 1e-6,
+        max_time: float = 0.005,
+        max_restarts: int = 1000,
+        max_iterations: int = 100000,
+        rng_seed: int = 0,
+        weights: Optional[Sequence[float]] = None,
+        error_frame: str = "world",
+    ) -> IkResult:
+        """Box-constrained LM with restarts for a (4, 4) ``world_from_frame`` target."""
+    def ik_batch(
+        self,
+        targets: ArrayLike,
+        seeds: Optional[ArrayLike] = None,
+        frame: _Frame = None,
+        *,
+        mode: str = "pose",
+        position_tolerance: float = 1e-6,
+        rotation_tolerance: float = 1e-6,
+        max_time: float = 0.005,
+        max_restarts: int = 1000,
+        max_iterations: int = 100000,
+        rng_seed: int = 0,
+        weights: Optional[Sequence[float]] = None,
+        error_frame: str = "world",
+    ) -> Dict[str, NDArray[Any]]:
+        """``targets`` (n, 4, 4) -> dict: q (n, nq), success (n,) bool, iterations, restarts,
+        position_error, rotation_error (n,); item i uses ``rng_seed + i``."""
+    def ik_all(
+        self,
+        target: ArrayLike,
+        frame: _Frame = None,
+        *,
+        attempts: int = 200,
+        cluster_tolerance: float = 1e-3,
+        position_tolerance: float = 1e-6,
+        rotation_tolerance: float = 1e-6,
+        rng_seed: int = 0,
+    ) -> _Array:
+        """Every distinct solution found: (k, nq)."""
+    def ik_analytic(self, target: ArrayLike, frame: _Frame = None, *, copies: bool = True) -> _Array:
+        """Closed-form branches of a 6R arm: (k, 6)."""
+    def diff_ik(
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        frame: _Frame = None,
+        reference: str = "world",
+        *,
+        damping: float = 0.0,
+        weights: Optional[ArrayLike] = None,
+        nullspace: Any = None,
+        gain: float = 1.0,
+        q_ref: Optional[ArrayLike] = None,
+        qd0: Optional[ArrayLike] = None,
+    ) -> _Array:
+        """Joint velocity ``J# v + (I - J+ J) qd0`` (nq,) for a twist ``v`` (6,)."""
+    # ---- redundancy, singularities, statics
+    def condition_number(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> float: ...
+    def manipulability(self, q: ArrayLike, frame: _Frame = None) -> float: ...
+    def is_singular(self, q: ArrayLike, frame: _Frame = None, tol: float = 1e-6) -> bool: ...
+    def null_space(self, q: ArrayLike, frame: _Frame = None, tol: float = 1e-6) -> _Array:
+        """Orthonormal basis (nq, k)."""
+    def singular_values(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> _Array:
+        """(min(6, nq),), decreasing."""
+    def singular_directions(
+        self, q: ArrayLike, frame: _Frame = None, reference: str = "world", tol: float = 1e-6
+    ) -> Tuple[_Array, _Array]:
+        """(task directions (6, k), joint motions (nq, l))."""
+    def velocity_ellipsoid(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> Tuple[_Array, _Array]:
+        """(axes (6, 6), lengths (6,))."""
+    def force_ellipsoid(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> Tuple[_Array, _Array]:
+        """(axes (6, 6), lengths (6,))."""
+    def joint_torques_from_wrench(
+        self, q: ArrayLike, wrench: ArrayLike, frame: _Frame = None, reference: str = "world"
+    ) -> _Array:
+        """``tau = J^T F`` (nq,) for a wrench (6,)."""
+
+def load_model(name: str) -> Robot:
+    """An embedded robot (see ``model_names()``)."""
+
+def model_names() -> List[str]: ...
+def _robot_from_state(state: Dict[str, Any]) -> Robot:
+    """The inverse of ``Robot.__reduce__`` (used by pickle)."""
+
+def set_num_threads(n: int) -> None:
+    """Batched calls run on ``n`` threads (0: one per core)."""
+
+def get_num_threads() -> int: ...
+
+# ------------------------------------------------------------------------------------------------
+# Spatial helpers (each takes one item; shapes in the docstrings)
+
+def skew(v: ArrayLike) -> _Array:
+    """(3,) -> (3, 3) cross-product matrix."""
+
+def unskew(s: ArrayLike) -> _Array:
+    """(3, 3) -> (3,)."""
+
+def exp_so3(w: ArrayLike) -> _Array:
+    """Rotation vector (3,) -> (3, 3)."""
+
+def log_so3(r: ArrayLike) -> _Array:
+    """(3, 3) -> rotation vector (3,), norm in [0, pi]."""
+
+def left_jacobian_so3(w: ArrayLike) -> _Array: ...
+def left_jacobian_inv_so3(w: ArrayLike) -> _Array: ...
+def exp_se3(xi: ArrayLike) -> _Array:
+    """Twist [v; w] (6,) -> (4, 4)."""
+
+def log_se3(t: ArrayLike) -> _Array:
+    """(4, 4) -> twist [v; w] (6,)."""
+
+def adjoint(t: ArrayLike) -> _Array:
+    """(4, 4) -> (6, 6) twist adjoint."""
+
+def inverse_transform(t: ArrayLike) -> _Array: ...
+def transform_twist(t: ArrayLike, twist: ArrayLike) -> _Array: ...
+def transform_wrench(t: ArrayLike, wrench: ArrayLike) -> _Array: ...
+def rpy_to_matrix(rpy: ArrayLike) -> _Array:
+    """(roll, pitch, yaw) -> Rz Ry Rx (3, 3)."""
+
+def matrix_to_rpy(r: ArrayLike) -> _Array: ...
+def zyz_to_matrix(zyz: ArrayLike) -> _Array: ...
+def matrix_to_zyz(r: ArrayLike) -> _Array: ...
+def quat_to_matrix(q: ArrayLike) -> _Array:
+    """[w, x, y, z] (4,) -> (3, 3)."""
+
+def matrix_to_quat(r: ArrayLike) -> _Array: ...
+def quat_multiply(a: ArrayLike, b: ArrayLike) -> _Array: ...
+def quat_conjugate(q: ArrayLike) -> _Array: ...
+def quat_normalize(q: ArrayLike) -> _Array: ...
+def quat_to_rotvec(q: ArrayLike) -> _Array: ...
+def rotvec_to_quat(w: ArrayLike) -> _Array: ...
+def rotvec_to_matrix(w: ArrayLike) -> _Array: ...
+def matrix_to_rotvec(r: ArrayLike) -> _Array: ...
+def axis_angle_to_matrix(axis: ArrayLike, angle: Union[float, ArrayLike]) -> _Array: ...
+def axis_angle_to_quat(axis: ArrayLike, angle: float) -> _Array: ...
+def _quat_to_axis_angle(q: ArrayLike) -> _Array: ...
+def _matrix_to_axis_angle(r: ArrayLike) -> _Array: ...
+def interpolate_rotation(ra: ArrayLike, rb: ArrayLike, t: float) -> _Array:
+    """Geodesic ``Ra exp(t log(Ra^T Rb))`` (3, 3)."""
+
+def nearest_rotation(m: ArrayLike) -> _Array: ...
+
+# ------------------------------------------------------------------------------------------------
+# Control half (interfaces; the families fill them)
+
+class Controller:
+    """The base class of every armkit controller (see ``armkit.control``)."""
+
+    def __new__(cls, kind: str, robot: Robot, params: Any) -> Controller: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def nq(self) -> int: ...
+    def reset(self) -> None: ...
+
+@final
+class JointTrajectory:
+    """A joint-space trajectory: ``traj(t) -> (q, qd, qdd)``."""
+
+@final
+class CartesianTrajectory:
+    """A Cartesian trajectory of a frame: ``traj(t) -> (T (4, 4), twist (6,), acc (6,))``."""
