@@ -1,20 +1,56 @@
-"""Every example under examples/ runs to completion (each checks its own results with asserts)."""
+"""Every example under examples/ runs to completion (each checks its own results with asserts), in fast mode
+(ARMKIT_FAST=1). The course examples (examples/NN_*.py) must also print the claim of the notes they
+demonstrate and save their plot into the folder given as their argument, never into the repository."""
 
+import importlib.util
+import os
 import pathlib
 import runpy
+import subprocess
+import sys
 
 import pytest
 
-EXAMPLES = sorted((pathlib.Path(__file__).resolve().parents[2] / "examples").glob("*.py"))
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
+HAVE_MPL = importlib.util.find_spec("matplotlib") is not None
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
-def test_example_runs(path):
+def test_example_runs(path, tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("ARMKIT_FAST", "1")
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setattr(sys, "argv", [str(path), str(tmp_path)])
+    before = set(p for p in ROOT.rglob("*.png") if ".venv" not in p.parts and "target" not in p.parts)
     runpy.run_path(str(path), run_name="__main__")
+    out = capsys.readouterr().out
+    if path.name[:2].isdigit():
+        assert "claim" in out, "a course example prints the claim it demonstrates"
+        if HAVE_MPL:
+            assert list(tmp_path.glob("*.png")), "a course example saves its plot into the folder it is given"
+    after = set(p for p in ROOT.rglob("*.png") if ".venv" not in p.parts and "target" not in p.parts)
+    assert after == before, f"an example wrote into the repository: {sorted(after - before)}"
+
+
+def test_examples_are_numbered_in_the_order_of_the_notes():
+    numbered = [p.name for p in EXAMPLES if p.name[:2].isdigit()]
+    numbers = [int(n[:2]) for n in numbered]
+    assert numbers == list(range(1, len(numbers) + 1)), numbered
+
+
+def test_an_example_runs_as_a_script_with_its_default_output_folder(tmp_path):
+    """Without an argument an example writes into a fresh temporary folder (it says where)."""
+    path = ROOT / "examples" / "01_direct_kinematics.py"
+    env = {**os.environ, "ARMKIT_FAST": "1", "MPLBACKEND": "Agg", "TMPDIR": str(tmp_path)}
+    env.pop("ARMKIT_EXAMPLES_OUT", None)
+    res = subprocess.run([sys.executable, str(path)], capture_output=True, text=True, env=env, cwd=tmp_path,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr
+    if HAVE_MPL:
+        assert list(tmp_path.glob("armkit-ex-*/01_direct_kinematics.png"))
 
 
 def test_readme_tour_is_the_example():
-    root = pathlib.Path(__file__).resolve().parents[2]
-    readme = (root / "README.md").read_text()
+    readme = (ROOT / "README.md").read_text()
     tour = readme.split("```python\n")[1].split("```")[0]
-    assert tour in (root / "examples" / "tour.py").read_text()
+    assert tour in (ROOT / "examples" / "tour.py").read_text()
