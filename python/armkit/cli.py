@@ -1,10 +1,12 @@
 """The ``armkit`` command.
 
     armkit info NAME_OR_URDF [--tip FRAME]
+    armkit demo [--robot NAME|URDF] [--tip FRAME] [--out DIR] [--controller osc|jt-pd|ik-ct] [--quiet] [--json] [--view]
 
-prints a robot's summary (coordinates with limits, frames, end effector), the end-effector pose at the
+`info` prints a robot's summary (coordinates with limits, frames, end effector), the end-effector pose at the
 neutral configuration and the rank of its Jacobian there. NAME_OR_URDF is an embedded robot name
-(``armkit.models.names()``) or a path to a URDF file.
+(``armkit.models.names()``) or a path to a URDF file. `demo` simulates, measures and plots a force-controlled
+task (`armkit.demo`).
 """
 
 import argparse
@@ -59,11 +61,17 @@ def info(robot, out=None):
 
 
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] == "demo":
+        from armkit import demo
+
+        return demo.main(argv[1:])
     parser = argparse.ArgumentParser(prog="armkit", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     p_info = sub.add_parser("info", help="summarise a robot (embedded name or URDF path)")
     p_info.add_argument("robot", help="embedded robot name (%s) or URDF path" % ", ".join(armkit.models.names()))
     p_info.add_argument("--tip", default=None, help="end-effector frame (for a URDF: the chain's tip link)")
+    sub.add_parser("demo", help="simulate, measure and plot a force-controlled task (armkit demo --help)")
     args = parser.parse_args(argv)
     try:
         if args.command == "info":

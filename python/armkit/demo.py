@@ -1,0 +1,471 @@
+"""``armkit demo``: a URDF to a simulated, plotted, force-controlled task in one command.
+
+    armkit demo [--robot NAME|URDF] [--tip FRAME] [--out DIR] [--controller osc|jt-pd|ik-ct]
+                [--quiet] [--json] [--view] [--port N]
+
+On the embedded Panda by default, in one simulated run (`armkit.Simulation`, 1 kHz):
+
+1. joint space: IK finds a pre-contact pose 12 cm above a table; a synchronised quintic takes the arm there
+   under computed torque;
+2. task space: the tool descends 10 cm along a straight line under operational-space control with a
+   null-space posture task (``--controller`` swaps the law: ``osc``, ``jt-pd`` = J^T PD + gravity,
+   ``ik-ct`` = IK + joint computed torque);
+3. contact: impedance control makes contact with the table and holds 10 N, hybrid force/motion slides the
+   tool 15 cm along the table at 10 N, then the tool retracts.
+
+It prints a table per phase measured from the run (duration, RMS and max position and orientation
+tracking errors, contact force mean and standard deviation against 10 N, peak torque against the limits,
+saturations, actuator work, simulated time / wall time) and writes ``--out`` (default ``armkit-demo/``):
+PNG plots, ``report.html`` (the plots and the table), ``log.npz`` (the raw arrays) and ``summary.json``.
+Bad arguments give one line on standard error and exit code 2 (`DemoError`).
+"""
+
+import argparse
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import armkit
+
+__all__ = ["DemoError", "Scene", "plan_scene", "run_demo", "format_table", "write_outputs", "main"]
+
+FORCE_N = 10.0  # the contact force to hold (N)
+SLIDE_M = 0.15  # the sliding distance along the table (m)
+PRE_HEIGHT = 0.12  # the pre-contact pose above the table (m)
+APPROACH_HEIGHT = 0.02  # where the task-space descent ends (m)
+TABLE_STIFFNESS = 2.0e4  # N/m
+TABLE_DAMPING = 200.0  # N s/m
+TABLE_FRICTION = 0.1  # Coulomb coefficient
+CONTROLLERS = ("osc", "jt-pd", "ik-ct")
+
+
+class DemoError(Exception):
+    """A bad argument or an impossible task: `main` prints its message on one line and exits with code 2."""
+
+
+@dataclass
+class Scene:
+    """Where the task happens (world frame, m): the table plane ``z = table_z`` (normal +z), the contact point
+    ``contact`` on it, the tool orientation ``rotation`` (its z axis pointing down into the table), the start
+    configuration ``q0`` and the IK solution ``q_pre`` of the pre-contact pose."""
+
+    robot: object
+    table_z: float
+    contact: np.ndarray
+    rotation: np.ndarray
+    q0: np.ndarray
+    q_pre: np.ndarray
+    slide_dir: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0, 0.0]))
+
+    def pose(self, point):
+        """``world_from_tool`` with the task orientation at ``point``."""
+        out = np.eye(4)
+        out[:3, :3] = self.rotation
+        out[:3, 3] = point
+        return out
+
+    @property
+    def pre(self):
+        return self.contact + np.array([0.0, 0.0, PRE_HEIGHT])
+
+    @property
+    def approach(self):
+        return self.contact + np.array([0.0, 0.0, APPROACH_HEIGHT])
+
+    @property
+    def slide_start(self):
+        return self.contact - 0.5 * SLIDE_M * self.slide_dir
+
+    @property
+    def slide_end(self):
+        return self.contact + 0.5 * SLIDE_M * self.slide_dir
+
+
+def load_robot(spec, tip=None):
+    """The robot named ``spec`` (embedded) or read from the URDF file ``spec``; `DemoError` when neither."""
+    if spec.endswith(".urdf") or os.path.sep in spec or os.path.exists(spec):
+        if not os.path.isfile(spec):
+            raise DemoError(f"no such URDF file: {spec}")
+        try:
+            return armkit.Robot.from_urdf(spec, tip=tip)
+        except (armkit.ArmkitError, OSError) as e:
+            raise DemoError(f"cannot load {spec}: {e}") from None
+    if spec not in armkit.models.names():
+        raise DemoError(f"unknown robot '{spec}' (embedded: {', '.join(armkit.models.names())}; or a URDF path)")
+    robot = armkit.models.load(spec)
+    if tip is not None:
+        try:
+            robot.end_effector = tip
+        except armkit.ArmkitError as e:
+            raise DemoError(f"unknown tip frame '{tip}': {e}") from None
+    return robot
+
+
+def _start_configuration(robot):
+    q = np.clip(np.asarray(robot.neutral(), dtype=float), robot.lower, robot.upper)
+    mid = np.where(np.isfinite(robot.lower + robot.upper), (robot.lower + robot.upper) / 2, 0.0)
+    return np.where(np.isfinite(q), q, mid)
+
+
+def _near(robot, q, ref):
+    """``q`` with each joint moved by whole turns (2 pi) toward ``ref`` while it stays within the limits (a
+    joint with a +-2 pi range has two equivalent angles; the quintic should not take the long way)."""
+    q = q.copy()
+    for k in range(len(q)):
+        for _ in range(3):
+            step = -2 * np.pi * np.sign(q[k] - ref[k])
+            if abs(q[k] + step - ref[k]) < abs(q[k] - ref[k]) and robot.lower[k] <= q[k] + step <= robot.upper[k]:
+                q[k] += step
+    return q
+
+
+def plan_scene(robot):
+    """Places the table and the task in the robot's workspace and checks, by IK within the joint limits,
+    that the tool reaches every pose of the task pointing down (pre-contact, approach, contact, both ends
+    of the slide). Candidates: the contact point at 35-65 % of the arm's reach in front of the shoulder,
+    20-50 % of the reach below it. Raises `DemoError` when none is reachable (or the robot has fewer than
+    6 joints: the task needs the full tool pose)."""
+    if robot.nq < 6:
+        raise DemoError(f"robot {robot.name} has {robot.nq} joints: the demo needs 6 or more (a full tool pose)")
+    q0 = _start_configuration(robot)
+    samples = robot.random_configurations(2000, seed=0)
+    shoulder = np.asarray(robot.fk_all(q0), dtype=float)[min(1, len(robot.frame_names) - 1), :3, 3]
+    tips = np.asarray(robot.fk(samples), dtype=float)[:, :3, 3]
+    reach = float(np.max(np.linalg.norm(tips - shoulder, axis=1)))
+    down = np.diag([1.0, -1.0, -1.0])  # Rx(pi): the tool z axis along -z
+    for a in (0.55, 0.45, 0.65, 0.35):
+        for b in (0.25, 0.35, 0.5, 0.15):
+            contact = shoulder + np.array([a * reach, 0.0, -b * reach])
+            scene = Scene(robot, float(contact[2]), contact, down, q0, q0)
+            seed = q0
+            ok = True
+            for k, point in enumerate((scene.pre, scene.approach, scene.contact, scene.slide_start, scene.slide_end)):
+                res = robot.ik(scene.pose(point), seed=seed, max_time=0.05)
+                margin = np.minimum(res.q - robot.lower, robot.upper - res.q)
+                if not res.success or np.any(margin < 0.05):
+                    ok = False
+                    break
+                q = _near(robot, np.asarray(res.q, dtype=float), seed)
+                if k == 0:
+                    scene.q_pre = q
+                seed = q
+            if ok:
+                return scene
+    raise DemoError(f"the tip {robot.end_effector} of {robot.name} cannot reach a table in front of it with the "
+                    "tool pointing down (tried contact points at 35-65 % of its reach)")
+
+
+def check_out_dir(out):
+    """The absolute output folder; its parent must exist (`DemoError` otherwise). Not created here."""
+    out = os.path.abspath(out)
+    parent = os.path.dirname(out)
+    if not os.path.isdir(parent):
+        raise DemoError(f"the output folder's parent does not exist: {parent}")
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise DemoError(f"the output path exists and is not a folder: {out}")
+    return out
+
+
+# ------------------------------------------------------------------------------------------- metrics
+
+
+def rotation_angle(r_ref, r):
+    """The angle (rad) of ``R_ref^T R`` for batches of rotations (n, 3, 3)."""
+    rel = np.einsum("nji,njk->nik", r_ref, r)
+    c = (np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0
+    return np.arccos(np.clip(c, -1.0, 1.0))
+
+
+def _rms(x):
+    return float(np.sqrt(np.mean(np.square(x)))) if len(x) else float("nan")
+
+
+def phase_metrics(name, law, t, q, qd, tau, ee_pose, force_z, p_ref, r_ref, effort, saturations, wall,
+                  position_axes=(0, 1, 2), force_window=None):
+    """The table row of one phase: duration (s); RMS and max position error (m, over ``position_axes``) and
+    orientation error (rad) against the reference ``p_ref (n, 3)``, ``r_ref (n, 3, 3)``; the contact force
+    ``force_z (n,)`` (N, the normal force the tool exerts on the table) mean and standard deviation over
+    ``force_window`` (a boolean mask; None: no force target); peak ``|tau| / effort limit``; saturations;
+    actuator work ``sum_k int |tau_k qd_k| dt`` (J, no regeneration); simulated time / wall time."""
+    dt = np.diff(t, prepend=t[0])
+    pos_err = np.linalg.norm((p_ref - ee_pose[:, :3, 3])[:, list(position_axes)], axis=1)
+    ori_err = rotation_angle(r_ref, ee_pose[:, :3, :3])
+    ratio = np.abs(tau) / np.where(np.isfinite(effort), effort, np.inf)
+    peak_joint = int(np.argmax(np.max(ratio, axis=0)))
+    row = {
+        "phase": name,
+        "controller": law,
+        "duration_s": float(t[-1] - t[0] + (dt[1] if len(dt) > 1 else 0.0)),
+        "pos_rms_m": _rms(pos_err),
+        "pos_max_m": float(np.max(pos_err)),
+        "pos_axes": "".join("xyz"[k] for k in position_axes),
+        "ori_rms_rad": _rms(ori_err),
+        "ori_max_rad": float(np.max(ori_err)),
+        "force_mean_N": None,
+        "force_std_N": None,
+        "force_error_pct": None,
+        "peak_torque_ratio": float(np.max(ratio)),
+        "peak_torque_joint": peak_joint,
+        "peak_torque_Nm": float(np.max(np.abs(tau[:, peak_joint]))),
+        "saturations": int(saturations),
+        "work_J": float(np.sum(np.sum(np.abs(tau * qd), axis=1) * dt)),
+        "realtime_factor": float((t[-1] - t[0]) / wall) if wall > 0 else float("inf"),
+        "wall_s": float(wall),
+    }
+    if force_window is not None and np.any(force_window):
+        f = force_z[force_window]
+        row["force_mean_N"] = float(np.mean(f))
+        row["force_std_N"] = float(np.std(f))
+        row["force_error_pct"] = float(100.0 * abs(np.mean(f) - FORCE_N) / FORCE_N)
+    return row
+
+
+def format_table(rows):
+    """The phase table as fixed-width text (one line per phase)."""
+    head = (f"{'phase':<18} {'law':<22} {'T [s]':>6} {'pos RMS/max [mm]':>17} {'ori RMS/max [mrad]':>19} "
+            f"{'force mean+-std [N]':>20} {'err %':>6} {'peak |tau|/limit':>17} {'sat':>4} {'work [J]':>8} "
+            f"{'sim/wall':>8}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        force = "-" if r["force_mean_N"] is None else f"{r['force_mean_N']:.3f} +- {r['force_std_N']:.3f}"
+        err = "-" if r["force_error_pct"] is None else f"{r['force_error_pct']:.2f}"
+        pos = f"{1e3 * r['pos_rms_m']:.2f}/{1e3 * r['pos_max_m']:.2f}"
+        if r["pos_axes"] != "xyz":
+            pos = f"({r['pos_axes']}) " + pos
+        lines.append(
+            f"{r['phase']:<18} {r['controller']:<22} {r['duration_s']:>6.2f} {pos:>17} "
+            f"{1e3 * r['ori_rms_rad']:>8.2f}/{1e3 * r['ori_max_rad']:<10.2f} {force:>20} {err:>6} "
+            f"{100 * r['peak_torque_ratio']:>6.1f} % (j{r['peak_torque_joint'] + 1:<2}) {r['saturations']:>4} "
+            f"{r['work_J']:>8.2f} {r['realtime_factor']:>7.1f}x")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------------- outputs
+
+
+def write_outputs(out, robot, scene, log, rows, timings, quiet=True):
+    """Writes the plots, ``log.npz``, ``summary.json`` and ``report.html`` into ``out``; returns the
+    wall time spent (s) and the list of files."""
+    t0 = time.perf_counter()
+    files = []
+    np.savez_compressed(os.path.join(out, "log.npz"), **{k: v for k, v in log.items() if isinstance(v, np.ndarray)})
+    files.append("log.npz")
+    pngs = _write_plots(out, robot, scene, log)
+    files += pngs
+    summary = {"robot": robot.name, "tip": robot.end_effector, "phases": rows, "timings_s": timings,
+               "table_z_m": scene.table_z, "force_target_N": FORCE_N}
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    files.append("summary.json")
+    _write_html(out, robot, rows, pngs, timings)
+    files.append("report.html")
+    return time.perf_counter() - t0, files
+
+
+def _write_plots(out, robot, scene, log):
+    import matplotlib
+
+    if matplotlib.get_backend().lower() != "agg":
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from armkit import plot
+
+    t = log["t"]
+    names = []
+
+    def save(fig, name):
+        fig.savefig(os.path.join(out, name), dpi=90)
+        plt.close(fig)
+        names.append(name)
+
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    bounds = log["phase_bounds"]
+
+    def shade(ax):
+        for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
+            if k % 2:
+                ax.axvspan(t[a], t[min(b, len(t) - 1)], color="0.92", zorder=0)
+
+    # Joint positions against their reference.
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for k in range(robot.nq):
+        ax.plot(t, log["q"][:, k], color=colors[k % len(colors)], label=robot.joint_names[k])
+        ax.plot(t, log["q_ref"][:, k], "--", color=colors[k % len(colors)], linewidth=0.8)
+    shade(ax)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("q [rad]")
+    ax.set_title("joint positions (dashed: joint reference, where the phase has one)")
+    ax.legend(fontsize=6, ncol=7)
+    fig.tight_layout()
+    save(fig, "joints.png")
+    # Tracking errors.
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+    axes[0].semilogy(t, np.maximum(log["pos_error"], 1e-9))
+    axes[0].set_ylabel("position error [m]")
+    axes[1].semilogy(t, np.maximum(log["ori_error"], 1e-9), color="C3")
+    axes[1].set_ylabel("orientation error [rad]")
+    axes[1].set_xlabel("t [s]")
+    for ax in axes:
+        shade(ax)
+    axes[0].set_title("task-space tracking errors (contact phases: tangential position only)")
+    fig.tight_layout()
+    save(fig, "errors.png")
+    # Tool path with the table.
+    path_log = type("PathLog", (), {"ee_pose": log["ee_pose"]})()
+    fig = plot.plot_path(path_log, planes=[((0, 0, scene.table_z), (0, 0, 1))], reference=log["p_ref"],
+                         title="tool path (dashed: reference) and the table")
+    save(fig, "path.png")
+    # Contact force.
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    ax.plot(t, log["force_z"], label="normal force on the table")
+    ax.axhline(FORCE_N, color="k", linestyle="--", linewidth=0.8, label=f"{FORCE_N:.0f} N target")
+    shade(ax)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("force [N]")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, "force.png")
+    # Torques against the limits.
+    fig, ax = plt.subplots(figsize=(9, 4))
+    lim = np.asarray(robot.effort_limits, dtype=float)
+    for k in range(robot.nq):
+        ax.plot(t, log["tau"][:, k] / (lim[k] if np.isfinite(lim[k]) else 1.0), color=colors[k % len(colors)],
+                label=robot.joint_names[k])
+    ax.axhline(1.0, color="k", linestyle=":")
+    ax.axhline(-1.0, color="k", linestyle=":")
+    shade(ax)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("tau / effort limit [-]")
+    ax.set_title("joint torques against their limits (dotted: +-1)")
+    ax.legend(fontsize=6, ncol=7)
+    fig.tight_layout()
+    save(fig, "torques.png")
+    # Manipulability along the path.
+    fig, ax = plt.subplots(figsize=(9, 3))
+    ax.plot(t, log["manipulability"])
+    shade(ax)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("sqrt(det(J J^T)) [-]")
+    ax.set_title("manipulability along the path")
+    fig.tight_layout()
+    save(fig, "manipulability.png")
+    return names
+
+
+def _write_html(out, robot, rows, pngs, timings):
+    import html
+
+    cols = [("phase", "phase"), ("controller", "law"), ("duration_s", "T [s]"), ("pos_rms_m", "pos RMS [mm]"),
+            ("pos_max_m", "pos max [mm]"), ("ori_rms_rad", "ori RMS [mrad]"), ("ori_max_rad", "ori max [mrad]"),
+            ("force_mean_N", "force mean [N]"), ("force_std_N", "force std [N]"), ("force_error_pct", "error [%]"),
+            ("peak_torque_ratio", "peak |tau|/limit [%]"), ("saturations", "saturations"), ("work_J", "work [J]"),
+            ("realtime_factor", "sim/wall")]
+    scale = {"pos_rms_m": 1e3, "pos_max_m": 1e3, "ori_rms_rad": 1e3, "ori_max_rad": 1e3, "peak_torque_ratio": 100}
+    body = ["<tr>" + "".join(f"<th>{html.escape(h)}</th>" for _, h in cols) + "</tr>"]
+    for r in rows:
+        cells = []
+        for key, _ in cols:
+            v = r[key]
+            if v is None:
+                cells.append("-")
+            elif isinstance(v, float):
+                cells.append(f"{v * scale.get(key, 1):.3g}")
+            else:
+                cells.append(html.escape(str(v)))
+        body.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    imgs = "\n".join(f'<figure><img src="{p}" alt="{p}"><figcaption>{p}</figcaption></figure>' for p in pngs)
+    times = ", ".join(f"{k} {v:.2f} s" for k, v in timings.items())
+    page = f"""<!doctype html>
+<html><head><meta charset="utf-8"><title>armkit demo: {html.escape(robot.name)}</title>
+<style>body{{font-family:sans-serif;margin:2em}} table{{border-collapse:collapse}}
+td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}} img{{max-width:900px}}</style></head>
+<body><h1>armkit demo: {html.escape(robot.name)} (tool {html.escape(robot.end_effector)})</h1>
+<p>Measured from the simulated run. Wall time: {html.escape(times)}. Raw arrays: <a href="log.npz">log.npz</a>.</p>
+<table>{''.join(body)}</table>
+{imgs}
+</body></html>
+"""
+    with open(os.path.join(out, "report.html"), "w") as f:
+        f.write(page)
+
+
+# ------------------------------------------------------------------------------------------- the run
+
+
+def run_demo(robot, scene, controller="osc", progress=True):
+    """Simulates the three phases; returns ``(log, rows, sim_wall_s)`` with ``log`` a dict of arrays over
+    the whole run and ``rows`` the table (`phase_metrics` per phase)."""
+    raise NotImplementedError("the demo's simulation phases need armkit.Simulation and the controllers, "
+                              "which this build does not have yet")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (``armkit demo: error: ...``, exit code 2)."""
+
+    def error(self, message):
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def main(argv=None, prog="armkit demo"):
+    """The ``armkit demo`` command (see the module docstring); returns the exit code."""
+    parser = _Parser(prog=prog, description=__doc__.split("\n\n")[0])
+    parser.add_argument("--robot", default="panda", help="embedded robot name or URDF path (default panda)")
+    parser.add_argument("--tip", default=None, help="the tool frame (for a URDF: the chain's tip link)")
+    parser.add_argument("--out", default="armkit-demo", help="output folder (default armkit-demo/)")
+    parser.add_argument("--controller", default="osc", help="task-space law: osc, jt-pd or ik-ct")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    parser.add_argument("--json", action="store_true", help="print the table as JSON")
+    parser.add_argument("--view", action="store_true", help="play the run in the browser viewer afterwards")
+    parser.add_argument("--port", type=int, default=8080, help="the viewer's port (with --view)")
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:
+        return int(e.code or 0)
+    try:
+        wall0 = time.perf_counter()
+        if args.controller not in CONTROLLERS:
+            raise DemoError(f"unknown controller '{args.controller}' (choose from {', '.join(CONTROLLERS)})")
+        out = check_out_dir(args.out)
+        robot = load_robot(args.robot, args.tip)
+        scene = plan_scene(robot)
+        log, rows, sim_wall = run_demo(robot, scene, args.controller, progress=not args.quiet)
+        os.makedirs(out, exist_ok=True)
+        plot_wall, files = write_outputs(out, robot, scene, log, rows, {})
+        total = time.perf_counter() - wall0
+        timings = {"total": total, "simulation": sim_wall, "plots_and_files": plot_wall,
+                   "setup": total - sim_wall - plot_wall}
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+        summary["timings_s"] = timings
+        with open(os.path.join(out, "summary.json"), "w") as f:
+            json.dump(summary, f, indent=2)
+        _write_html(out, robot, rows, [p for p in files if p.endswith(".png")], timings)
+    except DemoError as e:
+        print(f"armkit demo: error: {e}", file=sys.stderr)
+        return 2
+    except NotImplementedError as e:
+        print(f"armkit demo: error: {e}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(json.dumps({"robot": robot.name, "phases": rows, "timings_s": timings}, indent=2))
+    elif not args.quiet:
+        print(format_table(rows))
+        print(f"wall time {timings['total']:.2f} s: simulation {sim_wall:.2f} s, plots and files {plot_wall:.2f} s, "
+              f"setup {timings['setup']:.2f} s")
+        print(f"wrote {out}/: " + ", ".join(files))
+    if args.view:
+        from armkit import viewer
+
+        viewer.play(robot, type("Log", (), {"t": log["t"], "q": log["q"], "ee_pose": log["ee_pose"]})(),
+                    planes=[((0, 0, scene.table_z), (0, 0, 1))], port=args.port)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
