@@ -345,3 +345,23 @@ def test_viewer_draws_the_robot_where_its_projection_says_in_chromium(browser):
         assert (mask1 ^ mask2).sum() > 2000
     finally:
         v.close()
+
+
+def test_play_shows_the_sample_at_the_slider_time():
+    import types
+
+    robot = armkit.models.load("planar2r")
+    t = np.linspace(0.0, 1.0, 11)
+    q = np.stack([t, -t], axis=1)
+    log = types.SimpleNamespace(t=t, q=q, ee_pose=robot.fk(q))
+    v = viewer.play(robot, log, port=free_port(), block=False)
+    try:
+        k = v.show_time(0.42)
+        assert k == 5  # the first sample at or after 0.42 s
+        np.testing.assert_array_equal(v.q, q[5])
+        v.show_time(5.0)  # past the end: the last sample
+        np.testing.assert_array_equal(v.q, q[-1])
+    finally:
+        v.close()
+    with pytest.raises(ValueError, match="expected log.t"):
+        viewer.play(robot, types.SimpleNamespace(t=t, q=q[:, :1]), port=free_port(), block=False)
