@@ -70,11 +70,13 @@ class Scene:
 
     @property
     def pre(self):
-        return self.contact + np.array([0.0, 0.0, PRE_HEIGHT])
+        """The pre-contact point, ``PRE_HEIGHT`` above the start of the slide."""
+        return self.slide_start + np.array([0.0, 0.0, PRE_HEIGHT])
 
     @property
     def approach(self):
-        return self.contact + np.array([0.0, 0.0, APPROACH_HEIGHT])
+        """Where the task-space descent ends, ``APPROACH_HEIGHT`` above the start of the slide."""
+        return self.slide_start + np.array([0.0, 0.0, APPROACH_HEIGHT])
 
     @property
     def slide_start(self):
@@ -143,7 +145,7 @@ def plan_scene(robot):
             scene = Scene(robot, float(contact[2]), contact, down, q0, q0)
             seed = q0
             ok = True
-            for k, point in enumerate((scene.pre, scene.approach, scene.contact, scene.slide_start, scene.slide_end)):
+            for k, point in enumerate((scene.pre, scene.approach, scene.slide_start, scene.contact, scene.slide_end)):
                 res = robot.ik(scene.pose(point), seed=seed, max_time=0.05)
                 margin = np.minimum(res.q - robot.lower, robot.upper - res.q)
                 if not res.success or np.any(margin < 0.05):
@@ -252,7 +254,7 @@ def write_outputs(out, robot, scene, log, rows, timings, quiet=True):
     wall time spent (s) and the list of files."""
     t0 = time.perf_counter()
     files = []
-    np.savez_compressed(os.path.join(out, "log.npz"), **{k: v for k, v in log.items() if isinstance(v, np.ndarray)})
+    np.savez(os.path.join(out, "log.npz"), **{k: v for k, v in log.items() if isinstance(v, np.ndarray)})
     files.append("log.npz")
     pngs = _write_plots(out, robot, scene, log)
     files += pngs
@@ -275,16 +277,19 @@ def _write_plots(out, robot, scene, log):
 
     from armkit import plot
 
-    t = log["t"]
+    # Plot at most ~2000 points per line (the arrays in log.npz keep every sample).
+    stride = max(1, len(log["t"]) // 2000)
+    t = log["t"][::stride]
+    sub = {k: v[::stride] for k, v in log.items() if isinstance(v, np.ndarray) and len(v) == len(log["t"])}
     names = []
 
     def save(fig, name):
-        fig.savefig(os.path.join(out, name), dpi=90)
+        fig.savefig(os.path.join(out, name), dpi=80)
         plt.close(fig)
         names.append(name)
 
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    bounds = log["phase_bounds"]
+    bounds = log["phase_bounds"] // stride
 
     def shade(ax):
         for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
@@ -294,47 +299,47 @@ def _write_plots(out, robot, scene, log):
     # Joint positions against their reference.
     fig, ax = plt.subplots(figsize=(9, 4))
     for k in range(robot.nq):
-        ax.plot(t, log["q"][:, k], color=colors[k % len(colors)], label=robot.joint_names[k])
-        ax.plot(t, log["q_ref"][:, k], "--", color=colors[k % len(colors)], linewidth=0.8)
+        ax.plot(t, sub["q"][:, k], color=colors[k % len(colors)], label=robot.joint_names[k])
+        ax.plot(t, sub["q_ref"][:, k], "--", color=colors[k % len(colors)], linewidth=0.8)
     shade(ax)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("q [rad]")
     ax.set_title("joint positions (dashed: joint reference, where the phase has one)")
     ax.legend(fontsize=6, ncol=7)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.9, bottom=0.13)
     save(fig, "joints.png")
     # Tracking errors.
     fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
-    axes[0].semilogy(t, np.maximum(log["pos_error"], 1e-9))
+    axes[0].semilogy(t, np.maximum(sub["pos_error"], 1e-9))
     axes[0].set_ylabel("position error [m]")
-    axes[1].semilogy(t, np.maximum(log["ori_error"], 1e-9), color="C3")
+    axes[1].semilogy(t, np.maximum(sub["ori_error"], 1e-9), color="C3")
     axes[1].set_ylabel("orientation error [rad]")
     axes[1].set_xlabel("t [s]")
     for ax in axes:
         shade(ax)
     axes[0].set_title("task-space tracking errors (contact phases: tangential position only)")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.9, bottom=0.13)
     save(fig, "errors.png")
     # Tool path with the table.
-    path_log = type("PathLog", (), {"ee_pose": log["ee_pose"]})()
-    fig = plot.plot_path(path_log, planes=[((0, 0, scene.table_z), (0, 0, 1))], reference=log["p_ref"],
+    path_log = type("PathLog", (), {"ee_pose": sub["ee_pose"]})()
+    fig = plot.plot_path(path_log, planes=[((0, 0, scene.table_z), (0, 0, 1))], reference=sub["p_ref"],
                          title="tool path (dashed: reference) and the table")
     save(fig, "path.png")
     # Contact force.
     fig, ax = plt.subplots(figsize=(9, 3.5))
-    ax.plot(t, log["force_z"], label="normal force on the table")
+    ax.plot(t, sub["force_z"], label="normal force on the table")
     ax.axhline(FORCE_N, color="k", linestyle="--", linewidth=0.8, label=f"{FORCE_N:.0f} N target")
     shade(ax)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("force [N]")
     ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.9, bottom=0.13)
     save(fig, "force.png")
     # Torques against the limits.
     fig, ax = plt.subplots(figsize=(9, 4))
     lim = np.asarray(robot.effort_limits, dtype=float)
     for k in range(robot.nq):
-        ax.plot(t, log["tau"][:, k] / (lim[k] if np.isfinite(lim[k]) else 1.0), color=colors[k % len(colors)],
+        ax.plot(t, sub["tau"][:, k] / (lim[k] if np.isfinite(lim[k]) else 1.0), color=colors[k % len(colors)],
                 label=robot.joint_names[k])
     ax.axhline(1.0, color="k", linestyle=":")
     ax.axhline(-1.0, color="k", linestyle=":")
@@ -343,16 +348,16 @@ def _write_plots(out, robot, scene, log):
     ax.set_ylabel("tau / effort limit [-]")
     ax.set_title("joint torques against their limits (dotted: +-1)")
     ax.legend(fontsize=6, ncol=7)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.9, bottom=0.13)
     save(fig, "torques.png")
     # Manipulability along the path.
     fig, ax = plt.subplots(figsize=(9, 3))
-    ax.plot(t, log["manipulability"])
+    ax.plot(t, sub["manipulability"])
     shade(ax)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("sqrt(det(J J^T)) [-]")
     ax.set_title("manipulability along the path")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.9, bottom=0.13)
     save(fig, "manipulability.png")
     return names
 
@@ -397,11 +402,154 @@ td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}} img{{max-width:9
 # ------------------------------------------------------------------------------------------- the run
 
 
+PHASES = (
+    # name, duration (s)
+    ("1 joint space", 2.0),
+    ("2 task descent", 1.5),
+    ("3a contact", 2.0),
+    ("3b slide", 3.0),
+    ("3c retract", 1.0),
+)
+CHUNK_S = 0.25  # the simulation runs in chunks so that the progress bar moves
+
+
+def _gains():
+    """Task-space gains: 20 rad/s bandwidth, critically damped (1/s^2, 1/s)."""
+    return 400.0, 40.0
+
+
+def build_laws(robot, scene, controller):
+    """The five phases' ``(name, duration, law, reference)``: ``law`` a controller for `armkit.Simulation.run`
+    and ``reference(t_local) -> (pose_d (4, 4), q_d (nq,) or None)`` for the metrics."""
+    from armkit import demo_laws as L
+
+    kp, kd = _gains()
+    posture = scene.q_pre
+    # 1. joint space: synchronised quintic from q0 to q_pre, computed torque (omega_n = 10 rad/s).
+    jq = L.JointQuintic(scene.q0, scene.q_pre, PHASES[0][1])
+    ct = L.ComputedTorqueLaw(robot, 100.0, 20.0, jq)
+    # 2. task space: straight descent from the pre-contact pose to the approach pose.
+    down = L.PoseLine(scene.pose(scene.pre), scene.pose(scene.approach), PHASES[1][1])
+    task = L.TaskLaw(robot, controller, kp, kd, down, posture)
+    # 3a. impedance: the reference goes below the table so that the spring holds FORCE_N at rest:
+    #     k_s delta_s = K_z (z_s - z_ref) with delta_s = F / k_s the table's compression.
+    k_lin, k_rot = 1000.0, 50.0
+    stiffness = np.diag([k_lin] * 3 + [k_rot] * 3)
+    lam = robot.task_space_inertia(scene.q_pre)
+    damping = 2.0 * np.sqrt(np.diag(lam) * np.diag(stiffness)) * 1.0
+    z_surface = scene.table_z - FORCE_N / TABLE_STIFFNESS
+    z_ref = z_surface - FORCE_N / k_lin
+    press = L.PoseLine(scene.pose(scene.approach), scene.pose(np.r_[scene.slide_start[:2], z_ref]), 1.0)
+    imp = L.ImpedanceLaw(robot, stiffness, np.diag(damping), press, posture)
+    # 3b. hybrid force/motion: FORCE_N along the normal, the slide along the table (quintic, 2.5 s).
+    slide = L.PoseLine(scene.pose(np.r_[scene.slide_start[:2], z_surface]),
+                       scene.pose(np.r_[scene.slide_end[:2], z_surface]), PHASES[3][1] - 0.5)
+    hyb = L.HybridLaw(robot, kp, kd, slide, FORCE_N, posture)
+    # 3c. retract: 10 cm up from the end of the slide.
+    up = L.PoseLine(scene.pose(np.r_[scene.slide_end[:2], z_surface]),
+                    scene.pose(scene.slide_end + np.array([0.0, 0.0, 0.10])), PHASES[4][1])
+    retract = L.TaskLaw(robot, controller, kp, kd, up, posture)
+
+    def joint_ref(t):
+        q_d = jq(t)[0]
+        return robot.fk(q_d), q_d
+
+    def pose_ref(line):
+        return lambda t: (line(t)[0], None)
+
+    return [
+        (PHASES[0][0], PHASES[0][1], ct, joint_ref, (0, 1, 2), None),
+        (PHASES[1][0], PHASES[1][1], task, pose_ref(down), (0, 1, 2), None),
+        (PHASES[2][0], PHASES[2][1], imp, pose_ref(press), (0, 1), (1.5, PHASES[2][1])),
+        (PHASES[3][0], PHASES[3][1], hyb, pose_ref(slide), (0, 1), (0.3, PHASES[3][1])),
+        (PHASES[4][0], PHASES[4][1], retract, pose_ref(up), (0, 1, 2), None),
+    ]
+
+
+def make_simulation(robot, scene):
+    """The simulator: 1 kHz, the table as a compliant plane under the tool, an F/T sensor at the tool."""
+    from armkit import sim as S
+
+    table = S.Plane(point=(0.0, 0.0, scene.table_z), normal=(0.0, 0.0, 1.0), stiffness=TABLE_STIFFNESS,
+                    damping=TABLE_DAMPING, friction=TABLE_FRICTION)
+    return armkit.Simulation(robot, dt=1e-3, contacts=[table], contact_frames=[robot.end_effector],
+                             sensor=S.ForceTorqueSensor(robot.end_effector))
+
+
+LOG_KEYS = ("t", "q", "qd", "tau", "tau_cmd", "ee_pose", "contact_wrench", "ft", "energy")
+
+
 def run_demo(robot, scene, controller="osc", progress=True):
-    """Simulates the three phases; returns ``(log, rows, sim_wall_s)`` with ``log`` a dict of arrays over
-    the whole run and ``rows`` the table (`phase_metrics` per phase)."""
-    raise NotImplementedError("the demo's simulation phases need armkit.Simulation and the controllers, "
-                              "which this build does not have yet")
+    """Simulates the five phases (each from where the last ended; every phase's references start at its own
+    t = 0); returns ``(log, rows, sim_wall_s)`` with ``log`` a dict of arrays over the whole run (time
+    continuous) and ``rows`` the table (`phase_metrics` per phase)."""
+    if not hasattr(armkit, "Simulation"):
+        raise NotImplementedError("the demo needs armkit.Simulation, which this build does not have")
+    sim = make_simulation(robot, scene)
+    phases = build_laws(robot, scene, controller)
+    total = sum(p[1] for p in phases)
+    bar = None
+    if progress:
+        try:
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, unit="sim s", file=sys.stderr, desc="simulating",
+                       bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s [{elapsed}]")
+        except ImportError:
+            bar = None
+    parts, rows, wall_total = [], [], 0.0
+    offset = 0.0
+    first = True
+    for name, duration, law, ref, axes, window in phases:
+        chunks = []
+        t_wall = time.perf_counter()
+        sim.t = 0.0
+        done = 0.0
+        while done < duration - 1e-9:
+            step = min(CHUNK_S, duration - done)
+            if first:
+                chunk = sim.run(step, controller=law, q0=scene.q0, qd0=np.zeros(robot.nq))
+                sim.t = step
+                first = False
+            else:
+                chunk = sim.run(step, controller=law)
+            chunks.append(chunk)
+            done += step
+            if bar is not None:
+                bar.update(step)
+        wall = time.perf_counter() - t_wall
+        wall_total += wall
+        part = {k: np.concatenate([np.asarray(getattr(c, k)) for c in chunks]) for k in LOG_KEYS}
+        sat = sum(int(np.sum(getattr(c, "saturation_count", 0))) for c in chunks)
+        t_local = part["t"]
+        pose_d = np.empty((len(t_local), 4, 4))
+        q_ref = np.full((len(t_local), robot.nq), np.nan)
+        for k, tk in enumerate(t_local):
+            pose_d[k], qk = ref(tk)
+            if qk is not None:
+                q_ref[k] = qk
+        force_z = part["contact_wrench"][:, 2]
+        mask = None if window is None else (t_local >= window[0]) & (t_local <= window[1])
+        label = getattr(law, "name", type(law).__name__)
+        rows.append(phase_metrics(name, label, t_local, part["q"], part["qd"], part["tau"], part["ee_pose"],
+                                  force_z, pose_d[:, :3, 3], pose_d[:, :3, :3], robot.effort_limits, sat, wall,
+                                  position_axes=axes, force_window=mask))
+        part["t"] = t_local + offset
+        part["p_ref"] = pose_d[:, :3, 3]
+        part["q_ref"] = q_ref
+        err = pose_d[:, :3, 3] - part["ee_pose"][:, :3, 3]
+        part["pos_error"] = np.linalg.norm(err[:, list(axes)], axis=1)
+        part["ori_error"] = rotation_angle(pose_d[:, :3, :3], part["ee_pose"][:, :3, :3])
+        part["force_z"] = force_z
+        parts.append(part)
+        offset += duration
+    if bar is not None:
+        bar.close()
+    log = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    sizes = np.cumsum([0] + [len(p["t"]) for p in parts])
+    log["phase_bounds"] = sizes
+    log["manipulability"] = np.array([robot.manipulability(q) for q in log["q"][::10]]).repeat(10)[: len(log["t"])]
+    return log, rows, wall_total
 
 
 class _Parser(argparse.ArgumentParser):
