@@ -365,3 +365,28 @@ def test_play_shows_the_sample_at_the_slider_time():
         v.close()
     with pytest.raises(ValueError, match="expected log.t"):
         viewer.play(robot, types.SimpleNamespace(t=t, q=q[:, :1]), port=free_port(), block=False)
+
+
+def test_example_robot_data_panda_meshes_are_found_and_loaded():
+    """package://example-robot-data/... resolves against the URDF's own folders; the DAE meshes load."""
+    pytest.importorskip("collada", reason="DAE meshes need pycollada (armkit[viewer])")
+    from conftest import ERD_ROBOTS
+
+    path = os.path.join(ERD_ROBOTS, "panda_description", "urdf", "panda.urdf")
+    if not os.path.exists(path):
+        pytest.skip("example-robot-data not installed")
+    robot = armkit.Robot.from_urdf(path, tip="panda_hand_tcp")
+    visuals, notes = viewer.robot_visuals(robot, urdf=path)
+    assert notes == []
+    sources = [os.path.basename(v.source) for v in visuals]
+    assert sources[:8] == [f"link{k}.dae" for k in range(8)] and "hand.dae" in sources
+    for v in visuals:
+        assert os.path.isfile(v.source) and len(v.mesh.faces) > 100
+    # Each mesh sits on its link: link k's mesh, placed at the link frame, stays within 0.35 m of it.
+    q = robot.neutral()
+    poses = robot.fk_all(q)
+    index = {n: k for k, n in enumerate(robot.frame_names)}
+    for v in visuals:
+        world = poses[index[v.frame]] @ v.frame_from_visual
+        verts = np.asarray(v.mesh.vertices) @ world[:3, :3].T + world[:3, 3]
+        assert np.linalg.norm(verts.mean(axis=0) - poses[index[v.frame]][:3, 3]) < 0.35
