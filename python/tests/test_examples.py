@@ -32,10 +32,18 @@ def test_example_runs(path, tmp_path, monkeypatch, capsys):
     assert after == before, f"an example wrote into the repository: {sorted(after - before)}"
 
 
+# The sections of /work/shared/course-notes.md, in their order.
+SECTIONS = ["direct_kinematics", "jacobian", "inverse_kinematics", "redundancy", "singularities", "statics",
+            "newton_euler", "joint_space_model", "direct_dynamics", "pd_pid", "decentralized_vs_computed_torque",
+            "task_space_control", "orientation_errors", "direct_force", "impedance", "admittance",
+            "impedance_parameters"]
+
+
 def test_examples_are_numbered_in_the_order_of_the_notes():
     numbered = [p.name for p in EXAMPLES if p.name[:2].isdigit()]
-    numbers = [int(n[:2]) for n in numbered]
-    assert numbers == list(range(1, len(numbers) + 1)), numbered
+    for name in numbered:
+        k = int(name[:2])
+        assert name == f"{k:02d}_{SECTIONS[k - 1]}.py", name
 
 
 def test_an_example_runs_as_a_script_with_its_default_output_folder(tmp_path):
