@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export PIP_DISABLE_PIP_VERSION_CHECK=1
 
-python3 -m pip install --quiet ".[test]"
+python3 -m pip install --quiet ".[test,demo,viewer]"  # demo/viewer: the plot, viewer and demo tests
 
 status=0
 # The test profile is optimised (opt-level 2, see Cargo.toml): the numerical suites run many states.

@@ -38,7 +38,7 @@ SLIDE_M = 0.15  # the sliding distance along the table (m)
 PRE_HEIGHT = 0.12  # the pre-contact pose above the table (m)
 APPROACH_HEIGHT = 0.02  # where the task-space descent ends (m)
 TABLE_STIFFNESS = 2.0e4  # N/m
-TABLE_DAMPING = 200.0  # N s/m
+TABLE_DAMPING = 2.0  # s/m: Hunt-Crossley, F_n = k d (1 + c d_dot)
 TABLE_FRICTION = 0.1  # Coulomb coefficient
 CONTROLLERS = ("osc", "jt-pd", "ik-ct")
 
@@ -410,7 +410,6 @@ PHASES = (
     ("3b slide", 3.0),
     ("3c retract", 1.0),
 )
-CHUNK_S = 0.25  # the simulation runs in chunks so that the progress bar moves
 
 
 def _gains():
@@ -501,22 +500,16 @@ def run_demo(robot, scene, controller="osc", progress=True):
     offset = 0.0
     first = True
     for name, duration, law, ref, axes, window in phases:
-        chunks = []
         t_wall = time.perf_counter()
-        sim.t = 0.0
-        done = 0.0
-        while done < duration - 1e-9:
-            step = min(CHUNK_S, duration - done)
-            if first:
-                chunk = sim.run(step, controller=law, q0=scene.q0, qd0=np.zeros(robot.nq))
-                sim.t = step
-                first = False
-            else:
-                chunk = sim.run(step, controller=law)
-            chunks.append(chunk)
-            done += step
-            if bar is not None:
-                bar.update(step)
+        # One run per phase (a run resets its controller); each phase's references start at its t = 0.
+        if first:
+            chunks = [sim.run(duration, controller=law, q0=scene.q0, qd0=np.zeros(robot.nq))]
+            first = False
+        else:
+            sim.t = 0.0
+            chunks = [sim.run(duration, controller=law)]
+        if bar is not None:
+            bar.update(duration)
         wall = time.perf_counter() - t_wall
         wall_total += wall
         part = {k: np.concatenate([np.asarray(getattr(c, k)) for c in chunks]) for k in LOG_KEYS}
