@@ -118,3 +118,49 @@ def test_rotation_angle_is_the_geodesic_distance():
     base = np.array([armkit.spatial.axis_angle_to_matrix(a, 0.4) for a in rng.standard_normal((20, 3))])
     got = demo.rotation_angle(base, base @ rots)
     np.testing.assert_allclose(got, angles, atol=1e-7)
+
+
+needs_sim = pytest.mark.skipif(not hasattr(armkit, "Simulation"), reason="this build has no armkit.Simulation")
+
+
+@needs_sim
+def test_demo_end_to_end_writes_the_folder_and_meets_the_targets(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "armkit-demo"
+    res = run_cli("--json", "--out", str(out), cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    table = json.loads(res.stdout)
+    assert [p["phase"] for p in table["phases"]] == [name for name, _ in demo.PHASES]
+    for name in ("joints.png", "errors.png", "path.png", "force.png", "torques.png", "manipulability.png"):
+        png = (out / name).read_bytes()
+        assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000, name
+    html = (out / "report.html").read_text()
+    assert all(f'src="{n}"' in html for n in ("joints.png", "path.png", "force.png")) and html.count("<tr>") == 6
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["phases"] == table["phases"]
+    # Independent checks on the raw arrays of log.npz (not on the table).
+    log = np.load(out / "log.npz")
+    t, f, ee, bounds = log["t"], log["force_z"], log["ee_pose"], log["phase_bounds"]
+    assert np.all(np.diff(t) > 0), "time runs forward across the phases"
+    robot = armkit.models.load("panda")
+    scene = demo.plan_scene(robot)
+    # Phase 1 ends at the pre-contact pose (FK of the simulated q).
+    end1 = bounds[1] - 1
+    np.testing.assert_allclose(robot.fk(log["q"][end1])[:3, 3], scene.pre, atol=2e-3)
+    # Contact holds 10 N within 1 %: the mean normal force of the hold windows, from the contact wrench.
+    for k, (a, b) in ((2, (1.5, 2.0)), (3, (0.3, 3.0))):
+        lo, hi = bounds[k], bounds[k + 1]
+        t_local = t[lo:hi] - t[lo]
+        window = (t_local >= a) & (t_local <= b)
+        mean = f[lo:hi][window].mean()
+        assert abs(mean - demo.FORCE_N) < 0.01 * demo.FORCE_N, (k, mean)
+        assert table["phases"][k]["force_mean_N"] == pytest.approx(mean, rel=1e-9)
+        assert np.all(log["contact_wrench"][lo:hi][window][:, 2] > 0), "the tool stays in contact"
+    # The slide moves the tool 15 cm along the table; the retract lifts it off (no force at the end).
+    lo, hi = bounds[3], bounds[4]
+    assert np.linalg.norm(ee[hi - 1, :2, 3] - ee[lo, :2, 3]) == pytest.approx(demo.SLIDE_M, abs=3e-3)
+    assert f[-1] == 0.0 and ee[-1, 2, 3] > scene.table_z + 0.05
+    # Tracking targets in free motion: a few millimetres and milliradians at most.
+    for row in table["phases"][:2] + table["phases"][4:]:
+        assert row["pos_max_m"] < 5e-3 and row["ori_max_rad"] < 2e-2, row
+    assert all(row["peak_torque_ratio"] <= 1.0 for row in table["phases"])
