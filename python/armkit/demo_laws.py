@@ -173,7 +173,8 @@ class ImpedanceLaw:
 class HybridLaw:
     """Hybrid force/motion in world axes: force along ``z`` (the table's normal), motion along ``x``, ``y``
     and the orientation. With the selection ``S_m = diag(1, 1, 0, 1, 1, 1)``, ``S_f = I - S_m``:
-    ``u = J^T (Lambda S_m (a_d + Kd e_dot + Kp e - Jdot qd) + S_f f_cmd) + h + N^T u_0`` with the force
+    ``u = J^T (Lambda S_m (a_d + Kd e_dot + Kp e - Jdot qd) + S_f f_cmd - S_m F_env) + h + N^T u_0`` (the
+    measured contact wrench ``F_env`` cancelled along the motion directions) with the force
     command (the push on the table along -z) ``f_z = -(F_d + Kp_f (F_d - F) + Ki_f int (F_d - F) dt) -
     D_f v_z``, ``F`` the measured normal force (the F/T reading) and ``F_d`` the target (N)."""
 
@@ -196,7 +197,8 @@ class HybridLaw:
         jac = r.jacobian(q)
         v = jac @ qd
         e = pose_error(pose_d, pose)
-        f_meas = ft_world(sensors, pose)[2]  # the table pushes the tool up: the normal force
+        wrench = ft_world(sensors, pose)  # the environment's wrench on the tool, world axes
+        f_meas = wrench[2]  # the table pushes the tool up: the normal force
         err = self.force - f_meas
         if self.t_last is not None:
             self.integral += err * (t - self.t_last)
@@ -209,4 +211,7 @@ class HybridLaw:
         a_cmd = a_d + self.kd * (v_d - v) + self.kp * e - r.jacobian_dot(q, qd) @ qd
         null_t = np.eye(r.nq) - jac.T @ np.linalg.solve(hmat, jac.T @ lam).T
         u0 = hmat @ (self.kpn * (self.posture - q) - self.kdn * qd)
-        return jac.T @ (lam @ (self.sm @ a_cmd) + f_cmd) + r.nonlinear_effects(q, qd) + null_t @ u0
+        # The measured contact wrench is cancelled along the motion directions (friction, moments), so that
+        # Lambda^-1 does not couple it into the motion: x_ddot = S_m a_cmd + Lambda^-1 e_z (f_z + F_z).
+        return (jac.T @ (lam @ (self.sm @ a_cmd) + f_cmd - self.sm @ wrench) + r.nonlinear_effects(q, qd)
+                + null_t @ u0)
