@@ -417,10 +417,26 @@ def _gains():
     return 400.0, 40.0
 
 
-def build_laws(robot, scene, controller):
-    """The five phases' ``(name, duration, law, reference)``: ``law`` a controller for `armkit.Simulation.run`
-    and ``reference(t_local) -> (pose_d (4, 4), q_d (nq,) or None)`` for the metrics."""
+BUILTIN = ("ComputedTorque", "OperationalSpace", "TaskSpacePD", "IKComputedTorque", "Impedance",
+           "HybridForceMotion")
+
+
+def have_builtin_laws():
+    """Whether this build has the `armkit.control` classes and trajectory constructors the demo uses."""
+    from armkit import control, trajectory
+
+    return all(hasattr(control, n) for n in BUILTIN) and all(hasattr(trajectory, n) for n in ("quintic", "line"))
+
+
+def build_laws(robot, scene, controller, builtin=None):
+    """The five phases' ``(name, duration, law, reference, position_axes, force_window)``: ``law`` a controller
+    for `armkit.Simulation.run`, ``reference(t_local) -> (pose_d (4, 4), q_d (nq,) or None)`` for the metrics.
+    ``builtin``: use the `armkit.control` classes (run in Rust, no Python per step); default: when this build
+    has them (`have_builtin_laws`), else the Python laws of `armkit.demo_laws`."""
     from armkit import demo_laws as L
+
+    if builtin is None:
+        builtin = have_builtin_laws()
 
     kp, kd = _gains()
     posture = scene.q_pre
@@ -456,6 +472,9 @@ def build_laws(robot, scene, controller):
     def pose_ref(line):
         return lambda t: (line(t)[0], None)
 
+    if builtin:
+        ct, task, imp, hyb, retract = _builtin(robot, scene, controller, (jq, down, press, slide, up),
+                                               (kp, kd), stiffness, np.diag(damping), posture)
     return [
         (PHASES[0][0], PHASES[0][1], ct, joint_ref, (0, 1, 2), None),
         (PHASES[1][0], PHASES[1][1], task, pose_ref(down), (0, 1, 2), None),
@@ -463,6 +482,33 @@ def build_laws(robot, scene, controller):
         (PHASES[3][0], PHASES[3][1], hyb, pose_ref(slide), (0, 1), (0.3, PHASES[3][1])),
         (PHASES[4][0], PHASES[4][1], retract, pose_ref(up), (0, 1, 2), None),
     ]
+
+
+def _builtin(robot, scene, controller, refs, gains, stiffness, damping, posture):
+    """The same five laws from `armkit.control` over `armkit.trajectory` references (same gains)."""
+    from armkit import control, trajectory
+
+    jq, down, press, slide, up = refs
+    kp, kd = gains
+
+    def line(ref):
+        return trajectory.line(ref.pose0, ref.pose1, ref.duration, profile="quintic")
+
+    ct = control.ComputedTorque(robot, kp=100.0, kd=20.0, reference=trajectory.quintic(jq.q0, jq.q1, jq.duration))
+    posture_kw = dict(posture=posture, posture_gain=25.0) if robot.nq > 6 else {}
+
+    def task(ref):
+        if controller == "jt-pd":  # gains in N/m, N m/rad: the task inertia at the start times kp, kd
+            lam = np.diag(robot.task_space_inertia(scene.q_pre))
+            return control.TaskSpacePD(robot, kp=kp * lam, kd=kd * lam, reference=line(ref), **posture_kw)
+        cls = control.OperationalSpace if controller == "osc" else control.IKComputedTorque
+        return cls(robot, kp=kp, kd=kd, reference=line(ref), **posture_kw)
+
+    imp = control.Impedance(robot, stiffness=stiffness, damping=damping, reference=line(press), **posture_kw)
+    # The tool applies FORCE_N along the task z axis, pointing down into the table.
+    hyb = control.HybridForceMotion(robot, force=FORCE_N, reference=line(slide), task_frame=np.diag([1.0, -1.0, -1.0]),
+                                    kp=kp, kd=kd, **posture_kw)
+    return ct, task(down), imp, hyb, task(up)
 
 
 def make_simulation(robot, scene):
