@@ -8,8 +8,9 @@ For each case it prints medians of:
 
 - per call from Python: one call on one configuration (``timeit``, statements without a lambda so both
   libraries pay only their own call overhead), the median over repeats;
-- a batch of 10,000 configurations: armkit's batched call against the fastest Pinocchio path (a Python
-  loop over the configurations);
+- a batch of 10,000 configurations: armkit's batched call on 1 thread against Pinocchio's fastest
+  1-thread path (a Python loop over the configurations), then armkit's batch on 2 threads as its scaling
+  (not a ratio to Pinocchio: the thread-count table of ``dyn`` compares both libraries on 1 and 2 threads);
 - native per-call figures, when JSON files are present: armkit's (``$ARMKIT_NATIVE_JSON``, default
   ``bench-results/armkit-native*.json`` as written by
   ``cargo bench -p armkit --bench native -- ROBOT.urdf TIP bench-results/armkit-native-ROBOT.json``, or the medians of the core's criterion benches named ``ROBOT/ALGO``
@@ -20,8 +21,11 @@ For each case it prints medians of:
 
 Both JSON files use the layout ``{"robots": {ROBOT: {"algos": {ALGO: {"median_us": x}}}}}``.
 
-Sections: ``kin`` (FK, Jacobians), ``dyn`` (inverse/forward dynamics, mass matrix, gravity; then the batch
-of inverse and forward dynamics on 1 and 2 threads against ``pin.rneaInParallel``/``pin.abaInParallel``),
+Sections: ``kin`` (FK, Jacobians; Pinocchio's FK is its one-call ``framesForwardKinematics``, which places
+all of its frames, a frame per joint besides one per link: more work than armkit's link frames, said in the
+printed note), ``dyn`` (inverse/forward dynamics, mass matrix, gravity; Pinocchio's ABA in its faster
+``pin.Convention.WORLD``; then the batch of inverse and forward dynamics on 1 and 2 threads against
+``pin.rneaInParallel``/``pin.abaInParallel``),
 ``ik`` (``robot.ik`` against Pinocchio's textbook CLIK loop and, when ``roboticstoolbox`` is importable,
 the Robotics Toolbox's C++ ``ik_LM``: success rates and times per solve; ``ik_batch`` throughput).
 
@@ -152,22 +156,27 @@ def kin_cases(ctx):
         m, d, r, fid = arm.pin_model, arm.pin_data, arm.robot, arm.pin_frame_id
         lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         env = dict(r=r, pin=pin, m=m, d=d, fid=fid, lwa=lwa, q=arm.q[0], qd=arm.qd[0], qdd=arm.qdd[0],
-                   fk=pin.forwardKinematics, upd=pin.updateFramePlacements, jac=pin.computeFrameJacobian)
+                   ffk=pin.framesForwardKinematics, jac=pin.computeFrameJacobian)
 
         def pin_fk_loop(Q, m=m, d=d):
-            fk, upd = pin.forwardKinematics, pin.updateFramePlacements
+            ffk = pin.framesForwardKinematics
             for q in Q:
-                fk(m, d, q)
-                upd(m, d)
+                ffk(m, d, q)
 
         def pin_jac_loop(Q, m=m, d=d, fid=fid):
             jac = pin.computeFrameJacobian
             for q in Q:
                 jac(m, d, q, fid, lwa)
 
-        cases.append(Case(arm.name, "fk + all frames", "r.fk_all(q)", "fk(m, d, q); upd(m, d)", env,
+        nbody = sum(f.type == pin.FrameType.BODY for f in m.frames)
+        cases.append(Case(arm.name, "fk + all frames", "r.fk_all(q)", "ffk(m, d, q)", env,
                           armkit_batch=r.fk_all, pin_batch=pin_fk_loop,
-                          native=(("fk_all", "fk_frames"), "fk+updateFramePlacements")))
+                          native=(("fk_all", "fk_frames"), "fk+updateFramePlacements"),
+                          notes=[f"fk + all frames: armkit's fk_all places its {len(r.frame_names)} link frames "
+                                 f"and returns them as an array; pin.framesForwardKinematics (one call, its "
+                                 f"fastest Python path) places all {m.nframes} of its frames ({nbody} BODY "
+                                 "frames, one per link, and one per joint besides): Pinocchio does more work "
+                                 "here; the native column times its BODY frames only (equal work)"]))
         cases.append(Case(arm.name, "fk, one frame", "r.fk(q)", None, env, armkit_batch=r.fk,
                           native=(("fk", "fk_frame"), None)))
         cases.append(Case(arm.name, "jacobian (world / LWA)", "r.jacobian(q)", "jac(m, d, q, fid, lwa)", env,
@@ -199,8 +208,12 @@ def dyn_cases(ctx):
         m, d, r = arm.pin_model, arm.pin_data, arm.robot
         Q, QD, QDD = arm.q, arm.qd, arm.qdd
         TAU = r.inverse_dynamics(Q, QD, QDD)
+        world = pin.Convention.WORLD
         env = dict(r=r, m=m, d=d, q=Q[0], qd=QD[0], qdd=QDD[0], tau=TAU[0], rnea=pin.rnea, crba=pin.crba,
-                   aba=pin.aba, grav=pin.computeGeneralizedGravity)
+                   aba=pin.aba, grav=pin.computeGeneralizedGravity, world=world)
+
+        def aba_world(m, d, q, qd, tau, world=world):
+            return pin.aba(m, d, q, qd, tau, world)
 
         def loop(f, *arrays, m=m, d=d):
             def run_loop(_):
@@ -218,9 +231,12 @@ def dyn_cases(ctx):
                           notes=["pin.crba's Python binding returns the full symmetric matrix (pin 4.1: the C++ "
                                  "fills the upper triangle, the binding copies it down), as armkit does: same "
                                  "work"]))
-        cases.append(Case(arm.name, "forward dynamics", "r.forward_dynamics(q, qd, tau)", "aba(m, d, q, qd, tau)",
-                          env, armkit_batch=lambda _, r=r, Q=Q, QD=QD, TAU=TAU: r.forward_dynamics(Q, QD, TAU),
-                          pin_batch=loop(pin.aba, Q, QD, TAU), native=(("forward_dynamics", "aba"), "aba")))
+        cases.append(Case(arm.name, "forward dynamics", "r.forward_dynamics(q, qd, tau)",
+                          "aba(m, d, q, qd, tau, world)", env,
+                          armkit_batch=lambda _, r=r, Q=Q, QD=QD, TAU=TAU: r.forward_dynamics(Q, QD, TAU),
+                          pin_batch=loop(aba_world, Q, QD, TAU), native=(("forward_dynamics", "aba"), "aba"),
+                          notes=["forward dynamics: pin.aba with pin.Convention.WORLD, its faster convention "
+                                 "(the native column is the faster of LOCAL and WORLD)"]))
         cases.append(Case(arm.name, "gravity torques", "r.gravity_torques(q)", "grav(m, d, q)", env,
                           armkit_batch=r.gravity_torques, pin_batch=loop(pin.computeGeneralizedGravity, Q),
                           native=(("gravity_torques", "gravity"), "computeGeneralizedGravity")))
@@ -533,7 +549,77 @@ def sim_cases(ctx):
                    ("goal", "goal", 6, "s"), ("note", "note", 1, "s")], rows)]
 
 
+# A comfortable Panda configuration for the control cases (tool down, elbow up).
+CONTROL_Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
+
+
+def osc_peer_step(pin, model, data, fid, q, qd, target, kp, kd, q0, kn, dn):
+    """One operational-space step as a course user writes it in Python + numpy over Pinocchio's calls:
+    ``u = J^T Lambda (kp e + kd e_dot - Jdot qd) + h + (I - J^T Jbar^T) (kn (q0 - q) - dn qd)`` with
+    ``Lambda = (J M^-1 J^T)^-1``, ``Jbar = M^-1 J^T Lambda`` and the quaternion orientation error (short way,
+    ``2 eps``) -- the same law as ``armkit.control.OperationalSpace`` (the test suite checks they agree)."""
+    pin.computeAllTerms(model, data, q, qd)
+    pin.updateFramePlacements(model, data)
+    pin.computeJointJacobiansTimeVariation(model, data, q, qd)
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    J = pin.getFrameJacobian(model, data, fid, lwa)
+    Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, lwa)
+    M, h = data.M, data.nle
+    oMf = data.oMf[fid]
+    Minv = np.linalg.inv(M)
+    Lam = np.linalg.inv(J @ Minv @ J.T)
+    Jbar = Minv @ J.T @ Lam
+    qe = pin.Quaternion(oMf.rotation).coeffs()
+    qdes = pin.Quaternion(target[:3, :3]).coeffs()
+    eta_e, eps_e, eta_d, eps_d = qe[3], qe[:3], qdes[3], qdes[:3]
+    eo = eta_e * eps_d - eta_d * eps_e - np.cross(eps_d, eps_e)
+    if eta_d * eta_e + eps_d @ eps_e < 0:
+        eo = -eo
+    e = np.concatenate([target[:3, 3] - oMf.translation, 2.0 * eo])
+    F = Lam @ (kp * e - kd * (J @ qd) - Jdot @ qd)
+    tau0 = kn * (q0 - q) - dn * qd
+    return J.T @ F + h + (np.eye(len(q)) - J.T @ Jbar.T) @ tau0
+
+
+def control_cases(ctx):
+    """Section ``control``: one step of each task-space and interaction controller on the Panda, called
+    from Python, with the OSC step side by side with its numpy + Pinocchio peer (`osc_peer_step`); native
+    figures from ``cargo bench -p armkit --bench control_task`` (``panda/operational_space``, ...)."""
+    import pinocchio as pin
+
+    from armkit import control
+
+    arm = next(a for a in ctx["arms"] if a.name == "panda")
+    r, m, d, fid = arm.robot, arm.pin_model, arm.pin_data, arm.pin_frame_id
+    q0 = CONTROL_Q0
+    q = q0 + 0.1 * arm.qdd[0]
+    qd = arm.qd[0]
+    target = np.asarray(r.fk(q0 + 0.2 * arm.qd[1]))
+    wrench = np.array([1.0, -2.0, 5.0, 0.1, 0.0, -0.1])
+    common = dict(reference=target, posture=q0, posture_gain=10.0, posture_damping=3.0)
+    laws = [
+        ("operational_space", control.OperationalSpace(r, kp=64.0, kd=16.0, **common), False),
+        ("task_space_pd", control.TaskSpacePD(r, kp=500.0, kd=50.0, **common), False),
+        ("ik_computed_torque", control.IKComputedTorque(r, kp=64.0, kd=16.0, **common), False),
+        ("impedance", control.Impedance(r, **control.impedance_gains(500.0, 0.7, 2.0), **common), True),
+        ("admittance", control.Admittance(r, **control.impedance_gains(1000.0, 1.0, 2.0), **common), True),
+        ("direct_force", control.DirectForce(r, force=10.0, direction=[0, 0, -1], **common), True),
+    ]
+    cases = []
+    for name, c, needs_ft in laws:
+        env = dict(c=c, q=q, qd=qd, w=wrench, pin=pin, m=m, d=d, fid=fid, target=target, q0=q0,
+                   peer=osc_peer_step)
+        stmt = "c.task_compute(0.0, q, qd, w)" if needs_ft else "c.task_compute(0.0, q, qd)"
+        peer = "peer(pin, m, d, fid, q, qd, target, 64.0, 16.0, q0, 10.0, 3.0)" if name == "operational_space" else None
+        notes = ["control: the Pinocchio column of operational_space is the numpy + Pinocchio peer step "
+                 "(armkit.bench.osc_peer_step); one step includes Lambda, the posture projection and the "
+                 "quaternion error"]
+        cases.append(Case(arm.name, f"ctrl {name}", stmt, peer, env, native=((name,), None), notes=notes))
+    return cases
+
+
 SECTIONS = {"kin": kin_cases, "dyn": dyn_cases, "ik": ik_cases}
+SECTIONS["control"] = control_cases
 SECTIONS["sim"] = sim_cases
 
 
@@ -645,7 +731,8 @@ def run(sections, repeat=7, out=None, quick=False, meta=None):
     w = (out or sys.stdout).write
     load = os.getloadavg() if hasattr(os, "getloadavg") else None
     w(f"armkit {armkit.__version__} vs Pinocchio {pin.__version__}, one process, {os.cpu_count()} cores, "
-      f"armkit batches on {armkit.get_num_threads()} threads, load average "
+      f"batch columns: armkit on 1 thread against Pinocchio's 1-thread loop (ratio), then armkit on 2 threads "
+      f"(scaling = 1-thread time / 2-thread time), load average "
       f"{' '.join(f'{x:.2f}' for x in load) if load else '?'}{' (QUICK: not measurements)' if quick else ''}\n"
       f"medians of {repeat} repeats; ratio = Pinocchio time / armkit time (> 1: armkit faster)\n")
     for name in sections:
@@ -658,14 +745,22 @@ def run(sections, repeat=7, out=None, quick=False, meta=None):
             continue
         if cases:
             w(f"  {'robot':6} {'operation':24} {'armkit/call':>12} {'pin/call':>12} {'ratio':>7} "
-              f"{'armkit ' + str(n):>13} {'pin loop ' + str(n):>14} {'ratio':>7} {'native ak':>11} "
-              f"{'native pin':>11}\n")
+              f"{'armkit 1 thr':>13} {'pin loop':>14} {'ratio':>7} {'armkit 2 thr':>13} {'scaling':>7} "
+              f"{'native ak':>11} {'native pin':>11}\n")
         notes = []
         for c in cases:
             arm = next(a for a in ctx["arms"] if a.name == c.arm)
             ak = per_call_us(c.armkit_stmt, c.env, repeat, number=number)
             pn = per_call_us(c.pin_stmt, c.env, repeat, number=number) if c.pin_stmt else None
-            akb = batch_ms(c.armkit_batch, arm.q, repeat) if c.armkit_batch else None
+            # equal work and equal threads: armkit's batch on 1 thread against Pinocchio's (1-thread) loop;
+            # the 2-thread figure is armkit's scaling, not a comparison
+            akb = ak2 = None
+            if c.armkit_batch:
+                with armkit_threads(1):
+                    akb = batch_ms(c.armkit_batch, arm.q, repeat)
+                with armkit_threads(2):
+                    c.armkit_batch(arm.q)  # warm-up: the pool's threads start
+                    ak2 = batch_ms(c.armkit_batch, arm.q, repeat)
             pnb = batch_ms(c.pin_batch, arm.q, max(3, repeat // 2) if not quick else 1) if c.pin_batch else None
             keys = (c.native[0],) if isinstance(c.native[0], str) else (c.native[0] or ())
             # benches/native.rs writes Pinocchio's algorithm names (the same protocol as bench_pin.cpp)
@@ -673,12 +768,12 @@ def run(sections, repeat=7, out=None, quick=False, meta=None):
             nak = next((native_ak[c.arm][k] for k in keys if k in native_ak.get(c.arm, {})), None)
             npn = native_pin.get(c.arm, {}).get(c.native[1]) if c.native[1] else None
             w(f"  {c.arm:6} {c.what:24} {fmt(ak, 'us'):>12} {fmt(pn, 'us'):>12} {ratio(ak, pn):>7} "
-              f"{fmt(akb, 'ms'):>13} {fmt(pnb, 'ms'):>14} {ratio(akb, pnb):>7} {fmt(nak, 'us'):>11} "
-              f"{fmt(npn, 'us'):>11}\n")
+              f"{fmt(akb, 'ms'):>13} {fmt(pnb, 'ms'):>14} {ratio(akb, pnb):>7} {fmt(ak2, 'ms'):>13} "
+              f"{ratio(ak2, akb):>7} {fmt(nak, 'us'):>11} {fmt(npn, 'us'):>11}\n")
             notes += [x for x in c.notes if x not in notes]
             results.append(dict(section=name, table="per call and batch", robot=c.arm, what=c.what, armkit_us=ak,
-                                pin_us=pn, batch=n, armkit_batch_ms=akb, pin_batch_ms=pnb, native_armkit_us=nak,
-                                native_pin_us=npn, notes=c.notes))
+                                pin_us=pn, batch=n, armkit_batch_ms=akb, pin_batch_ms=pnb, armkit_batch_2t_ms=ak2,
+                                native_armkit_us=nak, native_pin_us=npn, notes=c.notes))
         for x in notes:
             w(f"  note: {x}\n")
         for t in tables:
