@@ -48,6 +48,11 @@ __all__ = [
     "trapezoidal",
     "double_s",
     "point_to_point",
+    "spline",
+    "lspb_via",
+    "line",
+    "arc",
+    "via_poses",
 ]
 
 
@@ -189,3 +194,104 @@ def double_s(q0, q1, duration=None, *, v_max=None, a_max=None, j_max=None, robot
     v_max = _limits(robot, v_max)
     t = _core._joint_profile(q0, q1, "double_s", duration, v_max, a_max, j_max)
     return _recorded(t, "double_s", q0=q0, q1=q1, duration=duration, v_max=v_max, a_max=a_max, j_max=j_max)
+
+
+def spline(times, waypoints, kind="natural", *, qd0=None, qd1=None, velocities=None):
+    """A joint trajectory through ``waypoints[k]`` at ``times[k]`` (``t_0 >= 0``, strictly increasing).
+
+    times: ``(n + 1,)`` (s); waypoints: ``(n + 1, dof)``. kind:
+
+    - ``"natural"``: the C2 cubic spline with ``qdd = 0`` at both ends (scipy ``CubicSpline``,
+      ``bc_type="natural"``); the second derivatives ``M_k`` solve
+      ``h_{k-1} M_{k-1} + 2 (h_{k-1} + h_k) M_k + h_k M_{k+1} = 6 (d_k - d_{k-1})``,
+      ``h_k = t_{k+1} - t_k``, ``d_k = (q_{k+1} - q_k) / h_k``;
+    - ``"clamped"``: the C2 cubic spline with end velocities ``qd0``, ``qd1`` (zeros: scipy's
+      ``"clamped"``);
+    - ``"heuristic"``: C1 piecewise cubic (Hermite) with via velocities ``(d_{k-1} + d_k) / 2`` where the
+      adjacent slopes have the same sign and 0 where they change sign (Siciliano et al., eq. 4.9), end
+      velocities ``qd0``, ``qd1``; with ``velocities=`` (``(n + 1, dof)``) those velocities instead
+      (also ``kind="hermite"``);
+    - ``"quintic"``: C2 piecewise quintic meeting, at each knot, the position and the velocity and
+      acceleration of the clamped cubic spline, with zero end accelerations (starts and ends at rest,
+      without an acceleration jump).
+
+    Before ``times[0]`` and after ``times[-1]`` it holds the end waypoints at rest; ``duration`` is
+    ``times[-1]``. Errors: ``ArmkitError`` (fewer than 2 times, times not increasing, unknown kind),
+    ``ShapeError`` (waypoints not one row per time, NaN).
+    """
+    t = _core._joint_spline(times, waypoints, kind, qd0, qd1, velocities)
+    return _recorded(t, "spline", times=times, waypoints=waypoints, kind=kind, qd0=qd0, qd1=qd1,
+                     velocities=velocities)
+
+
+def lspb_via(times, waypoints, a_max):
+    """Linear segments with parabolic blends through via points (Craig, Introduction to Robotics, 7.3).
+
+    Per coordinate, with ``|qdd| = a_max`` in every blend: it starts at rest at ``waypoints[0]`` and ends at
+    rest at ``waypoints[-1]`` exactly at ``times[0]`` / ``times[-1]``; the linear segments lie on the lines
+    through the interior waypoints (velocity ``(q_{k+1} - q_k) / (t_{k+1} - t_k)``), joined by blends of
+    ``|v_k - v_{k-1}| / a_max`` centred on ``t_k`` (so interior waypoints are approached, not passed
+    through). The end blends last ``td - sqrt(td^2 - 2 |h| / a_max)``. C1.
+
+    times ``(n + 1,)``; waypoints ``(n + 1, dof)``; a_max scalar or ``(dof,)``. Errors: ``ArmkitError``
+    when a_max is too small for the timing (a blend would not fit), or ``<= 0``.
+    """
+    t = _core._joint_lspb_via(times, waypoints, a_max)
+    return _recorded(t, "lspb_via", times=times, waypoints=waypoints, a_max=a_max)
+
+
+_LIMIT_DOC = """v_max (m/s), a_max (m/s^2), j_max (m/s^3): linear limits along the path; w_max (rad/s), dw_max
+    (rad/s^2): angular limits of the orientation geodesic. Without a duration the shortest motion within
+    them (the stricter of linear and angular sets it); with one, it is checked against them."""
+
+
+def line(T0, T1, duration=None, profile="quintic", *, v_max=None, a_max=None, j_max=None, w_max=None,
+         dw_max=None):
+    """A straight line from ``T0`` to ``T1`` (``(4, 4)`` world_from_frame), orientation on the geodesic.
+
+    ``p(s) = p0 + s (p1 - p0)``, ``R(s) = R0 exp(s log(R0^T R1))`` with ``s = s(t)`` the law ``profile``
+    ("cubic", "quintic", "minimum_jerk", "trapezoidal", "double_s"). Twist (world axes)
+    ``[v; w] = [(p1 - p0) sd; R0 log(R0^T R1) sd]``, acceleration the same with ``sdd``.
+
+    """ + _LIMIT_DOC + """
+
+    Returns a `CartesianTrajectory`. Errors: ``ArmkitError`` (a non-rigid transform, a bad duration or
+    limit), ``ShapeError`` (not ``(4, 4)``, NaN).
+    """
+    t = _core._cartesian_line(T0, T1, duration, profile, v_max, a_max, j_max, w_max, dw_max)
+    return _recorded(t, "line", T0=T0, T1=T1, duration=duration, profile=profile, v_max=v_max, a_max=a_max,
+                     j_max=j_max, w_max=w_max, dw_max=dw_max)
+
+
+def arc(T0, T1, duration=None, *, centre=None, via=None, axis=None, profile="quintic", v_max=None, a_max=None,
+        j_max=None, w_max=None, dw_max=None):
+    """A circular arc from ``T0``'s position to ``T1``'s, orientation on the geodesic from ``T0`` to ``T1``.
+
+    Either ``centre=c`` (``(3,)``; ``|p0 - c| = |p1 - c|`` to 1e-6 of the radius): the short way in the
+    plane of the two radii, or with ``axis=n`` turning positively about ``n`` (angle in ``(0, 2 pi]``, a
+    full circle when the positions coincide); or ``via=p`` (``(3,)``): the circle through ``p0``, ``p``,
+    ``p1`` in that order. ``p(s) = c + Rot(n, s phi) (p0 - c)``; ``v = phi sd n x r``,
+    ``a = phi sdd n x r + (phi sd)^2 n x (n x r)``, ``r = p - c``; ``w = R0 log(R0^T R1) sd``.
+
+    """ + _LIMIT_DOC + """ ``a_max`` bounds the tangential acceleration.
+
+    Errors: ``ArmkitError`` (unequal radii, collinear points, neither or both of centre and via, ...).
+    """
+    t = _core._cartesian_arc(T0, T1, duration, centre, via, axis, profile, v_max, a_max, j_max, w_max, dw_max)
+    return _recorded(t, "arc", T0=T0, T1=T1, duration=duration, centre=centre, via=via, axis=axis,
+                     profile=profile, v_max=v_max, a_max=a_max, j_max=j_max, w_max=w_max, dw_max=dw_max)
+
+
+def via_poses(poses, times=None, profile="quintic", *, v_max=None, a_max=None, j_max=None, w_max=None,
+              dw_max=None):
+    """Straight-line segments through ``poses`` (``(n, 4, 4)``), each a `line` at rest at its ends.
+
+    With ``times`` (``(n,)``, ``t_0 >= 0``, strictly increasing) segment ``k`` runs on
+    ``[t_k, t_{k+1}]``; without, each segment takes the shortest time within the limits, one after the
+    other from ``t = 0``. """ + _LIMIT_DOC + """
+
+    Errors: ``ArmkitError`` (fewer than 2 poses, bad times, a non-rigid pose), ``ShapeError``.
+    """
+    t = _core._cartesian_via_poses(poses, times, profile, v_max, a_max, j_max, w_max, dw_max)
+    return _recorded(t, "via_poses", poses=poses, times=times, profile=profile, v_max=v_max, a_max=a_max,
+                     j_max=j_max, w_max=w_max, dw_max=dw_max)

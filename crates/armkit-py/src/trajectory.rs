@@ -236,7 +236,6 @@ fn opt_vector(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Vec
 }
 
 /// A 2-D array `(rows, cols)` as row-major data, finite.
-#[allow(dead_code)]
 fn matrix(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<Real>, usize, usize)> {
     let a = convert::f64_array(obj, what)?;
     let shape = a.shape().to_vec();
@@ -306,11 +305,218 @@ fn _joint_polynomial(
     joint(py, t)
 }
 
+/// A cubic or quintic spline through via points (see `armkit.trajectory.spline`).
+#[pyfunction]
+#[pyo3(signature = (times, waypoints, kind, qd0=None, qd1=None, velocities=None))]
+fn _joint_spline(
+    py: Python<'_>,
+    times: &Bound<'_, PyAny>,
+    waypoints: &Bound<'_, PyAny>,
+    kind: &str,
+    qd0: Option<&Bound<'_, PyAny>>,
+    qd1: Option<&Bound<'_, PyAny>>,
+    velocities: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Py<PyJointTrajectory>> {
+    let times = vector(times, "times")?;
+    let (w, rows, _) = matrix(waypoints, "waypoints")?;
+    if rows != times.len() {
+        return Err(shape_err(format!("waypoints: expected {} rows (one per time), got {rows}", times.len())));
+    }
+    let (v0, v1) = (opt_vector(qd0, "qd0")?.unwrap_or_default(), opt_vector(qd1, "qd1")?.unwrap_or_default());
+    let kind = match kind {
+        "natural" => tr::SplineKind::Natural,
+        "clamped" => tr::SplineKind::Clamped { qd0: v0, qd1: v1 },
+        "heuristic" | "via_velocities" => match velocities {
+            Some(v) if !v.is_none() => tr::SplineKind::Velocities(matrix(v, "velocities")?.0),
+            _ => tr::SplineKind::Heuristic { qd0: v0, qd1: v1 },
+        },
+        "hermite" => match velocities {
+            Some(v) if !v.is_none() => tr::SplineKind::Velocities(matrix(v, "velocities")?.0),
+            _ => return Err(crate::errors::value_err("kind 'hermite' needs velocities")),
+        },
+        "quintic" => tr::SplineKind::Quintic { qd0: v0, qd1: v1 },
+        other => {
+            return Err(crate::errors::value_err(format!(
+                "unknown spline kind '{other}' (known: natural, clamped, heuristic, hermite, quintic)"
+            )))
+        }
+    };
+    let t = catch_panic(|| tr::spline(&times, &w, &kind).py())?;
+    joint(py, t)
+}
+
+/// Linear segments with parabolic blends through via points (see `armkit.trajectory.lspb_via`).
+#[pyfunction]
+fn _joint_lspb_via(
+    py: Python<'_>,
+    times: &Bound<'_, PyAny>,
+    waypoints: &Bound<'_, PyAny>,
+    a_max: &Bound<'_, PyAny>,
+) -> PyResult<Py<PyJointTrajectory>> {
+    let times = vector(times, "times")?;
+    let (w, rows, _) = matrix(waypoints, "waypoints")?;
+    if rows != times.len() {
+        return Err(shape_err(format!("waypoints: expected {} rows (one per time), got {rows}", times.len())));
+    }
+    let a = limits(a_max, "a_max")?;
+    let t = catch_panic(|| tr::lspb_via(&times, &w, &a).py())?;
+    joint(py, t)
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Cartesian constructors
+// ---------------------------------------------------------------------------------------------------------
+
+fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<armkit::spatial::Se3> {
+    let b = convert::batch(obj, what, &[4, 4])?;
+    if b.batched {
+        return Err(shape_err(format!("{what}: expected shape (4, 4)")));
+    }
+    convert::read_se3(b.as_slice()).map_err(|e| crate::errors::value_err(format!("{what}: {e}")))
+}
+
+fn point(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<armkit::math::Vec3> {
+    let v = vector(obj, what)?;
+    if v.len() != 3 {
+        return Err(shape_err(format!("{what}: expected shape (3,), got ({},)", v.len())));
+    }
+    Ok(armkit::math::Vec3::new(v[0], v[1], v[2]))
+}
+
+fn scalar_limit(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Real> {
+    match obj {
+        Some(o) if !o.is_none() => {
+            let v: Real = o.extract().map_err(|_| shape_err(format!("{what}: expected a number")))?;
+            if v.is_nan() || v <= 0.0 {
+                return Err(crate::errors::value_err(format!("invalid {what}: limits must be > 0, got {v}")));
+            }
+            Ok(v)
+        }
+        _ => Ok(Real::INFINITY),
+    }
+}
+
+fn cartesian_limits(
+    v_max: Option<&Bound<'_, PyAny>>,
+    a_max: Option<&Bound<'_, PyAny>>,
+    j_max: Option<&Bound<'_, PyAny>>,
+    w_max: Option<&Bound<'_, PyAny>>,
+    dw_max: Option<&Bound<'_, PyAny>>,
+) -> PyResult<tr::CartesianLimits> {
+    Ok(tr::CartesianLimits {
+        v_max: scalar_limit(v_max, "v_max")?,
+        a_max: scalar_limit(a_max, "a_max")?,
+        j_max: scalar_limit(j_max, "j_max")?,
+        w_max: scalar_limit(w_max, "w_max")?,
+        dw_max: scalar_limit(dw_max, "dw_max")?,
+    })
+}
+
+fn cartesian(py: Python<'_>, t: tr::PathTrajectory) -> PyResult<Py<PyCartesianTrajectory>> {
+    Py::new(py, PyCartesianTrajectory::new(Arc::new(t)))
+}
+
+/// A straight line with the orientation on the geodesic (see `armkit.trajectory.line`).
+#[pyfunction]
+#[pyo3(signature = (t0, t1, duration=None, profile="quintic", v_max=None, a_max=None, j_max=None, w_max=None, dw_max=None))]
+#[allow(clippy::too_many_arguments)]
+fn _cartesian_line(
+    py: Python<'_>,
+    t0: &Bound<'_, PyAny>,
+    t1: &Bound<'_, PyAny>,
+    duration: Option<Real>,
+    profile: &str,
+    v_max: Option<&Bound<'_, PyAny>>,
+    a_max: Option<&Bound<'_, PyAny>>,
+    j_max: Option<&Bound<'_, PyAny>>,
+    w_max: Option<&Bound<'_, PyAny>>,
+    dw_max: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Py<PyCartesianTrajectory>> {
+    let (a, b) = (pose(t0, "T0")?, pose(t1, "T1")?);
+    let lim = cartesian_limits(v_max, a_max, j_max, w_max, dw_max)?;
+    let t = catch_panic(|| tr::PathTrajectory::line(&a, &b, profile, duration, &lim).py())?;
+    cartesian(py, t)
+}
+
+/// A circular arc (about a centre, or through a via point) with the orientation on the geodesic.
+#[pyfunction]
+#[pyo3(signature = (t0, t1, duration=None, centre=None, via=None, axis=None, profile="quintic", v_max=None, a_max=None, j_max=None, w_max=None, dw_max=None))]
+#[allow(clippy::too_many_arguments)]
+fn _cartesian_arc(
+    py: Python<'_>,
+    t0: &Bound<'_, PyAny>,
+    t1: &Bound<'_, PyAny>,
+    duration: Option<Real>,
+    centre: Option<&Bound<'_, PyAny>>,
+    via: Option<&Bound<'_, PyAny>>,
+    axis: Option<&Bound<'_, PyAny>>,
+    profile: &str,
+    v_max: Option<&Bound<'_, PyAny>>,
+    a_max: Option<&Bound<'_, PyAny>>,
+    j_max: Option<&Bound<'_, PyAny>>,
+    w_max: Option<&Bound<'_, PyAny>>,
+    dw_max: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Py<PyCartesianTrajectory>> {
+    let (a, b) = (pose(t0, "T0")?, pose(t1, "T1")?);
+    let lim = cartesian_limits(v_max, a_max, j_max, w_max, dw_max)?;
+    let (centre, via, axis) =
+        (centre.filter(|x| !x.is_none()), via.filter(|x| !x.is_none()), axis.filter(|x| !x.is_none()));
+    let t = match (centre, via) {
+        (Some(c), None) => {
+            let c = point(c, "centre")?;
+            let axis = axis.map(|x| point(x, "axis")).transpose()?;
+            catch_panic(|| tr::PathTrajectory::arc_about(&a, &b, c, axis, profile, duration, &lim).py())?
+        }
+        (None, Some(v)) => {
+            if axis.is_some() {
+                return Err(crate::errors::value_err("arc: axis goes with centre, not with via"));
+            }
+            let v = point(v, "via")?;
+            catch_panic(|| tr::PathTrajectory::arc_through(&a, v, &b, profile, duration, &lim).py())?
+        }
+        _ => return Err(crate::errors::value_err("arc: give exactly one of centre and via")),
+    };
+    cartesian(py, t)
+}
+
+/// Straight-line segments through via poses (see `armkit.trajectory.via_poses`).
+#[pyfunction]
+#[pyo3(signature = (poses, times=None, profile="quintic", v_max=None, a_max=None, j_max=None, w_max=None, dw_max=None))]
+#[allow(clippy::too_many_arguments)]
+fn _cartesian_via_poses(
+    py: Python<'_>,
+    poses: &Bound<'_, PyAny>,
+    times: Option<&Bound<'_, PyAny>>,
+    profile: &str,
+    v_max: Option<&Bound<'_, PyAny>>,
+    a_max: Option<&Bound<'_, PyAny>>,
+    j_max: Option<&Bound<'_, PyAny>>,
+    w_max: Option<&Bound<'_, PyAny>>,
+    dw_max: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Py<PyCartesianTrajectory>> {
+    let b = convert::batch(poses, "poses", &[4, 4])?;
+    if !b.batched {
+        return Err(shape_err("poses: expected shape (n, 4, 4)"));
+    }
+    let ps = (0..b.n)
+        .map(|i| convert::read_se3(b.item(i)).map_err(|e| crate::errors::value_err(format!("poses[{i}]: {e}"))))
+        .collect::<PyResult<Vec<_>>>()?;
+    let ts = opt_vector(times, "times")?;
+    let lim = cartesian_limits(v_max, a_max, j_max, w_max, dw_max)?;
+    let t = catch_panic(|| tr::PathTrajectory::via_poses(&ps, ts.as_deref(), profile, &lim).py())?;
+    cartesian(py, t)
+}
+
 /// Registers the trajectory classes and constructors on `armkit._core`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyJointTrajectory>()?;
     m.add_class::<PyCartesianTrajectory>()?;
     m.add_function(wrap_pyfunction!(_joint_profile, m)?)?;
     m.add_function(wrap_pyfunction!(_joint_polynomial, m)?)?;
+    m.add_function(wrap_pyfunction!(_joint_spline, m)?)?;
+    m.add_function(wrap_pyfunction!(_joint_lspb_via, m)?)?;
+    m.add_function(wrap_pyfunction!(_cartesian_line, m)?)?;
+    m.add_function(wrap_pyfunction!(_cartesian_arc, m)?)?;
+    m.add_function(wrap_pyfunction!(_cartesian_via_poses, m)?)?;
     Ok(())
 }

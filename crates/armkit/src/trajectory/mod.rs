@@ -21,11 +21,13 @@
 use crate::math::{Real, Vec6};
 use crate::spatial::Se3;
 
+pub mod cartesian;
 pub mod piecewise;
 pub mod point_to_point;
 pub mod spline;
 pub mod time_law;
 
+pub use cartesian::{CartesianLimits, PathTrajectory, PositionPath, Segment};
 pub use piecewise::{Pieces, PiecewisePolynomial};
 pub use point_to_point::{cubic_boundary, quintic_boundary, PointToPoint};
 pub use spline::{lspb_via, spline, SplineKind};

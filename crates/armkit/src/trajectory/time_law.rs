@@ -326,14 +326,15 @@ impl TimeLaw {
         }
     }
 
-    /// `[s, sd, sdd]` at time `t` (s); `[0, 0, 0]` before 0 and `[1, 0, 0]` after `T`.
+    /// `[s, sd, sdd]` at time `t` (s); `[0, 0, 0]` before 0 and `[1, 0, 0]` from `T` on. At `t = 0` the
+    /// acceleration is the law's right limit (the cubic and trapezoidal laws start with `sdd > 0`).
     #[inline]
     pub fn eval(&self, t: Real) -> [Real; 3] {
         let big_t = self.duration();
         if t >= big_t {
             return [1.0, 0.0, 0.0];
         }
-        if t <= 0.0 {
+        if t < 0.0 {
             return [0.0, 0.0, 0.0];
         }
         match *self {
