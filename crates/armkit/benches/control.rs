@@ -1,5 +1,6 @@
 //! Controller calls on the embedded Panda (goal: at most 1 us per call for PDGravity and
-//! ComputedTorque). Each iteration is one `compute` at a fixed state with a constant reference.
+//! ComputedTorque). Each iteration is one `compute` at a fixed state with a constant reference; the
+//! `baseline_*` entries time the dynamics pass inside PDGravity (gravity) and ComputedTorque (RNEA).
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -26,6 +27,15 @@ fn joint_controllers(c: &mut Criterion) {
         Box::new(Pid::new(model.clone(), k(100.0), k(10.0), k(20.0), None, PidOptions::default()).unwrap()),
     ];
     let mut group = c.benchmark_group("control/panda");
+    // the one dynamics pass each model-based law makes, measured alongside for the overhead ratio
+    let mut data = armkit::Data::new(&model);
+    let zeros = vec![0.0; nq];
+    group.bench_function("baseline_gravity_torques", |b| {
+        b.iter(|| black_box(armkit::algo::gravity_torques(&model, &mut data, black_box(&q))[0]))
+    });
+    group.bench_function("baseline_rnea", |b| {
+        b.iter(|| black_box(armkit::algo::inverse_dynamics(&model, &mut data, black_box(&q), &qd, &zeros, &[])[0]))
+    });
     for ctrl in ctrls.iter_mut() {
         let name = ctrl.name();
         let mut tau = vec![0.0; nq];

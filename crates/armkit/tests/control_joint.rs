@@ -245,7 +245,7 @@ fn pid_removes_the_steady_state_error_of_pd() {
     // at equilibrium the integral supplies gravity: Ki z = g(q_ref)
     let mut data = Data::new(&model);
     let g = algo::gravity_torques(&model, &mut data, &q_ref).clone();
-    let kiz = pid.law().ki.clone() * DVec::from_column_slice(pid.law().integral());
+    let kiz = pid.law().ki().clone() * DVec::from_column_slice(pid.law().integral());
     assert!(max_abs_diff(kiz.as_slice(), g.as_slice()) < 1e-4 * g.amax(), "{kiz} vs {g}");
     assert_eq!(nq, pid.nq());
 }
@@ -264,23 +264,19 @@ fn computed_torque_deviation(model: &Arc<Model>, q_ref: &[Real], e0: &[Real], om
     let q0: Vec<Real> = (0..nq).map(|k| q_ref[k] - e0[k]).collect();
     let e0_norm = e0.iter().map(|e| e.abs()).fold(0.0, Real::max);
     let mut worst = 0.0_f64;
-    // step the simulation in chunks and compare at each sample
+    // compare at every step over 1.5 s (6 time constants)
     let t_end = 1.5;
-    let chunks = 30;
     let mut q = q0.clone();
     let mut qd = vec![0.0; nq];
     let sensors = Sensors::default();
     let mut data = Data::new(model);
     let mut tau = vec![0.0; nq];
     let steps = (t_end / dt).round() as usize;
-    let every = steps / chunks;
     for s in 0..=steps {
         let t = s as Real * dt;
-        if s % every == 0 {
-            for k in 0..nq {
-                let exact = (e0[k] + omega * e0[k] * t) * (-omega * t).exp();
-                worst = worst.max(((q_ref[k] - q[k]) - exact).abs() / e0_norm);
-            }
+        for k in 0..nq {
+            let exact = (e0[k] + omega * e0[k] * t) * (-omega * t).exp();
+            worst = worst.max(((q_ref[k] - q[k]) - exact).abs() / e0_norm);
         }
         if s == steps {
             break;

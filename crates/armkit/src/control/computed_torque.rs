@@ -10,7 +10,7 @@
 use std::sync::Arc;
 
 use crate::algo;
-use crate::control::joint::{check_gain, mul_add, JointLoop};
+use crate::control::joint::{Gain, JointLoop};
 use crate::control::pd::joint_loop_items;
 use crate::control::{ControlInput, Controller, JointReference};
 use crate::math::{DMat, Real};
@@ -23,8 +23,8 @@ use crate::{Model, Result};
 #[derive(Clone, Debug)]
 pub struct ComputedTorque {
     lp: JointLoop,
-    kp: DMat,
-    kd: DMat,
+    kp: Gain,
+    kd: Gain,
 }
 
 impl ComputedTorque {
@@ -33,17 +33,16 @@ impl ComputedTorque {
     /// Errors: `Error::Shape` / `NonFinite` / `Invalid` for bad gains or reference.
     pub fn new(model: Arc<Model>, kp: DMat, kd: DMat, reference: Option<JointReference>) -> Result<Self> {
         let nq = model.nq;
-        check_gain("kp", &kp, nq)?;
-        check_gain("kd", &kd, nq)?;
+        let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
         Ok(ComputedTorque { lp: JointLoop::new(model, reference)?, kp, kd })
     }
     /// The proportional gain `Kp` (`nq x nq`, 1/s^2).
     pub fn kp(&self) -> &DMat {
-        &self.kp
+        self.kp.matrix()
     }
     /// The derivative gain `Kd` (`nq x nq`, 1/s).
     pub fn kd(&self) -> &DMat {
-        &self.kd
+        self.kd.matrix()
     }
     /// The model the controller believes.
     pub fn model(&self) -> &Arc<Model> {
@@ -59,8 +58,8 @@ impl Controller for ComputedTorque {
         // nu = qdd_d + Kd e_dot + Kp e
         let lp = &mut self.lp;
         lp.scratch.copy_from_slice(&lp.qdd_d);
-        mul_add(&self.kd, &lp.e_dot, &mut lp.scratch);
-        mul_add(&self.kp, &lp.e, &mut lp.scratch);
+        self.kd.mul_add(&lp.e_dot, &mut lp.scratch);
+        self.kp.mul_add(&lp.e, &mut lp.scratch);
         // u = H_hat(q) nu + h_hat(q, qd): one RNEA with qdd = nu
         let u = algo::inverse_dynamics(&lp.model, &mut lp.data, input.q, input.qd, &lp.scratch, &[]);
         tau.copy_from_slice(u.as_slice());
@@ -76,8 +75,8 @@ impl Controller for ComputedTorque {
 #[derive(Clone, Debug)]
 pub struct InverseDynamicsFeedForward {
     lp: JointLoop,
-    kp: DMat,
-    kd: DMat,
+    kp: Gain,
+    kd: Gain,
 }
 
 impl InverseDynamicsFeedForward {
@@ -86,17 +85,16 @@ impl InverseDynamicsFeedForward {
     /// Errors as [`ComputedTorque::new`].
     pub fn new(model: Arc<Model>, kp: DMat, kd: DMat, reference: Option<JointReference>) -> Result<Self> {
         let nq = model.nq;
-        check_gain("kp", &kp, nq)?;
-        check_gain("kd", &kd, nq)?;
+        let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
         Ok(InverseDynamicsFeedForward { lp: JointLoop::new(model, reference)?, kp, kd })
     }
     /// The proportional gain `Kp` (`nq x nq`).
     pub fn kp(&self) -> &DMat {
-        &self.kp
+        self.kp.matrix()
     }
     /// The derivative gain `Kd` (`nq x nq`).
     pub fn kd(&self) -> &DMat {
-        &self.kd
+        self.kd.matrix()
     }
     /// The model the controller believes.
     pub fn model(&self) -> &Arc<Model> {
@@ -114,8 +112,8 @@ impl Controller for InverseDynamicsFeedForward {
         let u = algo::inverse_dynamics(&lp.model, &mut lp.data, &lp.q_d, &lp.qd_d, &lp.qdd_d, &[]);
         tau.copy_from_slice(u.as_slice());
         // + Kp e + Kd e_dot
-        mul_add(&self.kp, &lp.e, tau);
-        mul_add(&self.kd, &lp.e_dot, tau);
+        self.kp.mul_add(&lp.e, tau);
+        self.kd.mul_add(&lp.e_dot, tau);
         Ok(())
     }
 

@@ -167,9 +167,9 @@ pub fn state_space(model: &Model, q: &[Real], qd: &[Real], tau: &[Real]) -> Resu
 fn integral_gain(ctrl: &dyn Controller) -> Option<DMat> {
     let any = ctrl.as_any();
     let ki = if let Some(p) = any.downcast_ref::<Pid>() {
-        p.law().ki.clone()
+        p.law().ki().clone()
     } else if let Some(d) = any.downcast_ref::<Decentralized>() {
-        d.law().ki.clone()
+        d.law().ki().clone()
     } else {
         return None;
     };

@@ -106,6 +106,42 @@ pub fn mul_add(m: &DMat, x: &[Real], out: &mut [Real]) {
     }
 }
 
+/// A gain matrix `K` (`nq x nq`) with a fast path for the common diagonal case.
+#[derive(Clone, Debug)]
+pub struct Gain {
+    matrix: DMat,
+    diagonal: Option<Vec<Real>>,
+}
+
+impl Gain {
+    /// Checks `k` (see [`check_gain`]) and records whether it is diagonal.
+    pub fn new(what: &str, k: DMat, nq: usize) -> Result<Self> {
+        check_gain(what, &k, nq)?;
+        let is_diagonal = (0..nq).all(|j| (0..nq).all(|i| i == j || k[(i, j)] == 0.0));
+        let diagonal = is_diagonal.then(|| (0..nq).map(|i| k[(i, i)]).collect());
+        Ok(Gain { matrix: k, diagonal })
+    }
+
+    /// The matrix `K`.
+    #[inline]
+    pub fn matrix(&self) -> &DMat {
+        &self.matrix
+    }
+
+    /// `out += K x` (no allocation).
+    #[inline]
+    pub fn mul_add(&self, x: &[Real], out: &mut [Real]) {
+        match &self.diagonal {
+            Some(d) => {
+                for ((o, &k), &xi) in out.iter_mut().zip(d).zip(x) {
+                    *o += k * xi;
+                }
+            }
+            None => mul_add(&self.matrix, x, out),
+        }
+    }
+}
+
 /// Checks a gain matrix: `nq x nq`, finite, non-negative on the diagonal (`Error::Shape`,
 /// `Error::NonFinite`, `Error::Invalid` naming `what`).
 pub fn check_gain(what: &str, k: &DMat, nq: usize) -> Result<()> {

@@ -8,7 +8,7 @@
 use std::sync::Arc;
 
 use crate::algo;
-use crate::control::joint::{check_gain, mul_add, JointLoop};
+use crate::control::joint::{Gain, JointLoop};
 use crate::control::{ControlInput, Controller, JointReference};
 use crate::math::{DMat, Real};
 use crate::{Model, Result};
@@ -42,8 +42,8 @@ pub(crate) use joint_loop_items;
 #[derive(Clone, Debug)]
 pub struct Pd {
     lp: JointLoop,
-    kp: DMat,
-    kd: DMat,
+    kp: Gain,
+    kd: Gain,
 }
 
 impl Pd {
@@ -51,17 +51,16 @@ impl Pd {
     /// `reference` (`None`: the neutral configuration). Errors: `Error::Shape` / `NonFinite` / `Invalid`.
     pub fn new(model: Arc<Model>, kp: DMat, kd: DMat, reference: Option<JointReference>) -> Result<Self> {
         let nq = model.nq;
-        check_gain("kp", &kp, nq)?;
-        check_gain("kd", &kd, nq)?;
+        let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
         Ok(Pd { lp: JointLoop::new(model, reference)?, kp, kd })
     }
     /// The proportional gain `Kp` (`nq x nq`).
     pub fn kp(&self) -> &DMat {
-        &self.kp
+        self.kp.matrix()
     }
     /// The derivative gain `Kd` (`nq x nq`).
     pub fn kd(&self) -> &DMat {
-        &self.kd
+        self.kd.matrix()
     }
     /// The model the controller believes.
     pub fn model(&self) -> &Arc<Model> {
@@ -76,8 +75,8 @@ impl Controller for Pd {
         self.lp.update(input, tau)?;
         // u = Kp e + Kd e_dot
         tau.fill(0.0);
-        mul_add(&self.kp, &self.lp.e, tau);
-        mul_add(&self.kd, &self.lp.e_dot, tau);
+        self.kp.mul_add(&self.lp.e, tau);
+        self.kd.mul_add(&self.lp.e_dot, tau);
         Ok(())
     }
 
@@ -88,8 +87,8 @@ impl Controller for Pd {
 #[derive(Clone, Debug)]
 pub struct PdGravity {
     lp: JointLoop,
-    kp: DMat,
-    kd: DMat,
+    kp: Gain,
+    kd: Gain,
 }
 
 impl PdGravity {
@@ -97,17 +96,16 @@ impl PdGravity {
     /// towards `reference` (`None`: the neutral configuration). Errors as [`Pd::new`].
     pub fn new(model: Arc<Model>, kp: DMat, kd: DMat, reference: Option<JointReference>) -> Result<Self> {
         let nq = model.nq;
-        check_gain("kp", &kp, nq)?;
-        check_gain("kd", &kd, nq)?;
+        let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
         Ok(PdGravity { lp: JointLoop::new(model, reference)?, kp, kd })
     }
     /// The proportional gain `Kp` (`nq x nq`).
     pub fn kp(&self) -> &DMat {
-        &self.kp
+        self.kp.matrix()
     }
     /// The derivative gain `Kd` (`nq x nq`).
     pub fn kd(&self) -> &DMat {
-        &self.kd
+        self.kd.matrix()
     }
     /// The model the controller believes.
     pub fn model(&self) -> &Arc<Model> {
@@ -123,8 +121,8 @@ impl Controller for PdGravity {
         // u = g_hat(q) + Kp e + Kd e_dot
         let g = algo::gravity_torques(&self.lp.model, &mut self.lp.data, input.q);
         tau.copy_from_slice(g.as_slice());
-        mul_add(&self.kp, &self.lp.e, tau);
-        mul_add(&self.kd, &self.lp.e_dot, tau);
+        self.kp.mul_add(&self.lp.e, tau);
+        self.kd.mul_add(&self.lp.e_dot, tau);
         Ok(())
     }
 

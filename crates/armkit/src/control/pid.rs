@@ -9,7 +9,7 @@
 
 use std::sync::Arc;
 
-use crate::control::joint::{check_gain, check_positive, mul_add, JointLoop};
+use crate::control::joint::{check_positive, Gain, JointLoop};
 use crate::control::pd::joint_loop_items;
 use crate::control::{ControlInput, Controller, JointReference};
 use crate::math::{DMat, Real};
@@ -57,12 +57,9 @@ impl Default for PidOptions {
 /// [`crate::control::Decentralized`]: `u = u_ff + Kp e + Ki z + Kd d`.
 #[derive(Clone, Debug)]
 pub struct PidLaw {
-    /// `Kp` (`nq x nq`).
-    pub kp: DMat,
-    /// `Ki` (`nq x nq`).
-    pub ki: DMat,
-    /// `Kd` (`nq x nq`).
-    pub kd: DMat,
+    kp: Gain,
+    ki: Gain,
+    kd: Gain,
     options: PidOptions,
     /// The resolved torque limits (`nq`, `+inf` when unsaturated).
     tau_max: Vec<Real>,
@@ -84,9 +81,7 @@ impl PidLaw {
     /// finite torque limit).
     pub fn new(model: &Model, kp: DMat, ki: DMat, kd: DMat, options: PidOptions) -> Result<Self> {
         let nq = model.nq;
-        check_gain("kp", &kp, nq)?;
-        check_gain("ki", &ki, nq)?;
-        check_gain("kd", &kd, nq)?;
+        let (kp, ki, kd) = (Gain::new("kp", kp, nq)?, Gain::new("ki", ki, nq)?, Gain::new("kd", kd, nq)?);
         if !(options.derivative_filter.is_finite() && options.derivative_filter >= 0.0) {
             return Err(Error::invalid("derivative_filter", "the time constant must be finite and >= 0"));
         }
@@ -116,14 +111,14 @@ impl PidLaw {
                 check_positive("tracking_time", tt, nq, false)?;
             }
             for k in 0..nq {
-                let ki_k = ki[(k, k)];
+                let ki_k = ki.matrix()[(k, k)];
                 if ki_k <= 0.0 {
                     continue;
                 }
                 let tt = match tracking_time {
                     Some(tt) => tt[k],
-                    None if kd[(k, k)] > 0.0 => (kd[(k, k)] / ki_k).sqrt(),
-                    None => kp[(k, k)] / ki_k,
+                    None if kd.matrix()[(k, k)] > 0.0 => (kd.matrix()[(k, k)] / ki_k).sqrt(),
+                    None => kp.matrix()[(k, k)] / ki_k,
                 };
                 if tt > 0.0 {
                     kb[k] = 1.0 / (tt * ki_k);
@@ -142,6 +137,19 @@ impl PidLaw {
             t_last: Real::NAN,
             u: vec![0.0; nq],
         })
+    }
+
+    /// `Kp` (`nq x nq`).
+    pub fn kp(&self) -> &DMat {
+        self.kp.matrix()
+    }
+    /// `Ki` (`nq x nq`).
+    pub fn ki(&self) -> &DMat {
+        self.ki.matrix()
+    }
+    /// `Kd` (`nq x nq`).
+    pub fn kd(&self) -> &DMat {
+        self.kd.matrix()
     }
 
     /// The options.
@@ -189,9 +197,9 @@ impl PidLaw {
         }
         // u = u_ff + Kp e + Ki z + Kd d with the integral of the previous call
         self.u.copy_from_slice(u_ff);
-        mul_add(&self.kp, e, &mut self.u);
-        mul_add(&self.ki, &self.z, &mut self.u);
-        mul_add(&self.kd, &self.d, &mut self.u);
+        self.kp.mul_add(e, &mut self.u);
+        self.ki.mul_add(&self.z, &mut self.u);
+        self.kd.mul_add(&self.d, &mut self.u);
         if dt > 0.0 {
             let n = self.z.len();
             match self.options.anti_windup {
@@ -224,9 +232,9 @@ impl PidLaw {
             }
             // the output uses the updated integral
             self.u.copy_from_slice(u_ff);
-            mul_add(&self.kp, e, &mut self.u);
-            mul_add(&self.ki, &self.z, &mut self.u);
-            mul_add(&self.kd, &self.d, &mut self.u);
+            self.kp.mul_add(e, &mut self.u);
+            self.ki.mul_add(&self.z, &mut self.u);
+            self.kd.mul_add(&self.d, &mut self.u);
         }
         for k in 0..tau.len() {
             tau[k] = self.u[k].clamp(-self.tau_max[k], self.tau_max[k]);
