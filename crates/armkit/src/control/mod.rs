@@ -14,6 +14,14 @@
 //! [`InverseDynamicsFeedForward`]; their analysis: [`pd_equilibrium`], [`state_space`],
 //! [`closed_loop_matrix`].
 
+pub mod admittance;
+pub mod force;
+pub mod ik_computed_torque;
+pub mod impedance;
+pub mod orientation;
+pub mod task_common;
+pub mod task_space;
+
 use std::sync::Arc;
 
 pub mod computed_torque;
