@@ -25,6 +25,7 @@ __all__ = [
     "unskew", "adjoint", "transform_twist", "transform_wrench", "inverse_transform", "JointTrajectory",
     "CartesianTrajectory", "Controller", "set_num_threads", "get_num_threads",
 ]
+__all__ += ["pd_equilibrium"]
 
 _Array = NDArray[np.float64]
 _Frame = Union[str, int, None]
@@ -180,6 +181,12 @@ class Robot:
         """``H^-1``: (nq, nq) or (n, nq, nq)."""
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> _Array:
         """Christoffel ``C(q, qd)``, ``Hdot - 2C`` skew: (nq, nq) or (n, nq, nq)."""
+    def state_space(
+        self, q: ArrayLike, qd: Optional[ArrayLike] = None, tau: Optional[ArrayLike] = None
+    ) -> Tuple[_Array, _Array]:
+        """``(A (2nq, 2nq), B (2nq, nq))`` of ``x_dot = f(x) + g(x) u``, ``x = [q; qd]`` (tau: gravity)."""
+    def with_scaled_link(self, link: str, factor: float) -> Robot:
+        """A copy whose link ``link`` has its inertia scaled by ``factor`` (a heavier or lighter link)."""
     def nonlinear_effects(self, q: ArrayLike, qd: ArrayLike) -> _Array:
         """``C qd + g``: (nq,) or (n, nq)."""
     def gravity_torques(self, q: ArrayLike) -> _Array:
@@ -290,6 +297,12 @@ def load_model(name: str) -> Robot:
     """An embedded robot (see ``model_names()``)."""
 
 def model_names() -> List[str]: ...
+
+def pd_equilibrium(
+    robot: Robot, kp: ArrayLike, q_ref: ArrayLike, q0: Optional[ArrayLike] = None, tol: float = 1e-10,
+    max_iter: int = 100,
+) -> _Array:
+    """The configuration where PD control settles: ``g(q) = Kp (q_ref - q)`` (Newton's method)."""
 def _robot_from_state(state: Dict[str, Any]) -> Robot:
     """The inverse of ``Robot.__reduce__`` (used by pickle)."""
 
@@ -360,6 +373,25 @@ class Controller:
     """The base class of every armkit controller (see ``armkit.control``)."""
 
     def __new__(cls, kind: str, robot: Robot, params: Any) -> Controller: ...
+    def __call__(
+        self, t: float, q: ArrayLike, qd: ArrayLike, ft: Optional[ArrayLike] = None, ft_frame: _Frame = None
+    ) -> _Array:
+        """``tau (nq,)`` at time ``t`` for the measured ``q``, ``qd`` (and F/T reading ``ft (6,)``)."""
+    @property
+    def reference(self) -> _Array:
+        """The reference of the last call (``q_d (nq,)`` for a joint-space law)."""
+    @property
+    def error(self) -> _Array:
+        """The tracking error of the last call (``q_d - q`` for a joint-space law)."""
+    def get_state(self) -> _Array:
+        """The internal state (a PID's integral, filter, last time), flat."""
+    def set_state(self, state: ArrayLike) -> None: ...
+    def closed_loop_matrix(self, q: ArrayLike, t: float = 0.0, robot: Optional[Robot] = None) -> _Array:
+        """The linearised closed loop about ``(q, 0)``: (2nq, 2nq), (3nq, 3nq) with integral states."""
+    def closed_loop_poles(
+        self, q: ArrayLike, t: float = 0.0, robot: Optional[Robot] = None
+    ) -> NDArray[np.complex128]:
+        """Eigenvalues of ``closed_loop_matrix`` (1/s), sorted by real then imaginary part."""
     @property
     def name(self) -> str: ...
     @property

@@ -56,7 +56,8 @@ impl Robot {
 
     /// A copy of the robot whose link `link` (a link or frame name on it) has its whole inertia (mass,
     /// first moment, rotational inertia) scaled by `factor` (> 0): the same centre of mass, `factor`
-    /// times the mass. `robot.with_scaled_link(last, 1.2)` is a 20 % heavier last link. Raises
+    /// times the mass. The inertia is the body of the joint the frame is on, links fixed to it included
+    /// (on the Panda, `panda_link7` carries the hand). `robot.with_scaled_link(last, 1.2)` is a 20 % heavier last link. Raises
     /// `UnknownNameError` for an unknown name, `ArmkitError` for a bad factor or a massless link.
     fn with_scaled_link(&self, link: &str, factor: Real) -> PyResult<Robot> {
         if !(factor.is_finite() && factor > 0.0) {
