@@ -79,7 +79,7 @@ class HybridForceMotion(Controller):
                 projector="dynamic", mask=None, posture_damping=None):
         p = _interaction(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
                          projector, force_filter, force_bias, kp=kp, kd=kd, force=force, task_frame=task_frame,
-                         force_axes=force_axes, force_kp=force_kp, force_ki=force_ki,
+                         force_axes=None if force_axes is None else [bool(x) for x in force_axes], force_kp=force_kp, force_ki=force_ki,
                          force_damping=force_damping, integral_limit=integral_limit)
         return super().__new__(cls, "hybrid_force_motion", robot, p)
 

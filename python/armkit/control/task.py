@@ -32,6 +32,8 @@ __all__ = ["TaskSpacePD", "OperationalSpace", "IKComputedTorque"]
 def task_params(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector,
                 damping_max, damping_threshold, euler_tolerance, **extra):
     """The parameter dict shared by every task-space controller (``None`` entries are defaults)."""
+    if mask is not None and not isinstance(mask, str):
+        mask = [bool(x) for x in mask]
     return dict(reference=reference, frame=frame, orientation_error=orientation_error, mask=mask,
                 posture=posture, posture_gain=posture_gain, posture_damping=posture_damping,
                 projector=projector, damping_max=damping_max, damping_threshold=damping_threshold,
