@@ -365,6 +365,14 @@ class Controller:
     @property
     def nq(self) -> int: ...
     def reset(self) -> None: ...
+    def task_compute(
+        self, t: float, q: ArrayLike, qd: ArrayLike, wrench: Optional[ArrayLike] = None, sensor_frame: Optional[int] = None
+    ) -> NDArray[np.float64]:
+        """Task-space/interaction controllers: ``tau (nq,)`` for ``t``, ``q``, ``qd`` and an optional F/T
+        ``wrench (6,)`` in ``sensor_frame`` (default: the controlled frame)."""
+    def task_diagnostics(self) -> dict[str, Any]:
+        """Task-space/interaction controllers: the last evaluation (pose, twist, error, task_inertia,
+        damping, sigma_min, euler_det, wrench; force, force_error; offset)."""
 
 @final
 class JointTrajectory:

@@ -469,7 +469,41 @@ def control_cases(ctx):
                  "(armkit.bench.osc_peer_step); one step includes Lambda, the posture projection and the "
                  "quaternion error"]
         cases.append(Case(arm.name, f"ctrl {name}", stmt, peer, env, native=((name,), None), notes=notes))
+    if hasattr(armkit, "Simulation"):
+        cases.append(contact_task_table(r, q0, 1 if ctx["quick"] else ctx["repeat"], 1.0 if ctx["quick"] else 10.0))
     return cases
+
+
+def contact_task_table(r, q0, repeat, duration):
+    """The contact task of the issue, simulated with ``Impedance`` at 1 kHz: approach a table 1 cm below
+    the tool, impact, hold 10 N (stiffness chosen with `predicted_contact_force`: ``k k_e / (k + k_e) *
+    0.02 m = 10 N``), ``duration`` s of simulated time; wall time of ``sim.run`` (median of ``repeat``)."""
+    from armkit import control
+    from armkit.sim import ForceTorqueSensor, Plane
+
+    p0 = np.asarray(r.fk(q0))
+    z0, k_e, pen = p0[2, 3] - 0.01, 1e4, 0.02
+    k = 10.0 * k_e / (k_e * pen - 10.0)
+    ref = p0.copy()
+    ref[2, 3] = z0 - pen
+    rows = []
+    for integrator in ["semi_implicit_euler", "rk4"]:
+        sim = armkit.Simulation(r, dt=1e-3, integrator=integrator, sensor=ForceTorqueSensor(frame=r.end_effector),
+                                contacts=[Plane(point=[0, 0, z0], normal=[0, 0, 1], stiffness=k_e, damping=0.5)])
+        ctrl = control.Impedance(r, reference=ref, posture=q0,
+                                 **control.impedance_gains(np.r_[[k] * 3, [50.0] * 3], 0.8, np.r_[[2.0] * 3, [0.05] * 3]))
+        times = []
+        for _ in range(repeat):
+            t0 = timeit.default_timer()
+            log = sim.run(duration, ctrl, q0=q0)
+            times.append(timeit.default_timer() - t0)
+        rows.append(dict(robot="panda", integrator=integrator, steps=len(log.t), wall_ms=1e3 * statistics.median(times),
+                         final_force=float(log.contact_wrench[-1, 2]),
+                         final_force_s=f"{float(log.contact_wrench[-1, 2]):.3f}"))
+    return Table(f"contact task with Impedance: {duration:g} s at 1 kHz (approach, impact, 10 N hold)",
+                 "wall time of sim.run; final_force is the simulated contact force (N), the design is 10 N",
+                 [("robot", "robot", 6, "s"), ("integrator", "integrator", 20, "s"), ("steps", "steps", 7, "d"),
+                  ("wall_ms", "wall time", 11, "ms"), ("final_force_s", "force N", 9, "s")], rows)
 
 
 SECTIONS = {"kin": kin_cases, "dyn": dyn_cases, "ik": ik_cases}
