@@ -463,7 +463,9 @@ def control_cases(ctx):
     for name, c, needs_ft in laws:
         env = dict(c=c, q=q, qd=qd, w=wrench, pin=pin, m=m, d=d, fid=fid, target=target, q0=q0,
                    peer=osc_peer_step)
-        stmt = "c.task_compute(0.0, q, qd, w)" if needs_ft else "c.task_compute(0.0, q, qd)"
+        # the controller's call as a robot loop makes it (`Controller.__call__`; `task_compute` before it existed)
+        call = "c" if callable(c) else "c.task_compute"
+        stmt = f"{call}(0.0, q, qd, w)" if needs_ft else f"{call}(0.0, q, qd)"
         peer = "peer(pin, m, d, fid, q, qd, target, 64.0, 16.0, q0, 10.0, 3.0)" if name == "operational_space" else None
         notes = ["control: the Pinocchio column of operational_space is the numpy + Pinocchio peer step "
                  "(armkit.bench.osc_peer_step); one step includes Lambda, the posture projection and the "

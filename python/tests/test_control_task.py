@@ -279,3 +279,25 @@ def test_predicted_contact_force_and_its_stable_sampling_range():
         return abs(x) + abs(v) * h > 1e-3
     assert not grows(0.9 * r["dt_max"])
     assert grows(1.1 * r["dt_max"])
+
+
+def test_bench_control_section_compares_like_with_like():
+    pytest.importorskip("pinocchio")
+    import io
+
+    from armkit import bench
+
+    arms = bench.load_arms(n=4)
+    arm = next(a for a in arms if a.name == "panda")
+    q0 = bench.CONTROL_Q0
+    q, qd = q0 + 0.1 * arm.qdd[0], arm.qd[0]
+    target = np.asarray(arm.robot.fk(q0 + 0.2 * arm.qd[1]))
+    c = control.OperationalSpace(arm.robot, kp=64.0, kd=16.0, reference=target, posture=q0, posture_gain=10.0,
+                                 posture_damping=3.0)
+    peer = bench.osc_peer_step(__import__("pinocchio"), arm.pin_model, arm.pin_data, arm.pin_frame_id, q, qd,
+                               target, 64.0, 16.0, q0, 10.0, 3.0)
+    np.testing.assert_allclose(c.task_compute(0.0, q, qd), peer, rtol=1e-7, atol=1e-7 * np.abs(peer).max())
+    out = io.StringIO()
+    rows = bench.run(["control"], repeat=1, out=out, quick=True)
+    whats = {r.get("what") for r in rows if r["section"] == "control"}
+    assert {"ctrl operational_space", "ctrl impedance", "ctrl direct_force"} <= whats

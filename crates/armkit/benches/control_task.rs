@@ -64,6 +64,13 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // a reference point measured in the same run: one RNEA (inverse dynamics) of the same state, so that
+    // the ratio law / RNEA can be compared across loads of the machine
+    let mut data = armkit::Data::new(&model);
+    let qdd = [0.1; 7];
+    g.bench_function("control_baseline_rnea", |b| {
+        b.iter(|| black_box(armkit::algo::inverse_dynamics(&model, &mut data, black_box(&q), &qd, &qdd, &[])[0]))
+    });
     g.finish();
 }
 
