@@ -9,13 +9,15 @@
 #   3. python -m armkit.bench all: per call from Python, batches of 10,000 (armkit on 1 thread against
 #      Pinocchio's 1-thread loop, then armkit's 2-thread scaling), IK.
 # Needs: pip install .[bench] cmeel-eigen (Pinocchio's headers for step 2).
-#   RUNS=3 bash scripts/bench.sh            # results in bench-results/run-K/, the log in bench-results/log.txt
+#   RUNS=3 PYTHON=.venv/bin/python bash scripts/bench.sh   # bench-results/run-K/, the log in bench-results/log.txt
 #   python3 scripts/bench_tables.py bench-results
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${RUNS:-3}
+py=${PYTHON:-python3}  # the Python with armkit installed (e.g. a venv's)
+export PYTHON=$py      # run.sh runs its exporter with it too
 mkdir -p bench-results
-robots=$(python3 -c '
+robots=$("$py" -c '
 import os, sys
 for p in sys.path:
     d = os.path.join(p, "cmeel.prefix", "share", "example-robot-data", "robots")
@@ -26,13 +28,16 @@ for p in sys.path:
 [ -n "$robots" ] || { echo "example-robot-data not found: pip install .[bench]" >&2; exit 1; }
 panda=$robots/panda_description/urdf/panda.urdf
 ur5=$robots/ur_description/urdf/ur5_robot.urdf
-pinbench=../shared/bench/pinocchio-native/run.sh
+# shared/ sits beside the repository (PINBENCH overrides; a worktree one level deeper finds ../../shared)
+pinbench=${PINBENCH:-../shared/bench/pinocchio-native/run.sh}
+[ -f "$pinbench" ] || pinbench=../../shared/bench/pinocchio-native/run.sh
+[ -f "$pinbench" ] || echo "no shared/bench/pinocchio-native/run.sh: native Pinocchio skipped (set PINBENCH)" >&2
 log=bench-results/log.txt
 export WORK=${WORK:-$PWD/bench-results/pinocchio-build}
 mkdir -p "$WORK"
 note() { echo "$(date -u +%H:%M:%S) $1 | $(uptime | sed 's/.*load average/load average/')" | tee -a "$log"; }
 cargo bench -q -p armkit --bench native --no-run
-for k in $(seq 1 "$runs"); do
+for k in $(seq "${FIRST_RUN:-1}" "$runs"); do  # FIRST_RUN=4 RUNS=5: two more runs beside 1-3
   out=$PWD/bench-results/run-$k
   mkdir -p "$out"
   for robot in panda ur5; do
@@ -48,7 +53,7 @@ for k in $(seq 1 "$runs"); do
   done
   note "run $k: python -m armkit.bench all"
   ARMKIT_NATIVE_JSON="$out/armkit-native*.json" PINOCCHIO_NATIVE_JSON="$out/pinocchio-native*.json" \
-    python3 -m armkit.bench all --json "$out/bench.json" | tee "$out/bench.txt"
+    "$py" -m armkit.bench all --json "$out/bench.json" | tee "$out/bench.txt"
 done
 note "done"
-python3 scripts/bench_tables.py bench-results
+"$py" scripts/bench_tables.py bench-results

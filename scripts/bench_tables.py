@@ -49,11 +49,13 @@ def load(path):
         return None
 
 
-def native_algos(js):
+def native_algos(js, stat="median_us"):
+    """{algo: us} of one native JSON file; `stat` "median_us" (the protocol's figure) or "min_us" (the
+    fastest block of 20,000 calls: the least disturbed by other processes on a loaded machine)."""
     if not js:
         return {}
     (body,) = js["robots"].values()
-    return {k: v["median_us"] for k, v in body["algos"].items()}
+    return {k: v[stat] for k, v in body["algos"].items()}
 
 
 def f3(x):
@@ -91,6 +93,18 @@ def main(root):
     print()
     for line in raw:
         print("  " + line)
+    print("\nfastest block of 20,000 calls (min_us), medians over runs; ratio per run, median:")
+    print("| robot | library | " + " | ".join(c for c, _, _ in NATIVE) + " |")
+    print("|---|---|" + "---|" * len(NATIVE))
+    for robot, label in ROBOTS:
+        ak = [native_algos(load(os.path.join(r, f"armkit-native-{robot}.json")), "min_us") for r in runs]
+        pn = [native_algos(load(os.path.join(r, f"pinocchio-native-{robot}.json")), "min_us") for r in runs]
+        print(f"| {label} | armkit | " + " | ".join(f3(med([x.get(k) for x in ak])) for _, k, _ in NATIVE) + " |")
+        print(f"| {label} | Pinocchio native | " + " | ".join(f3(med([x.get(k) for x in pn])) for _, _, k in NATIVE)
+              + " |")
+        print(f"| {label} | ratio | " + " | ".join(
+            fx(med([p.get(pk) / a[ak_] if a.get(ak_) and p.get(pk) else None for a, p in zip(ak, pn)]))
+            for _, ak_, pk in NATIVE) + " |")
     # Python, per call and batches
     benches = [load(os.path.join(r, "bench.json")) for r in runs]
     benches = [b for b in benches if b]

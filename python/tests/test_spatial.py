@@ -1,12 +1,17 @@
 """armkit.spatial: identities between the conversions, against numpy-built oracles."""
 
 import numpy as np
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
 
-import armkit
-from armkit import spatial
+from conftest import require
+
+require("hypothesis")  # a skip without it, a failure when CI is set
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from hypothesis.extra.numpy import arrays  # noqa: E402
+
+import armkit  # noqa: E402
+from armkit import spatial  # noqa: E402
 
 finite = st.floats(-3.0, 3.0, allow_nan=False)
 vec3 = arrays(np.float64, 3, elements=finite)
