@@ -195,3 +195,20 @@ def test_embedded_panda_matches_example_robot_data():
             assert fid < model.nframes, name
             np.testing.assert_allclose(poses[robot.frame_index(name)], data.oMf[fid].homogeneous, atol=1e-10,
                                        err_msg=name)
+
+
+def test_embedded_ur5_matches_example_robot_data():
+    # models/README.md: the embedded UR5's tool0 is example-robot-data's ur5_robot.urdf tool0 expressed in
+    # that file's `base` frame (REP-103 base, Rz(pi) from base_link): no tool offset
+    path = os.path.join(ERD_ROBOTS, "ur_description", "urdf", "ur5_robot.urdf")
+    if not os.path.exists(path):
+        skip_or_fail(f"{path} not installed")
+    erd = armkit.Robot.from_urdf(path)
+    robot = armkit.models.load("ur5")
+    assert robot.joint_names == erd.joint_names
+    q = robot.random_configurations(20, seed=4)
+    base_from_tool = np.linalg.inv(erd.fk(q, "base")) @ erd.fk(q, "tool0")
+    np.testing.assert_allclose(robot.fk(q), base_from_tool, atol=1e-10)
+    # and `base` sits at Rz(pi) from base_link
+    np.testing.assert_allclose(np.linalg.inv(erd.fk(q[0], "base_link")) @ erd.fk(q[0], "base"),
+                               np.diag([-1.0, -1.0, 1.0, 1.0]), atol=1e-12)
