@@ -72,14 +72,16 @@ def test_ik_stays_within_limits_in_every_mode(robot_name, name, kw):
     far = np.eye(4)
     far[:3, 3] = [2.5, -1.0, 0.4]
     for i, t in enumerate(list(targets) + [far]):
-        r = robot.ik(t, seed=seeds[i % len(seeds)], rng_seed=i, max_time=0.05, **kw)
+        # no wall-clock budget binds (a loaded CI machine must not turn a solve into a failure): the
+        # restarts bound the unreachable target's work
+        r = robot.ik(t, seed=seeds[i % len(seeds)], rng_seed=i, max_time=30.0, max_restarts=50, **kw)
         assert within(robot, r.q), (name, i, r.q)
         if i < len(targets):
             assert r.success, (name, i)
         else:
             assert r.success == (name == "orientation"), (name, r)
     out = robot.ik_batch(np.concatenate([targets, far[None]]), seeds=seeds[:13] if len(seeds) >= 13 else None,
-                         max_time=0.05, **kw)
+                         max_time=30.0, max_restarts=50, **kw)
     q = out["q"]
     assert np.all(q >= robot.lower) and np.all(q <= robot.upper), name
     # the far target is out of reach in every mode that weighs a position axis

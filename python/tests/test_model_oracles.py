@@ -6,7 +6,7 @@
 - A planar 2R arm from DH rows with point masses against its textbook closed-form M(q) and g(q).
 - The embedded Panda against its source, example-robot-data's panda.urdf with the fingers made massless
   (models/README.md), loaded by Pinocchio with the finger joints locked: M(q), g(q), RNEA and the link
-  frames at random states.
+  frames at random states; the embedded UR5's tool0 against ur5_robot.urdf's in that file's base frame.
 
 Tolerances: rounding of the two libraries' different operation orders (1e-10 on poses, 1e-9 relative on
 torques and inertias)."""
