@@ -45,7 +45,7 @@ fn wrenches(frames: &[usize], w: &[f64]) -> Vec<ExternalWrench> {
 /// A `rows=` argument: "full", "position", "orientation", or a sequence of row indices in `0..6`.
 fn rows_arg(rows: &Bound<'_, PyAny>) -> PyResult<TaskSelection> {
     if let Ok(s) = rows.cast::<PyString>() {
-        return match s.to_str()? {
+        return match &*s.to_cow()? {
             "full" => Ok(TaskSelection::FULL),
             "position" => Ok(TaskSelection::POSITION),
             "orientation" => Ok(TaskSelection::ORIENTATION),

@@ -197,11 +197,12 @@ impl Robot {
         let snap = self.snapshot();
         let Some(frame) = frame else { return Ok(snap.model.end_effector) };
         if let Ok(s) = frame.cast::<PyString>() {
-            let name = s.to_str()?;
-            return match snap.frame_lookup.get(name) {
+            // (`to_cow`: `to_str` is not in the stable ABI before Python 3.10)
+            let name = s.to_cow()?;
+            return match snap.frame_lookup.get(&*name) {
                 Some(&i) => Ok(i),
                 // the core's lookup builds the error with its suggestions
-                None => snap.model.frame_index(name).py(),
+                None => snap.model.frame_index(&name).py(),
             };
         }
         if let Ok(i) = frame.extract::<i64>() {
@@ -302,9 +303,9 @@ pub fn euler_arg(s: &str) -> PyResult<Euler> {
 /// Reads a URDF argument: XML text (starts with `<` after whitespace) or a path (str or os.PathLike).
 fn urdf_text(arg: &Bound<'_, PyAny>) -> PyResult<String> {
     if let Ok(s) = arg.cast::<PyString>() {
-        let s = s.to_str()?;
+        let s = s.to_cow()?;
         if s.trim_start().starts_with('<') {
-            return Ok(s.to_string());
+            return Ok(s.into_owned());
         }
     }
     let path: std::path::PathBuf = arg.extract().map_err(|_| {
