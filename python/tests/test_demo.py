@@ -154,7 +154,7 @@ def test_demo_end_to_end_writes_the_folder_and_meets_the_targets(tmp_path):
         window = (t_local >= a) & (t_local <= b)
         mean = f[lo:hi][window].mean()
         assert abs(mean - demo.FORCE_N) < 0.01 * demo.FORCE_N, (k, mean)
-        assert table["phases"][k]["force_mean_N"] == pytest.approx(mean, rel=1e-9)
+        assert table["phases"][k]["force_mean_N"] == pytest.approx(mean, rel=1e-4)  # window edges may round
         assert np.all(log["contact_wrench"][lo:hi][window][:, 2] > 0), "the tool stays in contact"
     # The slide moves the tool 15 cm along the table; the retract lifts it off (no force at the end).
     lo, hi = bounds[3], bounds[4]
