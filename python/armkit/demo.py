@@ -417,26 +417,30 @@ def _gains():
     return 400.0, 40.0
 
 
-BUILTIN = ("ComputedTorque", "OperationalSpace", "TaskSpacePD", "IKComputedTorque", "Impedance",
-           "HybridForceMotion")
+JOINT_BUILTIN = ("ComputedTorque",)
+TASK_BUILTIN = ("OperationalSpace", "TaskSpacePD", "IKComputedTorque", "Impedance", "HybridForceMotion")
 
 
 def have_builtin_laws():
-    """Whether this build has the `armkit.control` classes and trajectory constructors the demo uses."""
+    """``(joint, task)``: whether this build has the `armkit.control` classes and `armkit.trajectory`
+    constructors of the joint-space phase (``ComputedTorque``, ``quintic``) and of the task-space and contact
+    phases (``OperationalSpace``, ..., ``HybridForceMotion``, ``line``)."""
     from armkit import control, trajectory
 
-    return all(hasattr(control, n) for n in BUILTIN) and all(hasattr(trajectory, n) for n in ("quintic", "line"))
+    joint = all(hasattr(control, n) for n in JOINT_BUILTIN) and hasattr(trajectory, "quintic")
+    task = all(hasattr(control, n) for n in TASK_BUILTIN) and hasattr(trajectory, "line")
+    return joint, task
 
 
 def build_laws(robot, scene, controller, builtin=None):
     """The five phases' ``(name, duration, law, reference, position_axes, force_window)``: ``law`` a controller
     for `armkit.Simulation.run`, ``reference(t_local) -> (pose_d (4, 4), q_d (nq,) or None)`` for the metrics.
-    ``builtin``: use the `armkit.control` classes (run in Rust, no Python per step); default: when this build
-    has them (`have_builtin_laws`), else the Python laws of `armkit.demo_laws`."""
+    ``builtin``: ``(joint, task)`` booleans, use the `armkit.control` classes (run in Rust, no Python per step)
+    for the joint-space phase / the other phases; default: where this build has them (`have_builtin_laws`),
+    the Python laws of `armkit.demo_laws` elsewhere."""
     from armkit import demo_laws as L
 
-    if builtin is None:
-        builtin = have_builtin_laws()
+    joint_builtin, task_builtin = have_builtin_laws() if builtin is None else builtin
 
     kp, kd = _gains()
     posture = scene.q_pre
@@ -472,9 +476,14 @@ def build_laws(robot, scene, controller, builtin=None):
     def pose_ref(line):
         return lambda t: (line(t)[0], None)
 
-    if builtin:
-        ct, task, imp, hyb, retract = _builtin(robot, scene, controller, (jq, down, press, slide, up),
-                                               (kp, kd), stiffness, np.diag(damping), posture)
+    if joint_builtin:
+        from armkit import control, trajectory
+
+        ct = control.ComputedTorque(robot, kp=100.0, kd=20.0,
+                                    reference=trajectory.quintic(jq.q0, jq.q1, jq.duration))
+    if task_builtin:
+        task, imp, hyb, retract = _builtin(robot, scene, controller, (down, press, slide, up), (kp, kd), stiffness,
+                                           np.diag(damping), posture)
     return [
         (PHASES[0][0], PHASES[0][1], ct, joint_ref, (0, 1, 2), None),
         (PHASES[1][0], PHASES[1][1], task, pose_ref(down), (0, 1, 2), None),
@@ -485,16 +494,15 @@ def build_laws(robot, scene, controller, builtin=None):
 
 
 def _builtin(robot, scene, controller, refs, gains, stiffness, damping, posture):
-    """The same five laws from `armkit.control` over `armkit.trajectory` references (same gains)."""
+    """The task-space and contact laws from `armkit.control` over `armkit.trajectory` references (same gains)."""
     from armkit import control, trajectory
 
-    jq, down, press, slide, up = refs
+    down, press, slide, up = refs
     kp, kd = gains
 
     def line(ref):
         return trajectory.line(ref.pose0, ref.pose1, ref.duration, profile="quintic")
 
-    ct = control.ComputedTorque(robot, kp=100.0, kd=20.0, reference=trajectory.quintic(jq.q0, jq.q1, jq.duration))
     posture_kw = dict(posture=posture, posture_gain=25.0) if robot.nq > 6 else {}
 
     def task(ref):
@@ -508,7 +516,7 @@ def _builtin(robot, scene, controller, refs, gains, stiffness, damping, posture)
     # The tool applies FORCE_N along the task z axis, pointing down into the table.
     hyb = control.HybridForceMotion(robot, force=FORCE_N, reference=line(slide), task_frame=np.diag([1.0, -1.0, -1.0]),
                                     kp=kp, kd=kd, **posture_kw)
-    return ct, task(down), imp, hyb, task(up)
+    return task(down), imp, hyb, task(up)
 
 
 def make_simulation(robot, scene):
