@@ -4,7 +4,8 @@ without forming H; without torques and friction the total energy T + V is conser
 energy drift shrinks with its order.
 
 On the Panda, falling passively from rest: ABA against the linear solve, and energy conservation
-under RK4 with two step sizes (a fourth-order drift: halving dt divides it by about 16).
+under RK4 with two step sizes (a fourth-order drift: halving dt divides it by about 16), and
+`armkit.Simulation(integrator="rk4")` against the numpy loop.
 
     python examples/09_direct_dynamics.py [OUT_DIR]
 """
@@ -65,6 +66,14 @@ print("claim: without torques the total energy T + V is conserved (up to the int
 print(f"  Panda falling {duration} s (potential energy swings {swing:.2f} J): RK4 drift {drift1:.2e} J at dt = 4 ms, "
       f"{drift2:.2e} J at dt = 2 ms (ratio {drift1 / drift2:.1f}; fourth order predicts 16)")
 assert drift2 < 1e-4 * swing and drift1 / drift2 > 8
+
+# The same fall in armkit's simulator (RK4, joint limits off): the same trajectory, the same energy drift.
+sim = armkit.Simulation(robot, dt=2e-3, integrator="rk4", limits=False)
+log = sim.run(duration, q0=q2[0], qd0=np.zeros(7))
+n = len(log.t)
+print(f"  armkit.Simulation (rk4, dt = 2 ms): energy drift {np.abs(log.energy - log.energy[0]).max():.2e} J, "
+      f"max |q_sim - q_numpy| = {np.abs(log.q - q2[:n]).max():.1e} rad")
+assert np.abs(log.q - q2[:n]).max() < 1e-9
 
 try:
     import matplotlib
