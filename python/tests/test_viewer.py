@@ -390,3 +390,24 @@ def test_example_robot_data_panda_meshes_are_found_and_loaded():
         world = poses[index[v.frame]] @ v.frame_from_visual
         verts = np.asarray(v.mesh.vertices) @ world[:3, :3].T + world[:3, 3]
         assert np.linalg.norm(verts.mean(axis=0) - poses[index[v.frame]][:3, 3]) < 0.35
+
+
+def test_ellipsoid_triangles_face_outward_even_for_a_reflected_frame():
+    """Regression: the SVD's U can be a reflection (det -1); mirrored triangles faced inward and the
+    transparent ellipsoid washed out the whole scene in interactive_ik."""
+    robot = armkit.models.load("planar2r")
+    v = viewer.Viewer(robot, port=free_port())
+    try:
+        axes = np.diag([1.0, 1.0, -1.0])  # det -1
+        center = np.array([0.1, 0.2, 0.3])
+        h = v.add_ellipsoid(center, axes, [0.3, 0.2, 0.1])
+        verts, faces = np.asarray(h.vertices, float), np.asarray(h.faces)
+        tri = verts[faces]
+        normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        outward = np.einsum("ij,ij->i", normals, tri.mean(axis=1) - center)
+        assert np.all(outward > 0)
+        # And the surface is the ellipsoid: every vertex satisfies sum (x_i / a_i)^2 = 1 in its axes.
+        local = (verts - center) @ axes
+        np.testing.assert_allclose(np.sum((local / [0.3, 0.2, 0.1]) ** 2, axis=1), 1.0, rtol=1e-5)
+    finally:
+        v.close()

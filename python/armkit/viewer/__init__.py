@@ -167,7 +167,10 @@ class Viewer:
 
         sphere = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
         lengths = np.maximum(np.asarray(lengths, dtype=float), 1e-3)
-        verts = (np.asarray(sphere.vertices) * lengths) @ np.asarray(axes, dtype=float).T + np.asarray(center)
+        axes = np.array(axes, dtype=float)
+        if np.linalg.det(axes) < 0:  # a reflection would turn the triangles inside out
+            axes[:, 2] = -axes[:, 2]
+        verts = (np.asarray(sphere.vertices) * lengths) @ axes.T + np.asarray(center)
         return self.server.scene.add_mesh_simple(name, verts.astype(np.float32), np.asarray(sphere.faces, np.uint32),
                                                  color=color, opacity=opacity)
 
