@@ -77,7 +77,7 @@ fn pid_options(params: &Bound<'_, PyDict>, nq: usize) -> PyResult<PidOptions> {
         None => AntiWindup::None,
         Some(v) => {
             let s = v.cast::<PyString>().map_err(|_| value_err("anti_windup must be a string"))?;
-            match s.to_str()? {
+            match &*s.to_cow()? {
                 "none" => AntiWindup::None,
                 "clamping" => AntiWindup::Clamping,
                 "back_calculation" => AntiWindup::BackCalculation { tracking_time: tracking_time.clone() },
@@ -137,7 +137,7 @@ fn decentralized(robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<Box<dyn 
     }
     let (velocity_ff, acceleration_ff) = match param(params, "feedforward")? {
         None => (false, false),
-        Some(v) => match v.cast::<PyString>().map_err(|_| value_err("feedforward must be a string"))?.to_str()? {
+        Some(v) => match v.cast::<PyString>().map_err(|_| value_err("feedforward must be a string"))?.to_cow()?.as_ref() {
             "none" => (false, false),
             "velocity" => (true, false),
             "acceleration" => (false, true),
