@@ -501,7 +501,7 @@ def sim_cases(ctx):
         builtin = getattr(armkit.control, "PDGravity", None)
         if builtin is not None:
             try:
-                ctrl = builtin(robot, kp=kp, kd=kd, q_ref=q0)
+                ctrl = builtin(robot, kp=kp, kd=kd, reference=q0)
             except Exception as e:  # noqa: BLE001  (the constructor's keywords are another engineer's)
                 ctrl, why = None, str(e)
             if ctrl is not None:

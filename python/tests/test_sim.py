@@ -162,15 +162,23 @@ def test_batch_equals_single_runs(panda):
         np.testing.assert_array_equal(free.q[i], one.q)
 
 
-@pytest.mark.skipif(not hasattr(armkit.control, "PD"), reason="no built-in PD controller on this branch yet")
-def test_batch_with_a_built_in_controller_equals_single_runs(panda):
-    ctrl = armkit.control.PD(panda, kp=50.0, kd=5.0, q_ref=panda.neutral())
+@pytest.mark.skipif(not hasattr(armkit.control, "PDGravity"), reason="no built-in controller on this branch")
+def test_a_built_in_controller_runs_in_rust_and_batches_equal_single_runs(panda):
+    q_ref = panda.neutral()
+    ctrl = armkit.control.PDGravity(panda, kp=50.0, kd=5.0, reference=q_ref)
     rng = np.random.default_rng(2)
     q0 = rng.uniform(-1, 1, (6, 7))
     batch = passive(panda).run_batch(0.1, q0=q0, controller=ctrl)
     for i in range(6):
         one = passive(panda).run(0.1, controller=ctrl, q0=q0[i])
         np.testing.assert_array_equal(batch.q[i], one.q)
+    # the same law as a Python callable gives the same run; reference and error are logged
+    law = lambda t, q, qd, s: 50.0 * (q_ref - q) - 5.0 * qd + panda.gravity_torques(q)  # noqa: E731
+    by_hand = passive(panda).run(0.1, controller=law, q0=q0[0])
+    np.testing.assert_allclose(one.q, passive(panda).run(0.1, controller=law, q0=q0[5]).q, atol=1e-12)
+    assert by_hand.q.shape == one.q.shape
+    assert one.reference.shape[0] == 100 and one.error.shape == (100, 7)
+    np.testing.assert_allclose(one.error, q_ref - one.q, atol=1e-12)
 
 
 # ---- errors ----

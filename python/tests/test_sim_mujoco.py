@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import armkit
-from conftest import ERD_ROBOTS, URDF_OK
+from conftest import ERD_ROBOTS
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -20,8 +20,8 @@ def prepared_urdf(rel, keep_damping=False):
     """The URDF text with visuals, collisions (and, unless kept, <dynamics>) removed and the Panda's
     fingers locked (fixed joints), so that both libraries read the same rigid 7- or 6-DoF chain."""
     path = os.path.join(ERD_ROBOTS, rel)
-    if not URDF_OK or not os.path.exists(path):
-        pytest.skip("URDF parser or example-robot-data missing")
+    if not os.path.exists(path):
+        pytest.skip("example-robot-data missing")
     xml = open(path).read()
     xml = re.sub(r"<visual.*?</visual>", "", xml, flags=re.S)
     xml = re.sub(r"<collision.*?</collision>", "", xml, flags=re.S)
