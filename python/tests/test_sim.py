@@ -286,3 +286,17 @@ def test_sensors_reach_a_python_controller(panda):
     assert log.ft[0, 2] != 0.0
     no_sensor = passive(panda)
     no_sensor.run(0.002, controller=lambda t, q, qd, s: (np.zeros(7) if s == {} else None))
+
+
+def test_the_sim_benchmark_runs_in_quick_mode():
+    pytest.importorskip("mujoco")
+    pytest.importorskip("pinocchio")
+    import io
+
+    from armkit import bench
+
+    out = io.StringIO()
+    results = bench.run(["sim"], repeat=1, out=out, quick=True)
+    rows = [r for r in results if r.get("table") == "sim vs MuJoCo"]
+    assert len(rows) >= 8 and all(r["armkit_us"] > 0 and r["mujoco_us"] > 0 for r in rows if "armkit_us" in r)
+    assert "sim vs MuJoCo" in out.getvalue()

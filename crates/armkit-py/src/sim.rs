@@ -183,13 +183,13 @@ pub fn log_dict<'py>(py: Python<'py>, logs: &[Log], batched: bool) -> PyResult<B
         let mut shape: Vec<usize> = if batched { vec![logs.len()] } else { vec![] };
         shape.push(n);
         shape.extend_from_slice(item);
-        let mut flat = Vec::with_capacity(per * logs.len());
-        for l in logs {
-            flat.extend_from_slice(&get(l)[..per]);
+        // one copy, straight into the numpy buffer
+        let a = convert::output_uninit(py, None, &[per * logs.len()]);
+        // SAFETY: a fresh array, every element written below before Python sees it.
+        let out = unsafe { convert::output_slice(&a) };
+        for (i, l) in logs.iter().enumerate() {
+            out[i * per..(i + 1) * per].copy_from_slice(&get(l)[..per]);
         }
-        let a = convert::output(py, None, &[flat.len()]);
-        // SAFETY: fresh array.
-        unsafe { convert::output_slice(&a) }.copy_from_slice(&flat);
         d.set_item(name, a.reshape(shape)?)?;
         Ok(())
     };
