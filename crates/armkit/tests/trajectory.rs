@@ -280,3 +280,51 @@ fn bad_inputs_are_typed_errors() {
     assert_eq!(still.duration(), 0.0);
     assert_eq!(sample_joint(&still, 0.5).0, vec![0.3, 0.4]);
 }
+
+mod properties {
+    use super::sample_joint;
+    use armkit::trajectory::{JointTrajectory, PointToPoint};
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Random displacements and limits: every coordinate within its limits, all arrive together at
+        /// the goal, and the slowest one is at a limit (minimum time).
+        #[test]
+        fn synchronised_laws_respect_random_limits(
+            q0 in prop::collection::vec(-3.0f64..3.0, 3),
+            dq in prop::collection::vec(-2.0f64..2.0, 3),
+            v in prop::collection::vec(0.1f64..3.0, 3),
+            a in prop::collection::vec(0.1f64..10.0, 3),
+            j in prop::collection::vec(0.5f64..50.0, 3),
+            which in 0usize..4,
+        ) {
+            prop_assume!(dq.iter().any(|d| d.abs() > 1e-3));
+            let profile = ["cubic", "quintic", "trapezoidal", "double_s"][which];
+            let q1: Vec<f64> = q0.iter().zip(&dq).map(|(a, b)| a + b).collect();
+            let t = PointToPoint::with_profile(&q0, &q1, profile, None, &v, &a, &j).unwrap();
+            let n = 2000;
+            let mut peak = 0.0f64;
+            let mut prev_qdd = vec![0.0; 3];
+            let dt = t.duration() / n as f64;
+            for i in 0..=n {
+                let (_, qd, qdd) = sample_joint(&t, dt * i as f64);
+                for k in 0..3 {
+                    prop_assert!(qd[k].abs() <= v[k] * (1.0 + 1e-9));
+                    prop_assert!(qdd[k].abs() <= a[k] * (1.0 + 1e-9));
+                    peak = peak.max(qd[k].abs() / v[k]).max(qdd[k].abs() / a[k]);
+                    if profile == "double_s" && i > 0 && i < n {
+                        prop_assert!((qdd[k] - prev_qdd[k]).abs() <= j[k] * dt * (1.0 + 1e-6) + 1e-12);
+                    }
+                }
+                prev_qdd = qdd;
+            }
+            if profile != "double_s" {
+                prop_assert!(peak > 0.99, "peak ratio {}", peak);
+            }
+            let (q, _, _) = sample_joint(&t, t.duration());
+            prop_assert_eq!(q, q1);
+        }
+    }
+}

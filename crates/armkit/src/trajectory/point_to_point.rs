@@ -17,6 +17,7 @@ use crate::trajectory::JointTrajectory;
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointToPoint {
     q0: Vec<Real>,
+    q1: Vec<Real>,
     delta: Vec<Real>,
     law: TimeLaw,
 }
@@ -42,7 +43,7 @@ impl PointToPoint {
     pub fn new(q0: &[Real], q1: &[Real], law: TimeLaw) -> Result<Self> {
         check_endpoints(q0, q1)?;
         let delta = q0.iter().zip(q1).map(|(a, b)| b - a).collect();
-        Ok(PointToPoint { q0: q0.to_vec(), delta, law })
+        Ok(PointToPoint { q0: q0.to_vec(), q1: q1.to_vec(), delta, law })
     }
 
     /// The motion from `q0` to `q1` with the law `profile` (see [`TimeLaw::named`]), of the given
@@ -71,7 +72,7 @@ impl PointToPoint {
         } else {
             TimeLaw::named(profile, duration, &lim)?
         };
-        Ok(PointToPoint { q0: q0.to_vec(), delta, law })
+        Ok(PointToPoint { q0: q0.to_vec(), q1: q1.to_vec(), delta, law })
     }
 
     /// The scalar law `s(t)`.
@@ -99,9 +100,7 @@ impl JointTrajectory for PointToPoint {
         }
         if t >= self.law.duration() {
             // Exactly q1 at the end (q0 + (q1 - q0) may round).
-            for j in 0..self.q0.len() {
-                q[j] = self.q0[j] + self.delta[j];
-            }
+            q[..self.q1.len()].copy_from_slice(&self.q1);
         }
     }
 }
