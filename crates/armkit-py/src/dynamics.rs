@@ -45,7 +45,7 @@ fn wrenches(frames: &[usize], w: &[f64]) -> Vec<ExternalWrench> {
 /// A `rows=` argument: "full", "position", "orientation", or a sequence of row indices in `0..6`.
 fn rows_arg(rows: &Bound<'_, PyAny>) -> PyResult<TaskSelection> {
     if let Ok(s) = rows.cast::<PyString>() {
-        return match s.to_str()? {
+        return match &*s.to_cow()? {
             "full" => Ok(TaskSelection::FULL),
             "position" => Ok(TaskSelection::POSITION),
             "orientation" => Ok(TaskSelection::ORIENTATION),
@@ -152,7 +152,7 @@ impl Robot {
     }
 
     /// A scalar per item: a Python float unbatched, `(n,)` batched.
-    fn map_scalar<'py, const K: usize, F>(
+    pub(crate) fn map_scalar<'py, const K: usize, F>(
         &self,
         py: Python<'py>,
         xs: [(&Batch<'py>, &str); K],
@@ -507,13 +507,16 @@ impl Robot {
     }
 
     #[setter]
-    fn set_gravity(&mut self, g: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_gravity(slf: &Bound<'_, Self>, g: &Bound<'_, PyAny>) -> PyResult<()> {
         let g = convert::batch(g, "gravity", &[3])?;
         if g.batched {
             return Err(crate::errors::shape_err("gravity: expected shape (3,), got a batch"));
         }
         let x = g.as_slice();
-        self.model_mut().gravity = Vec3::new(x[0], x[1], x[2]);
-        Ok(())
+        let g = Vec3::new(x[0], x[1], x[2]);
+        Robot::update_model(slf, |m| {
+            m.gravity = g;
+            Ok(())
+        })
     }
 }
