@@ -249,3 +249,29 @@ def test_bad_input(panda):
         ctrl(0.0, np.zeros(n), np.zeros(n), ft=np.zeros(6), ft_frame="nowhere")
     # a reading is accepted (a joint-space law ignores it)
     np.testing.assert_allclose(ctrl(0.0, np.zeros(n), np.zeros(n), ft=np.ones(6)), ctrl(0.0, np.zeros(n), np.zeros(n)))
+
+
+def test_pickle_and_deepcopy_keep_class_parameters_and_state(panda):
+    import copy
+    import pickle
+
+    q_ref = panda_ref(panda)
+    q, qd = state(panda, 5)
+    ctrls = [
+        PID(panda, kp=50.0, ki=20.0, kd=5.0, reference=q_ref, anti_windup="clamping", tau_max=30.0),
+        ComputedTorque(panda, kp=25.0, kd=10.0, reference=q_ref),
+        Decentralized(panda, omega_n=6.0, reference=q_ref, ki=1.0, feedforward="both"),
+    ]
+    if hasattr(armkit.trajectory, "quintic"):
+        traj = armkit.trajectory.quintic(q_ref - 0.3, q_ref, 1.0)
+        ctrls.append(InverseDynamicsFeedForward(panda, kp=50.0, kd=5.0, reference=traj))
+    for ctrl in ctrls:
+        for t in (0.0, 0.01, 0.02):
+            ctrl(t, q, qd)
+        twins = [pickle.loads(pickle.dumps(ctrl)), copy.deepcopy(ctrl)]
+        for twin in twins:
+            assert type(twin) is type(ctrl) and twin.name == ctrl.name
+            np.testing.assert_array_equal(twin.get_state(), ctrl.get_state())
+        expected = ctrl(0.03, q, qd)
+        for twin in twins:
+            np.testing.assert_array_equal(twin(0.03, q, qd), expected)

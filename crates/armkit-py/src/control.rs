@@ -98,6 +98,8 @@ pub struct PyController {
     /// The model of the robot it was built for (frame names of `ft_frame`, the default plant of
     /// `closed_loop_poles`).
     pub model: Arc<Model>,
+    /// The robot and a copy of the parameters it was built from (for `__reduce__`).
+    recipe: (Py<Robot>, Py<PyDict>),
 }
 
 impl PyController {
@@ -147,15 +149,29 @@ impl PyController {
     /// `Controller(kind, robot, params)`: the controller of family `kind` for `robot` (the model it
     /// believes), with the keyword parameters `params` (a dict). Use the subclasses of `armkit.control`.
     #[new]
-    fn new(kind: &str, robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let inner = match crate::control_joint::build(kind, robot, params)? {
+    fn new(kind: &str, robot: &Bound<'_, Robot>, params: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let recipe = (robot.clone().unbind(), params.copy()?.unbind());
+        let robot = robot.borrow();
+        let inner = match crate::control_joint::build(kind, &robot, params)? {
             Some(c) => c,
-            None => match crate::control_task::build(kind, robot, params)? {
+            None => match crate::control_task::build(kind, &robot, params)? {
                 Some(c) => c,
                 None => return Err(value_err(format!("unknown controller kind '{kind}'"))),
             },
         };
-        Ok(PyController { inner: Mutex::new(inner), kind: kind.to_string(), model: robot.model_arc() })
+        Ok(PyController { inner: Mutex::new(inner), kind: kind.to_string(), model: robot.model_arc(), recipe })
+    }
+
+    /// Pickling: rebuilds the same class from its kind, robot and parameters, then restores the internal
+    /// state (`get_state`), so that an unpickled PID continues with the same integral. `copy.deepcopy`
+    /// goes the same way.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let state = this.try_with(|c| convert::vector_to_py(py, &c.state()))?;
+        let rebuild = py.import("armkit.control")?.getattr("_rebuild")?;
+        let args = (slf.get_type(), this.kind.clone(), this.recipe.0.clone_ref(py), this.recipe.1.clone_ref(py), state);
+        Ok((rebuild, args).into_pyobject(py)?.into_any())
     }
 
     /// `ctrl(t, q, qd, ft=None, ft_frame=None) -> tau`: one control instant, as a real robot's loop calls

@@ -16,3 +16,11 @@ from armkit.control.interaction import *  # noqa: F401,F403
 from armkit.control.interaction import __all__ as _interaction_all
 
 __all__ = ["Controller", *_joint_all, *_task_all, *_interaction_all]
+
+
+def _rebuild(cls, kind, robot, params, state):
+    """The inverse of `Controller.__reduce__`: the controller of class `cls` built from `kind`, `robot` and
+    `params`, with its internal state set to `state` (used by `pickle` and `copy.deepcopy`)."""
+    obj = Controller.__new__(cls, kind, robot, params)
+    obj.set_state(state)
+    return obj
