@@ -265,7 +265,8 @@ impl PyController {
     /// One evaluation of a task-space or interaction controller from Python: `tau` `(nq,)` for time `t`
     /// (s), `q`, `qd` `(nq,)` and, optionally, a force/torque reading `wrench` `(6,)` `[f; n]` (the wrench
     /// the environment exerts on the tool, in the axes of `sensor_frame` (default: the controlled frame),
-    /// moment about its origin). The direct call of the task family (the simulator calls the controller
+    /// moment about its origin). The same evaluation as `ctrl(t, q, qd, ft=wrench, ft_frame=sensor_frame)`
+    /// except that the sensor frame defaults to the controlled frame (the simulator calls the controller
     /// without Python). `ShapeError` for wrong shapes, `ArmkitError` for a failing law (e.g. an Euler-angle
     /// representation singularity, or a force law without `wrench`).
     #[pyo3(signature = (t, q, qd, wrench=None, sensor_frame=None))]
