@@ -209,7 +209,11 @@ pub fn build(kind: &str, robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<
                 float_or(params, "integral_limit", f.norm().max(1.0))?,
             ];
             let name = if kind == "direct_force" { "DirectForce" } else { "HybridForceMotion" };
-            Box::new(ForceMotion::new(name, model, cfg, kp, kd, sel, f, gains).py()?)
+            let mut law = ForceMotion::new(name, model, cfg, kp, kd, sel, f, gains).py()?;
+            if let Some(v) = param(params, "decouple")? {
+                law.decouple = v.extract::<bool>().map_err(|_| value_err("decouple: expected a bool"))?;
+            }
+            Box::new(law)
         }
         "impedance" => {
             let k = task_gain_or(params, "stiffness", &m, None)?;

@@ -180,8 +180,8 @@ fn direct_force_reaches_10n_without_losing_contact() {
         let first = recs.iter().position(|r| r.force.z > 0.0).expect("never touched the table");
         let lost = recs[first..].iter().filter(|r| r.force.z <= 0.0).count();
         let f = recs.last().unwrap().force.z;
-        // the in-plane drift once settled (during the approach the force command, applied through
-        // Lambda^-1, couples into x and y for a few tenths of a second, corrected by the motion loop)
+        // the in-plane drift once settled, and during the approach (the decoupling term keeps the force
+        // command from pushing the tool sideways through the off-diagonal terms of Lambda^-1)
         let xy = ((recs.last().unwrap().pose.trans - p0.trans).xy()).norm();
         let xy_peak = recs.iter().map(|r| ((r.pose.trans - p0.trans).xy()).norm()).fold(0.0, Real::max);
         eprintln!("k_e = {k_e:.0e}: peak in-plane excursion during the approach {xy_peak:.1e} m");
@@ -189,6 +189,7 @@ fn direct_force_reaches_10n_without_losing_contact() {
         assert_eq!(lost, 0, "lost contact after touching");
         assert!((f - 10.0).abs() < 0.1, "steady force {f} N");
         assert!(xy < 1e-4, "in-plane drift {xy} m");
+        assert!(xy_peak < 1e-3, "in-plane excursion during the approach {xy_peak} m");
     }
 }
 

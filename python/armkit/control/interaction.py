@@ -47,7 +47,9 @@ class DirectForce(Controller):
     ``Lambda force_damping v`` (1/s) along ``direction``; the other directions and the orientation follow
     ``reference`` with operational-space control (``kp`` 1/s^2, default 400; ``kd`` default ``2 sqrt(kp)``).
     At rest in contact ``f = force`` for any environment stiffness; after a loss of contact the tool moves
-    back at about ``f_c / (Lambda force_damping)``. Needs a force/torque sensor. Defaults: ``force_kp=0``,
+    back at about ``f_c / (Lambda force_damping)``. ``decouple=True`` adds
+    ``- Lambda [I - S; I] Lambda^-1 ([S f_c; 0] + F_ext)`` so that the force command and the contact do not
+    accelerate the tool along the motion directions (zero at rest in contact). Needs a force/torque sensor. Defaults: ``force_kp=0``,
     ``force_ki=20``, ``force_damping=300`` (about critical on a 1e5 N/m surface; keep ``force_ki <
     force_damping``).
     """
@@ -55,11 +57,11 @@ class DirectForce(Controller):
     def __new__(cls, robot, force, direction, reference=None, kp=None, kd=None, frame=None,
                 orientation_error="quaternion", force_kp=None, force_ki=None, force_damping=None,
                 integral_limit=None, force_filter=None, force_bias=None, posture=None, posture_gain=None,
-                projector="dynamic", mask=None, posture_damping=None):
+                projector="dynamic", mask=None, posture_damping=None, decouple=True):
         p = _interaction(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
                          projector, force_filter, force_bias, kp=kp, kd=kd, force=force, direction=direction,
                          force_kp=force_kp, force_ki=force_ki, force_damping=force_damping,
-                         integral_limit=integral_limit)
+                         integral_limit=integral_limit, decouple=bool(decouple))
         return super().__new__(cls, "direct_force", robot, p)
 
 
@@ -76,9 +78,10 @@ class HybridForceMotion(Controller):
     def __new__(cls, robot, force, reference=None, task_frame=None, force_axes=None, kp=None, kd=None,
                 frame=None, orientation_error="quaternion", force_kp=None, force_ki=None, force_damping=None,
                 integral_limit=None, force_filter=None, force_bias=None, posture=None, posture_gain=None,
-                projector="dynamic", mask=None, posture_damping=None):
+                projector="dynamic", mask=None, posture_damping=None, decouple=True):
         p = _interaction(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
                          projector, force_filter, force_bias, kp=kp, kd=kd, force=force, task_frame=task_frame,
+                         decouple=bool(decouple),
                          force_axes=None if force_axes is None else [bool(x) for x in force_axes], force_kp=force_kp, force_ki=force_ki,
                          force_damping=force_damping, integral_limit=integral_limit)
         return super().__new__(cls, "hybrid_force_motion", robot, p)

@@ -21,6 +21,12 @@ use crate::{Error, Result};
 /// force-direction part removed),
 /// `u = J^T [Lambda (a - Jdot qd) + [S_f f_c; 0]] + h + N^T tau_0`.
 ///
+/// Decoupling (`decouple`, on by default): the force command and the contact accelerate the tool by
+/// `Lambda^-1 ([S_f f_c; 0] + F_ext)`, which has components along the motion directions (the off-diagonal
+/// terms of `Lambda^-1`); the law adds `- Lambda [Omega; I] Lambda^-1 ([S_f f_c; 0] + F_ext)` to cancel them
+/// (zero at rest in contact, where `S_f f_c = -F_ext`), so that the approach does not push the tool
+/// sideways.
+///
 /// "If f < f_d, push more": along the force directions the tool is driven by `f_c` against the damping
 /// `Lambda k_v v`; at rest in contact `f = f_c`, so the integral gives `f = f_d` for any environment
 /// stiffness, and after a loss of contact `f_c` drives the tool back (approach speed `~ f_c /
@@ -55,6 +61,8 @@ pub struct ForceMotion {
     pub force_error: Vec3,
     /// Time of the last call (NaN before the first).
     pub t_prev: Real,
+    /// Whether the force loop is decoupled from the motion directions (see the type's docs; default on).
+    pub decouple: bool,
 }
 
 impl ForceMotion {
@@ -105,6 +113,7 @@ impl ForceMotion {
             measured: Vec3::zeros(),
             force_error: Vec3::zeros(),
             t_prev: Real::NAN,
+            decouple: true,
         })
     }
 
@@ -187,7 +196,25 @@ impl Controller for ForceMotion {
         let fc = self.selection * (self.force + self.force_error * self.force_kp + self.integral * self.force_ki);
         tau.copy_from_slice(c.h.as_slice());
         c.add_jt_lambda(&a, tau);
-        c.add_jt(&Vec6::new(fc.x, fc.y, fc.z, 0.0, 0.0, 0.0), tau);
+        let w_f = Vec6::new(fc.x, fc.y, fc.z, 0.0, 0.0, 0.0);
+        c.add_jt(&w_f, tau);
+        if self.decouple {
+            // the force command and the measured wrench accelerate the tool by Lambda^-1 (S f_c + F_ext);
+            // cancel the part of that acceleration along the motion directions: F -= Lambda (I - S) A (.)
+            let w = w_f + c.wrench_ext;
+            let mut ws = Vec6::zeros();
+            for i in 0..c.m {
+                ws[i] = w[c.rows[i]];
+            }
+            let xs = c.a * ws;
+            let mut x = Vec6::zeros();
+            for i in 0..c.m {
+                x[c.rows[i]] = xs[i];
+            }
+            let xl = omega * Vec3::new(x[0], x[1], x[2]);
+            let y = Vec6::new(xl.x, xl.y, xl.z, x[3], x[4], x[5]);
+            c.add_jt_lambda_raw(&(-y), tau);
+        }
         c.add_posture(input.q, input.qd, tau);
         Ok(())
     }

@@ -204,6 +204,8 @@ pub struct TaskCore {
     pub m: usize,
     /// `Lambda` (top-left `m x m`).
     pub lambda: Mat6,
+    /// `A = J_s H^-1 J_s^T` (top-left `m x m`), the undamped inverse of `Lambda`.
+    pub a: Mat6,
     /// `J-bar = H^-1 J_s^T Lambda`, `nq x 6` (first `m` columns).
     pub jbar: DMat,
     /// The damping applied to the last inverse (0 away from singularities).
@@ -282,6 +284,7 @@ impl TaskCore {
             rows,
             m,
             lambda: Mat6::zeros(),
+            a: Mat6::zeros(),
             jbar: DMat::zeros(nq, 6),
             damping_applied: 0.0,
             sigma_min: Real::INFINITY,
@@ -478,6 +481,7 @@ impl TaskCore {
             }
         }
         let (lambda, d, s) = damped_inverse(&a, m, &self.cfg.damping);
+        self.a = a;
         self.lambda = lambda;
         self.damping_applied = d;
         self.sigma_min = s;
@@ -515,6 +519,21 @@ impl TaskCore {
         let mut x = Vec6::zeros();
         for i in 0..self.m {
             x[i] = a[self.rows[i]] - self.jdot_qd[self.rows[i]];
+        }
+        let f = self.lambda * x;
+        let mut full = Vec6::zeros();
+        for i in 0..self.m {
+            full[self.rows[i]] = f[i];
+        }
+        self.add_jt(&full, tau);
+    }
+
+    /// `tau += J_s^T Lambda y_s` for a world task acceleration `y` (no `Jdot qd` term; after
+    /// [`TaskCore::task_inertia`]).
+    pub fn add_jt_lambda_raw(&self, y: &Vec6, tau: &mut [Real]) {
+        let mut x = Vec6::zeros();
+        for i in 0..self.m {
+            x[i] = y[self.rows[i]];
         }
         let f = self.lambda * x;
         let mut full = Vec6::zeros();
