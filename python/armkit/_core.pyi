@@ -1,7 +1,8 @@
 """Type stubs of ``armkit._core``, the compiled half of armkit (checked by ``mypy.stubtest``:
 ``python -m mypy.stubtest armkit._core``, see ``python/tests/test_stubs.py``).
 
-Conventions: arrays are float64; ``q``, ``qd``, ``qdd``, ``tau`` are ``(nq,)`` or a batch ``(n, nq)`` and
+Results whose type depends on whether an input is batched (a float for one configuration, an array for
+a batch) are typed ``Any``; their docstrings give both shapes. Conventions: arrays are float64; ``q``, ``qd``, ``qdd``, ``tau`` are ``(nq,)`` or a batch ``(n, nq)`` and
 every result gains the same leading axis ``n`` when an input is batched. Transforms are 4x4 homogeneous
 ``a_from_b``; 6-vectors are ``[linear; angular]`` (twists ``[v; w]``, wrenches ``[f; n]``); quaternions are
 ``[w, x, y, z]``; SI units and radians. Frames are named by string, by index, or ``None`` (the end
@@ -17,13 +18,15 @@ __version__: str
 __all__ = [
     "__version__", "ArmkitError", "UrdfError", "ModelError", "ShapeError", "UnknownNameError",
     "SimulationError", "Robot", "IkResult", "load_model", "model_names", "_robot_from_state",
+    "_controller_from_state",
     "rpy_to_matrix", "matrix_to_rpy", "zyz_to_matrix", "matrix_to_zyz", "axis_angle_to_matrix",
     "rotvec_to_matrix", "matrix_to_rotvec", "_matrix_to_axis_angle", "_quat_to_axis_angle",
     "quat_to_matrix", "matrix_to_quat", "quat_multiply", "quat_conjugate", "quat_normalize",
     "axis_angle_to_quat", "rotvec_to_quat", "quat_to_rotvec", "interpolate_rotation", "nearest_rotation",
     "exp_so3", "log_so3", "left_jacobian_so3", "left_jacobian_inv_so3", "exp_se3", "log_se3", "skew",
     "unskew", "adjoint", "transform_twist", "transform_wrench", "inverse_transform", "JointTrajectory",
-    "CartesianTrajectory", "Controller", "set_num_threads", "get_num_threads",
+    "CartesianTrajectory", "_joint_profile", "_joint_polynomial", "Controller", "pd_equilibrium",
+    "Simulation", "set_num_threads", "get_num_threads",
 ]
 
 _Array = NDArray[np.float64]
@@ -184,9 +187,9 @@ class Robot:
         """``C qd + g``: (nq,) or (n, nq)."""
     def gravity_torques(self, q: ArrayLike) -> _Array:
         """``g(q)``: (nq,) or (n, nq)."""
-    def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> Union[float, _Array]:
+    def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> Any:
         """``qd^T H qd / 2`` (J): float or (n,)."""
-    def potential_energy(self, q: ArrayLike) -> Union[float, _Array]:
+    def potential_energy(self, q: ArrayLike) -> Any:
         """``-sum m_i g . c_i`` (J): float or (n,)."""
     def center_of_mass(self, q: ArrayLike) -> _Array:
         """World-frame centre of mass (m): (3,) or (n, 3)."""
@@ -248,8 +251,10 @@ class Robot:
         rng_seed: int = 0,
     ) -> _Array:
         """Every distinct solution found: (k, nq)."""
-    def ik_analytic(self, target: ArrayLike, frame: _Frame = None, *, copies: bool = True) -> _Array:
-        """Closed-form branches of a 6R arm: (k, 6)."""
+    def ik_analytic(
+        self, target: ArrayLike, frame: _Frame = None, *, aliases: bool = False, copies: Optional[bool] = None
+    ) -> _Array:
+        """Closed-form branches of a 6R arm: (k, 6) (``aliases=True``: with the 2 pi copies)."""
     def diff_ik(
         self,
         q: ArrayLike,
@@ -266,17 +271,20 @@ class Robot:
     ) -> _Array:
         """Joint velocity ``J# v + (I - J+ J) qd0`` (nq,) for a twist ``v`` (6,)."""
     # ---- redundancy, singularities, statics
-    def condition_number(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> float: ...
-    def manipulability(self, q: ArrayLike, frame: _Frame = None) -> float: ...
-    def is_singular(self, q: ArrayLike, frame: _Frame = None, tol: float = 1e-6) -> bool: ...
-    def null_space(self, q: ArrayLike, frame: _Frame = None, tol: float = 1e-6) -> _Array:
-        """Orthonormal basis (nq, k)."""
+    def condition_number(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> Any:
+        """float, or (n,) for a batch."""
+    def manipulability(self, q: ArrayLike, frame: _Frame = None) -> Any:
+        """float, or (n,) for a batch."""
+    def is_singular(self, q: ArrayLike, frame: _Frame = None, tol: float = 1e-6) -> Any:
+        """bool, or (n,) bool for a batch."""
+    def null_space(self, q: ArrayLike, frame: _Frame = None, tol: float = 1e-6) -> Any:
+        """Orthonormal basis (nq, k), or a list of n such arrays for a batch."""
     def singular_values(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> _Array:
         """(min(6, nq),), decreasing."""
     def singular_directions(
         self, q: ArrayLike, frame: _Frame = None, reference: str = "world", tol: float = 1e-6
-    ) -> Tuple[_Array, _Array]:
-        """(task directions (6, k), joint motions (nq, l))."""
+    ) -> Any:
+        """(task directions (6, k), joint motions (nq, l)), or a list of n such pairs for a batch."""
     def velocity_ellipsoid(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> Tuple[_Array, _Array]:
         """(axes (6, 6), lengths (6,))."""
     def force_ellipsoid(self, q: ArrayLike, frame: _Frame = None, reference: str = "world") -> Tuple[_Array, _Array]:
@@ -284,7 +292,14 @@ class Robot:
     def joint_torques_from_wrench(
         self, q: ArrayLike, wrench: ArrayLike, frame: _Frame = None, reference: str = "world"
     ) -> _Array:
-        """``tau = J^T F`` (nq,) for a wrench (6,)."""
+        """``tau = J^T F`` (nq,) or (n, nq) for a wrench (6,)."""
+    # ---- control helpers
+    def state_space(
+        self, q: ArrayLike, qd: Optional[ArrayLike] = None, tau: Optional[ArrayLike] = None
+    ) -> Tuple[_Array, _Array]:
+        """Linearised ``x_dot = f(x) + g(x) u``, ``x = [q; qd]``: (A (2nq, 2nq), B (2nq, nq))."""
+    def with_scaled_link(self, link: str, factor: float) -> Robot:
+        """A copy whose link ``link`` has its whole inertia scaled by ``factor`` (model-error studies)."""
 
 def load_model(name: str) -> Robot:
     """An embedded robot (see ``model_names()``)."""
@@ -292,6 +307,9 @@ def load_model(name: str) -> Robot:
 def model_names() -> List[str]: ...
 def _robot_from_state(state: Dict[str, Any]) -> Robot:
     """The inverse of ``Robot.__reduce__`` (used by pickle)."""
+
+def _controller_from_state(cls: Any, kind: str, robot: Robot, params: Dict[str, Any], state: ArrayLike) -> Controller:
+    """The inverse of ``Controller.__reduce__`` (used by pickle and copy)."""
 
 def set_num_threads(n: int) -> None:
     """Batched calls run on ``n`` threads (0: one per core)."""
@@ -354,22 +372,174 @@ def interpolate_rotation(ra: ArrayLike, rb: ArrayLike, t: float) -> _Array:
 def nearest_rotation(m: ArrayLike) -> _Array: ...
 
 # ------------------------------------------------------------------------------------------------
-# Control half (interfaces; the families fill them)
+# Control half: controllers, trajectories, simulation
 
 class Controller:
-    """The base class of every armkit controller (see ``armkit.control``)."""
+    """The base class of every armkit controller (subclasses in ``armkit.control``). Picklable and
+    copyable with its internal state. Not shareable while running: a call from another thread while a
+    simulation runs it raises ArmkitError."""
 
-    def __new__(cls, kind: str, robot: Robot, params: Any) -> Controller: ...
+    def __new__(cls, kind: str, robot: Robot, params: Dict[str, Any]) -> Controller: ...
+    def __call__(
+        self, t: float, q: ArrayLike, qd: ArrayLike, ft: Optional[ArrayLike] = None, ft_frame: _Frame = None
+    ) -> _Array:
+        """One control instant: ``tau`` (nq,) for time ``t`` (s), ``q``, ``qd`` (nq,), F/T ``[f; n]`` (6,)."""
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
     @property
     def name(self) -> str: ...
     @property
     def nq(self) -> int: ...
+    @property
+    def reference(self) -> _Array:
+        """The reference of the last call ((nq,) for a joint-space law)."""
+    @property
+    def error(self) -> _Array:
+        """The tracking error of the last call."""
     def reset(self) -> None: ...
+    def get_state(self) -> _Array:
+        """The internal state, flat (e.g. a PID's integral, filtered rate, t_last)."""
+    def set_state(self, state: ArrayLike) -> None: ...
+    def closed_loop_matrix(self, q: ArrayLike, t: float = 0.0, robot: Optional[Robot] = None) -> _Array:
+        """Linearised closed loop about (q, 0): (2nq, 2nq), (3nq, 3nq) for a PID."""
+    def closed_loop_poles(
+        self, q: ArrayLike, t: float = 0.0, robot: Optional[Robot] = None
+    ) -> NDArray[np.complex128]:
+        """Eigenvalues of ``closed_loop_matrix`` (1/s), sorted."""
+    def task_compute(
+        self, t: float, q: ArrayLike, qd: ArrayLike, wrench: Optional[ArrayLike] = None, sensor_frame: _Frame = None
+    ) -> _Array:
+        """A task-space or interaction law's ``tau`` (nq,)."""
+    def task_diagnostics(self) -> Dict[str, Any]:
+        """The last evaluation of a task-space law (arrays and floats)."""
+
+def pd_equilibrium(
+    robot: Robot, kp: Any, q_ref: ArrayLike, q0: Optional[ArrayLike] = None, tol: float = 1e-10, max_iter: int = 100
+) -> _Array:
+    """The configuration (nq,) where ``g(q) = Kp (q_ref - q)``."""
 
 @final
 class JointTrajectory:
-    """A joint-space trajectory: ``traj(t) -> (q, qd, qdd)``."""
+    """An immutable joint-space trajectory (shareable by threads, picklable): ``traj(t) -> (q, qd, qdd)``."""
+
+    def __call__(self, t: float) -> Tuple[_Array, _Array, _Array]: ...
+    def __reduce__(self) -> Any: ...
+    def _set_recipe(self, recipe: Any) -> None: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def duration(self) -> float:
+        """The time (s) at which the motion ends."""
+    def sample(self, ts: ArrayLike) -> Tuple[_Array, _Array, _Array]:
+        """(q, qd, qdd), each (len(ts), dof)."""
 
 @final
 class CartesianTrajectory:
-    """A Cartesian trajectory of a frame: ``traj(t) -> (T (4, 4), twist (6,), acc (6,))``."""
+    """An immutable Cartesian trajectory (shareable, picklable): ``traj(t) -> (T (4, 4), twist (6,), acc (6,))``."""
+
+    def __call__(self, t: float) -> Tuple[_Array, _Array, _Array]: ...
+    def __reduce__(self) -> Any: ...
+    def _set_recipe(self, recipe: Any) -> None: ...
+    @property
+    def duration(self) -> float: ...
+    def sample(self, ts: ArrayLike) -> Tuple[_Array, _Array, _Array]:
+        """(T (n, 4, 4), twist (n, 6), acc (n, 6))."""
+
+def _joint_profile(
+    q0: ArrayLike,
+    q1: ArrayLike,
+    profile: str,
+    duration: Optional[float] = None,
+    v_max: Any = None,
+    a_max: Any = None,
+    j_max: Any = None,
+) -> JointTrajectory: ...
+def _joint_polynomial(
+    q0: ArrayLike,
+    q1: ArrayLike,
+    duration: float,
+    degree: int,
+    qd0: Optional[ArrayLike] = None,
+    qd1: Optional[ArrayLike] = None,
+    qdd0: Optional[ArrayLike] = None,
+    qdd1: Optional[ArrayLike] = None,
+) -> JointTrajectory: ...
+@final
+class Simulation:
+    """A simulated robot (see ``armkit.sim``). One thread at a time: a call while another thread runs it
+    raises ArmkitError; not picklable (its Log is)."""
+
+    def __new__(
+        cls,
+        robot: Robot,
+        dt: float = 1e-3,
+        integrator: str = "semi_implicit_euler",
+        contacts: Any = None,
+        contact_frames: Any = None,
+        contact_radius: float = 0.0,
+        sensor: Any = None,
+        disturbances: Any = None,
+        control_every: int = 1,
+        rtol: float = 1e-10,
+        atol: float = 1e-12,
+        damping: Any = None,
+        friction: Any = None,
+        friction_velocity: float = 0.01,
+        limits: bool = True,
+        saturate: bool = True,
+        limit_time_constant: float = 0.02,
+        limit_damping_ratio: float = 1.0,
+        max_velocity: float = 1e4,
+    ) -> Simulation: ...
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def nq(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def integrator(self) -> str: ...
+    @property
+    def t(self) -> float: ...
+    @t.setter
+    def t(self, t: float) -> None: ...
+    @property
+    def q(self) -> _Array: ...
+    @q.setter
+    def q(self, q: ArrayLike) -> None: ...
+    @property
+    def qd(self) -> _Array: ...
+    @qd.setter
+    def qd(self, qd: ArrayLike) -> None: ...
+    @property
+    def qdd(self) -> _Array: ...
+    @property
+    def tau(self) -> _Array: ...
+    @property
+    def ft(self) -> Optional[_Array]: ...
+    @property
+    def contact_wrench(self) -> _Array: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def last_log(self) -> Any: ...
+    def reset(self, q0: Optional[ArrayLike] = None, qd0: Optional[ArrayLike] = None) -> None: ...
+    def step(self, tau: ArrayLike) -> None:
+        """One step of ``dt`` with the commanded torques (nq,)."""
+    def run(
+        self,
+        duration: float,
+        controller: Any = None,
+        q0: Optional[ArrayLike] = None,
+        qd0: Optional[ArrayLike] = None,
+        record_every: int = 1,
+    ) -> Any:
+        """-> ``armkit.sim.Log`` (arrays with one row per recorded step)."""
+    def run_batch(
+        self,
+        duration: float,
+        q0: ArrayLike,
+        qd0: Optional[ArrayLike] = None,
+        controller: Any = None,
+        record_every: int = 1,
+    ) -> Any:
+        """B runs from ``q0`` (B, nq) on all cores: a Log with a leading B axis."""

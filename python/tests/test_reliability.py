@@ -140,3 +140,23 @@ def test_long_runs_keep_memory_flat():
     growth = rss_bytes() - before
     assert solved > 0.9 * 100_000
     assert growth < 5e6, f"resident memory grew {growth / 1e6:.1f} MB"
+
+
+@needs_proc
+@pytest.mark.skipif(not hasattr(armkit, "Simulation"), reason="armkit.Simulation is not in this build")
+def test_a_million_simulation_steps_keep_memory_flat():
+    from armkit import control
+
+    robot = armkit.models.load("panda")
+    sim = armkit.Simulation(robot, dt=1e-3)
+    ctrl = control.PDGravity(robot, kp=100.0, kd=10.0, reference=robot.neutral() + 0.1)
+    sim.run(20.0, controller=ctrl, q0=robot.neutral(), record_every=1000)  # warm up
+    before = rss_bytes()
+    log = None
+    for _ in range(10):
+        log = sim.run(100.0, controller=ctrl, q0=robot.neutral(), record_every=10_000)  # 100,000 steps each
+    growth = rss_bytes() - before
+    assert len(log) == 10 and np.all(np.isfinite(log.q))
+    # the loop settled near its reference (the URDF's friction leaves a few mrad): the run really happened
+    assert np.allclose(log.q[-1], robot.neutral() + 0.1, atol=5e-3)
+    assert growth < 5e6, f"resident memory grew {growth / 1e6:.1f} MB over 1,000,000 steps"

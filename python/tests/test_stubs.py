@@ -28,7 +28,7 @@ def test_the_package_ships_its_stubs():
 
 def test_stubtest_finds_no_difference(tmp_path):
     # PEP 800 disjoint bases are too new for the type checkers we target: not checked
-    r = _run("mypy.stubtest", "--ignore-disjoint-bases", "armkit._core", cwd=tmp_path)
+    r = _run("mypy.stubtest", "--ignore-disjoint-bases", "armkit._core", "armkit.spatial", cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
 
 

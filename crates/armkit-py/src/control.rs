@@ -98,6 +98,8 @@ pub struct PyController {
     /// The model of the robot it was built for (frame names of `ft_frame`, the default plant of
     /// `closed_loop_poles`).
     pub model: Arc<Model>,
+    /// The constructor's `robot` and a copy of its `params`, to re-create it (pickling, `pickle.rs`).
+    pub origin: Option<(Py<Robot>, Py<PyDict>)>,
 }
 
 impl PyController {
@@ -131,7 +133,7 @@ impl PyController {
     fn frame_of(&self, frame: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
         let Some(frame) = frame.filter(|f| !f.is_none()) else { return Ok(self.model.end_effector) };
         if let Ok(s) = frame.cast::<PyString>() {
-            return self.model.frame_index(s.to_str()?).py();
+            return self.model.frame_index(&s.to_cow()?).py();
         }
         let n = self.model.frames.len() as i64;
         match frame.extract::<i64>() {
@@ -147,7 +149,9 @@ impl PyController {
     /// `Controller(kind, robot, params)`: the controller of family `kind` for `robot` (the model it
     /// believes), with the keyword parameters `params` (a dict). Use the subclasses of `armkit.control`.
     #[new]
-    fn new(kind: &str, robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<Self> {
+    fn new(kind: &str, robot: &Bound<'_, Robot>, params: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let origin = (robot.clone().unbind(), params.copy()?.unbind());
+        let robot = &*robot.borrow();
         let inner = match crate::control_joint::build(kind, robot, params)? {
             Some(c) => c,
             None => match crate::control_task::build(kind, robot, params)? {
@@ -155,7 +159,12 @@ impl PyController {
                 None => return Err(value_err(format!("unknown controller kind '{kind}'"))),
             },
         };
-        Ok(PyController { inner: Mutex::new(inner), kind: kind.to_string(), model: robot.model_arc() })
+        Ok(PyController {
+            inner: Mutex::new(inner),
+            kind: kind.to_string(),
+            model: robot.model_arc(),
+            origin: Some(origin),
+        })
     }
 
     /// `ctrl(t, q, qd, ft=None, ft_frame=None) -> tau`: one control instant, as a real robot's loop calls

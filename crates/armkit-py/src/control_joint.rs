@@ -77,7 +77,7 @@ fn pid_options(params: &Bound<'_, PyDict>, nq: usize) -> PyResult<PidOptions> {
         None => AntiWindup::None,
         Some(v) => {
             let s = v.cast::<PyString>().map_err(|_| value_err("anti_windup must be a string"))?;
-            match s.to_str()? {
+            match &*s.to_cow()? {
                 "none" => AntiWindup::None,
                 "clamping" => AntiWindup::Clamping,
                 "back_calculation" => AntiWindup::BackCalculation { tracking_time: tracking_time.clone() },
@@ -137,17 +137,19 @@ fn decentralized(robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<Box<dyn 
     }
     let (velocity_ff, acceleration_ff) = match param(params, "feedforward")? {
         None => (false, false),
-        Some(v) => match v.cast::<PyString>().map_err(|_| value_err("feedforward must be a string"))?.to_str()? {
-            "none" => (false, false),
-            "velocity" => (true, false),
-            "acceleration" => (false, true),
-            "both" => (true, true),
-            other => {
-                return Err(value_err(format!(
-                    "feedforward: unknown value '{other}' (known: none, velocity, acceleration, both)"
-                )))
+        Some(v) => {
+            match v.cast::<PyString>().map_err(|_| value_err("feedforward must be a string"))?.to_cow()?.as_ref() {
+                "none" => (false, false),
+                "velocity" => (true, false),
+                "acceleration" => (false, true),
+                "both" => (true, true),
+                other => {
+                    return Err(value_err(format!(
+                        "feedforward: unknown value '{other}' (known: none, velocity, acceleration, both)"
+                    )))
+                }
             }
-        },
+        }
     };
     let options = pid_options(params, nq)?;
     let c = Decentralized::new(model, gains, reference, q_nominal.as_deref(), velocity_ff, acceleration_ff, options)

@@ -192,7 +192,11 @@ pub fn build(kind: &str, robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<
                     None => Mat3::identity(),
                 };
                 let axes: Vec<bool> = match param(params, "force_axes")? {
-                    Some(a) => a.extract().map_err(|_| value_err("force_axes: expected 3 booleans"))?,
+                    // truthiness of each entry (0/1, bools, numpy bools; the same under the stable ABI)
+                    Some(a) => a
+                        .try_iter()
+                        .and_then(|it| it.map(|x| x.and_then(|x| x.is_truthy())).collect::<PyResult<Vec<bool>>>())
+                        .map_err(|_| value_err("force_axes: expected 3 booleans"))?,
                     None => vec![false, false, true],
                 };
                 if axes.len() != 3 {

@@ -37,6 +37,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::load_model, m)?)?;
     m.add_function(wrap_pyfunction!(robot::model_names, m)?)?;
     m.add_function(wrap_pyfunction!(pickle::_robot_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(pickle::_controller_from_state, m)?)?;
     spatial::register(m)?;
     trajectory::register(m)?;
     control::register(m)?;

@@ -20,6 +20,7 @@ use pyo3::types::{PyDict, PyTuple};
 use armkit::math::{Real, Vec3};
 use armkit::model::{DhConvention, DhRow};
 
+use crate::control::PyController;
 use crate::convert;
 use crate::errors::{value_err, IntoPyResult};
 use crate::robot::{Recipe, Robot, Source};
@@ -163,5 +164,44 @@ impl Robot {
     /// copy in every observable way).
     fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Robot {
         self.__copy__()
+    }
+}
+
+/// `_controller_from_state(cls, kind, robot, params, state) -> Controller`: the inverse of
+/// `Controller.__reduce__`: `Controller.__new__(cls, kind, robot, params)` then `set_state(state)`.
+#[pyfunction]
+pub fn _controller_from_state<'py>(
+    cls: &Bound<'py, PyAny>,
+    kind: &str,
+    robot: &Bound<'py, Robot>,
+    params: &Bound<'py, PyDict>,
+    state: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = cls.py();
+    let base = py.import("armkit._core")?.getattr("Controller")?;
+    let obj = base.call_method1("__new__", (cls, kind, robot, params))?;
+    obj.call_method1("set_state", (state,))?;
+    Ok(obj)
+}
+
+#[pymethods]
+impl PyController {
+    /// Pickle support: `(_controller_from_state, (type(self), kind, robot, params, state))`: the same
+    /// law, parameters and robot, with the internal state (`get_state()`, e.g. a PID's integral) restored,
+    /// so that the copy's next outputs are bit-identical to the original's. `copy.copy` and
+    /// `copy.deepcopy` go through it too (an independent controller with the same state).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let me = slf.borrow();
+        let Some((robot, params)) = &me.origin else {
+            return Err(PyTypeError::new_err(
+                "cannot pickle this controller: it was not built by Controller(kind, robot, params)",
+            ));
+        };
+        let state = slf.call_method0("get_state")?;
+        let restore = py.import("armkit._core")?.getattr("_controller_from_state")?;
+        let args =
+            (slf.get_type(), me.kind.as_str(), robot.bind(py), params.bind(py).copy()?, state).into_pyobject(py)?;
+        Ok((restore, args))
     }
 }
