@@ -2,7 +2,8 @@
 ``python -m mypy.stubtest armkit._core``, see ``python/tests/test_stubs.py``).
 
 Results whose type depends on whether an input is batched (a float for one configuration, an array for
-a batch) are typed ``Any``; their docstrings give both shapes. Conventions: arrays are float64; ``q``, ``qd``, ``qdd``, ``tau`` are ``(nq,)`` or a batch ``(n, nq)`` and
+a batch) are typed ``Any``; their docstrings give both shapes. Conventions: arrays are float64; ``q``,
+``qd``, ``qdd``, ``tau`` are ``(nq,)`` or a batch ``(n, nq)`` and
 every result gains the same leading axis ``n`` when an input is batched. Transforms are 4x4 homogeneous
 ``a_from_b``; 6-vectors are ``[linear; angular]`` (twists ``[v; w]``, wrenches ``[f; n]``); quaternions are
 ``[w, x, y, z]``; SI units and radians. Frames are named by string, by index, or ``None`` (the end
@@ -183,6 +184,12 @@ class Robot:
         """``H^-1``: (nq, nq) or (n, nq, nq)."""
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> _Array:
         """Christoffel ``C(q, qd)``, ``Hdot - 2C`` skew: (nq, nq) or (n, nq, nq)."""
+    def state_space(
+        self, q: ArrayLike, qd: Optional[ArrayLike] = None, tau: Optional[ArrayLike] = None
+    ) -> Tuple[_Array, _Array]:
+        """``(A (2nq, 2nq), B (2nq, nq))`` of ``x_dot = f(x) + g(x) u``, ``x = [q; qd]`` (tau: gravity)."""
+    def with_scaled_link(self, link: str, factor: float) -> Robot:
+        """A copy whose link ``link`` has its inertia scaled by ``factor`` (a heavier or lighter link)."""
     def nonlinear_effects(self, q: ArrayLike, qd: ArrayLike) -> _Array:
         """``C qd + g``: (nq,) or (n, nq)."""
     def gravity_torques(self, q: ArrayLike) -> _Array:
@@ -293,18 +300,17 @@ class Robot:
         self, q: ArrayLike, wrench: ArrayLike, frame: _Frame = None, reference: str = "world"
     ) -> _Array:
         """``tau = J^T F`` (nq,) or (n, nq) for a wrench (6,)."""
-    # ---- control helpers
-    def state_space(
-        self, q: ArrayLike, qd: Optional[ArrayLike] = None, tau: Optional[ArrayLike] = None
-    ) -> Tuple[_Array, _Array]:
-        """Linearised ``x_dot = f(x) + g(x) u``, ``x = [q; qd]``: (A (2nq, 2nq), B (2nq, nq))."""
-    def with_scaled_link(self, link: str, factor: float) -> Robot:
-        """A copy whose link ``link`` has its whole inertia scaled by ``factor`` (model-error studies)."""
 
 def load_model(name: str) -> Robot:
     """An embedded robot (see ``model_names()``)."""
 
 def model_names() -> List[str]: ...
+
+def pd_equilibrium(
+    robot: Robot, kp: ArrayLike, q_ref: ArrayLike, q0: Optional[ArrayLike] = None, tol: float = 1e-10,
+    max_iter: int = 100,
+) -> _Array:
+    """The configuration where PD control settles: ``g(q) = Kp (q_ref - q)`` (Newton's method)."""
 def _robot_from_state(state: Dict[str, Any]) -> Robot:
     """The inverse of ``Robot.__reduce__`` (used by pickle)."""
 
@@ -412,10 +418,6 @@ class Controller:
     def task_diagnostics(self) -> Dict[str, Any]:
         """The last evaluation of a task-space law (arrays and floats)."""
 
-def pd_equilibrium(
-    robot: Robot, kp: Any, q_ref: ArrayLike, q0: Optional[ArrayLike] = None, tol: float = 1e-10, max_iter: int = 100
-) -> _Array:
-    """The configuration (nq,) where ``g(q) = Kp (q_ref - q)``."""
 
 @final
 class JointTrajectory:
