@@ -46,6 +46,12 @@ def test_examples_are_numbered_in_the_order_of_the_notes():
         assert name == f"{k:02d}_{SECTIONS[k - 1]}.py", name
 
 
+def test_every_section_of_the_notes_has_its_example():
+    names = {p.name for p in EXAMPLES}
+    missing = [f"{k:02d}_{s}.py" for k, s in enumerate(SECTIONS, 1) if f"{k:02d}_{s}.py" not in names]
+    assert not missing, missing
+
+
 def test_an_example_runs_as_a_script_with_its_default_output_folder(tmp_path):
     """Without an argument an example writes into a fresh temporary folder (it says where)."""
     path = ROOT / "examples" / "01_direct_kinematics.py"
