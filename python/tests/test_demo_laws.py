@@ -102,3 +102,32 @@ def test_ft_world_rotates_the_reading_into_world_axes(panda):
     np.testing.assert_allclose(got[:3], pose[:3, :3] @ w_sensor[:3])
     np.testing.assert_allclose(got[3:], pose[:3, :3] @ w_sensor[3:])
     np.testing.assert_array_equal(L.ft_world(None, pose), np.zeros(6))
+
+
+def _have_task_builtins():
+    from armkit import demo
+
+    return hasattr(armkit, "Simulation") and demo.have_builtin_laws()[1]
+
+
+@pytest.mark.skipif(not _have_task_builtins(), reason="this build lacks armkit.control's task-space classes "
+                    "or armkit.trajectory.line")
+@pytest.mark.parametrize("kind", ["osc", "ik-ct"])
+def test_python_and_builtin_task_laws_move_the_tool_the_same_way(panda, kind):
+    """Two independent implementations of the same task-space law (the demo's numpy one and armkit.control's
+    Rust one) drive the simulated tool along the same path; their null-space postures differ, which the
+    task never feels."""
+    from armkit import demo
+
+    scene = demo.plan_scene(panda)
+    py_phases = demo.build_laws(panda, scene, kind, builtin=(False, False))
+    rs_phases = demo.build_laws(panda, scene, kind, builtin=(False, True))
+    paths = []
+    for phases in (py_phases, rs_phases):
+        _, duration, law, _, _, _ = phases[1]  # the straight descent
+        sim = armkit.Simulation(panda, dt=1e-3)
+        log = sim.run(duration, controller=law, q0=scene.q_pre, qd0=np.zeros(panda.nq))
+        paths.append(log.ee_pose)
+    assert "(py)" in py_phases[1][2].name and "(py)" not in rs_phases[1][2].name
+    np.testing.assert_allclose(paths[0][:, :3, 3], paths[1][:, :3, 3], atol=2e-5)
+    np.testing.assert_allclose(paths[0][:, :3, :3], paths[1][:, :3, :3], atol=2e-4)
