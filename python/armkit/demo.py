@@ -13,6 +13,12 @@ On the embedded Panda by default, in one simulated run (`armkit.Simulation`, 1 k
 3. contact: impedance control makes contact with the table and holds 10 N, hybrid force/motion slides the
    tool 15 cm along the table at 10 N, then the tool retracts.
 
+The table is a compliant plane (`armkit.sim.Plane`: 2e4 N/m, Hunt-Crossley damping, friction 0.1) under
+the tool, which carries an F/T sensor (`armkit.sim.ForceTorqueSensor`). The laws are `armkit.control`'s
+(``ComputedTorque``, ``OperationalSpace`` / ``TaskSpacePD`` / ``IKComputedTorque``, ``Impedance``,
+``HybridForceMotion``, run in Rust inside the simulator) over `armkit.trajectory` references; where a build
+lacks them, the numpy laws of `armkit.demo_laws` run instead (marked "(py)" in the table).
+
 It prints a table per phase measured from the run (duration, RMS and max position and orientation
 tracking errors, contact force mean and standard deviation against 10 N, peak torque against the limits,
 saturations, actuator work, simulated time / wall time) and writes ``--out`` (default ``armkit-demo/``):
