@@ -207,7 +207,7 @@ def phase_metrics(name, law, t, q, qd, tau, ee_pose, force_z, p_ref, r_ref, effo
     row = {
         "phase": name,
         "controller": law,
-        "duration_s": float(t[-1] - t[0] + (dt[1] if len(dt) > 1 else 0.0)),
+        "duration_s": round(float(t[-1] - t[0] + (dt[1] if len(dt) > 1 else 0.0)), 9),
         "pos_rms_m": _rms(pos_err),
         "pos_max_m": float(np.max(pos_err)),
         "pos_axes": "".join("xyz"[k] for k in position_axes),

@@ -130,6 +130,8 @@ def test_demo_end_to_end_writes_the_folder_and_meets_the_targets(tmp_path):
     res = run_cli("--json", "--out", str(out), cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     table = json.loads(res.stdout)
+    assert "simulating" in res.stderr and "100%" in res.stderr  # the progress bar, on standard error
+    assert [p["duration_s"] for p in table["phases"]] == [d for _, d in demo.PHASES]
     assert [p["phase"] for p in table["phases"]] == [name for name, _ in demo.PHASES]
     for name in ("joints.png", "errors.png", "path.png", "force.png", "torques.png", "manipulability.png"):
         png = (out / name).read_bytes()
