@@ -1,7 +1,7 @@
 """``armkit demo``: a URDF to a simulated, plotted, force-controlled task in one command.
 
     armkit demo [--robot NAME|URDF] [--tip FRAME] [--out DIR] [--controller osc|jt-pd|ik-ct]
-                [--quiet] [--json] [--view] [--port N]
+                [--laws auto|builtin|python] [--quiet] [--json] [--view] [--port N]
 
 On the embedded Panda by default, in one simulated run (`armkit.Simulation`, 1 kHz):
 
@@ -538,14 +538,14 @@ def make_simulation(robot, scene):
 LOG_KEYS = ("t", "q", "qd", "tau", "tau_cmd", "ee_pose", "contact_wrench", "ft", "energy")
 
 
-def run_demo(robot, scene, controller="osc", progress=True):
+def run_demo(robot, scene, controller="osc", progress=True, builtin=None):
     """Simulates the five phases (each from where the last ended; every phase's references start at its own
     t = 0); returns ``(log, rows, sim_wall_s)`` with ``log`` a dict of arrays over the whole run (time
-    continuous) and ``rows`` the table (`phase_metrics` per phase)."""
+    continuous) and ``rows`` the table (`phase_metrics` per phase). ``builtin``: as in `build_laws`."""
     if not hasattr(armkit, "Simulation"):
         raise NotImplementedError("the demo needs armkit.Simulation, which this build does not have")
     sim = make_simulation(robot, scene)
-    phases = build_laws(robot, scene, controller)
+    phases = build_laws(robot, scene, controller, builtin)
     total = sum(p[1] for p in phases)
     bar = None
     if progress:
@@ -620,6 +620,9 @@ def main(argv=None, prog="armkit demo"):
     parser.add_argument("--tip", default=None, help="the tool frame (for a URDF: the chain's tip link)")
     parser.add_argument("--out", default="armkit-demo", help="output folder (default armkit-demo/)")
     parser.add_argument("--controller", default="osc", help="task-space law: osc, jt-pd or ik-ct")
+    parser.add_argument("--laws", default="auto", choices=("auto", "builtin", "python"),
+                        help="armkit.control's laws (builtin), the numpy laws of armkit.demo_laws (python), or "
+                             "builtin where this build has them (auto, the default)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no table")
     parser.add_argument("--json", action="store_true", help="print the table as JSON")
     parser.add_argument("--view", action="store_true", help="play the run in the browser viewer afterwards")
@@ -635,7 +638,11 @@ def main(argv=None, prog="armkit demo"):
         out = check_out_dir(args.out)
         robot = load_robot(args.robot, args.tip)
         scene = plan_scene(robot)
-        log, rows, sim_wall = run_demo(robot, scene, args.controller, progress=not args.quiet)
+        have = have_builtin_laws()
+        if args.laws == "builtin" and not all(have):
+            raise DemoError("this build lacks the armkit.control classes or armkit.trajectory.line (use --laws auto)")
+        laws = {"auto": have, "builtin": (True, True), "python": (False, False)}[args.laws]
+        log, rows, sim_wall = run_demo(robot, scene, args.controller, progress=not args.quiet, builtin=laws)
         os.makedirs(out, exist_ok=True)
         plot_wall, files = write_outputs(out, robot, scene, log, rows, {})
         total = time.perf_counter() - wall0
