@@ -133,7 +133,7 @@ impl PyController {
     fn frame_of(&self, frame: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
         let Some(frame) = frame.filter(|f| !f.is_none()) else { return Ok(self.model.end_effector) };
         if let Ok(s) = frame.cast::<PyString>() {
-            return self.model.frame_index(s.to_str()?).py();
+            return self.model.frame_index(&s.to_cow()?).py();
         }
         let n = self.model.frames.len() as i64;
         match frame.extract::<i64>() {

@@ -2,7 +2,7 @@
 //! `InverseDynamicsFeedForward`) from their Python parameters, and `armkit.control.pd_equilibrium`.
 
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::PyDict;
 
 use armkit::control::{
     self, AntiWindup, ComputedTorque, Controller, Decentralized, InverseDynamicsFeedForward, JointGains,
@@ -76,8 +76,8 @@ fn pid_options(params: &Bound<'_, PyDict>, nq: usize) -> PyResult<PidOptions> {
     let anti_windup = match param(params, "anti_windup")? {
         None => AntiWindup::None,
         Some(v) => {
-            let s = v.cast::<PyString>().map_err(|_| value_err("anti_windup must be a string"))?;
-            match s.to_str()? {
+            let s: String = v.extract().map_err(|_| value_err("anti_windup must be a string"))?;
+            match s.as_str() {
                 "none" => AntiWindup::None,
                 "clamping" => AntiWindup::Clamping,
                 "back_calculation" => AntiWindup::BackCalculation { tracking_time: tracking_time.clone() },
@@ -137,7 +137,7 @@ fn decentralized(robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<Box<dyn 
     }
     let (velocity_ff, acceleration_ff) = match param(params, "feedforward")? {
         None => (false, false),
-        Some(v) => match v.cast::<PyString>().map_err(|_| value_err("feedforward must be a string"))?.to_str()? {
+        Some(v) => match v.extract::<String>().map_err(|_| value_err("feedforward must be a string"))?.as_str() {
             "none" => (false, false),
             "velocity" => (true, false),
             "acceleration" => (false, true),
