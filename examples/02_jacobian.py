@@ -70,6 +70,15 @@ for robot, frames, kinds in cases:
     print(f"  max |J qd - finite-difference twist|: {e_fd:.2e} (m/s, rad/s)")
     assert e_cols < 1e-12 and e_fd < 1e-6
 
+# Jdot qd: the time derivative of J along qd, against central differences of robot.jacobian.
+q, qd = panda.random_configurations(1, seed=5)[0], rng.standard_normal(7)
+h = 1e-6
+jdot_fd = (panda.jacobian(q + h * qd) - panda.jacobian(q - h * qd)) / (2 * h)
+e_jdot = np.abs(panda.jacobian_dot(q, qd) - jdot_fd).max()
+print("claim: the derivative of the Jacobian along the motion, Jdot = dJ/dq qd (for a = J qdd + Jdot qd)")
+print(f"  |robot.jacobian_dot - finite differences of J| = {e_jdot:.1e}")
+assert e_jdot < 1e-6
+
 try:
     import matplotlib
 

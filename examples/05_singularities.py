@@ -48,6 +48,15 @@ print(f"  |J^+ v| {pinv_norm[0]:.2f} -> {pinv_norm[-1]:.2e} rad/s; DLS (lambda 0
       f"rad/s with task error {dls_err[-1]:.3f} at q5 = 1e-6 rad")
 assert pinv_norm[-1] > 1e4 * pinv_norm[0] and max(dls_norm) < 20
 
+q = base.copy()
+q[4] = 0.5
+axes6, lengths = ur5.velocity_ellipsoid(q)
+sv = np.linalg.svd(ur5.jacobian(q), compute_uv=False)
+print("claim: the velocity ellipsoid's semi-axes are the singular values; manipulability = prod sigma_i")
+print(f"  UR5 at q5 = 0.5: |lengths - svd(J)| = {np.abs(lengths - sv).max():.1e}, manipulability "
+      f"{ur5.manipulability(q):.5f} = prod sigma {np.prod(sv):.5f}")
+assert np.abs(lengths - sv).max() < 1e-12 and abs(ur5.manipulability(q) - np.prod(sv)) < 1e-12
+
 try:
     import matplotlib
 

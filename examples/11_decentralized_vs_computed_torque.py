@@ -5,7 +5,8 @@ disturbances and a fast motion is tracked with errors; computed torque u = H(q) 
 linear, decoupled e_ddot + Kd e_dot + Kp e = 0 at every configuration.
 
 On the simulated Panda following a fast synchronised quintic (`armkit.trajectory.quintic`), with
-`armkit.control.Decentralized` and `armkit.control.ComputedTorque` at the same bandwidth; the
+`armkit.control.Decentralized`, `armkit.control.InverseDynamicsFeedForward` and
+`armkit.control.ComputedTorque` at the same bandwidth; the
 closed-loop error of computed torque against the closed-form critically damped response
 e(t) = e0 (1 + w t) exp(-w t).
 
@@ -50,6 +51,15 @@ print("claim: computed torque cancels the coupled non-linear dynamics (feedback 
 print(f"  computed torque:  max |e| per joint [rad] {np.array2string(e_ct, precision=5)}; the residual is the "
       f"zero-order hold: {e_ct.max():.2e} rad at dt = 1 ms, {e_ct2:.2e} rad at 0.5 ms")
 assert e_ct.max() < 0.01 * e_dec.max() and e_ct2 < 0.6 * e_ct.max()
+
+# Feed-forward of the reference's inverse dynamics plus PD (no model in the feedback): between the two.
+kp_t, kd_t = control.gains(w, 1.0, robot=robot, q=q0)
+ff = control.InverseDynamicsFeedForward(robot, kp=kp_t, kd=kd_t, reference=traj)
+log_ff = sim.run(t_end, controller=ff, q0=q0, qd0=np.zeros(7))
+e_ff = np.abs(traj.sample(log_ff.t)[0] - log_ff.q).max(axis=0)
+print("claim: inverse-dynamics feed-forward (computed along the reference) removes most of the coupling")
+print(f"  RNEA(q_d, qd_d, qdd_d) + PD: max |e| per joint [rad] {np.array2string(e_ff, precision=4)}")
+assert e_ct.max() < e_ff.max() < e_dec.max()
 
 # The linearised error dynamics: from an initial error e0 the response is e0 (1 + w t) exp(-w t).
 e0 = np.array([0.05, -0.04, 0.03, 0.05, -0.05, 0.04, 0.05])

@@ -6,7 +6,8 @@ not along a line); IK at the acceleration level plus joint computed torque is eq
 keeps an internal motion, stabilised by a posture task projected into the null space: the dynamically
 consistent projector I - J^T Jbar^T does not disturb the task, the kinematic one I - J^T J^+T does.
 
-On the simulated Panda with `armkit.control.OperationalSpace`, `TaskSpacePD`, `IKComputedTorque`.
+On the simulated Panda with `armkit.control.OperationalSpace`, `TaskSpacePD`, `IKComputedTorque` and a
+straight-line reference (`armkit.trajectory.line`).
 
     python examples/12_task_space_control.py [OUT_DIR]
 """
@@ -65,6 +66,19 @@ print(f"  J^T PD: deviation {dev['TaskSpacePD'] * 1e3:.1f} mm; final errors [mm]
       + ", ".join(f"{n} {e * 1e3:.3f}" for n, e in final.items()))
 assert dev["OperationalSpace"] < 1e-3 and dev["IKComputedTorque"] < 1e-3
 assert dev["TaskSpacePD"] > 3 * dev["OperationalSpace"]
+
+# Tracking a moving reference: a straight line with a quintic time law (armkit.trajectory.line).
+from armkit import trajectory  # noqa: E402
+
+line = trajectory.line(start, goal, 1.0, profile="quintic")
+osc = control.OperationalSpace(robot, kp=w * w, kd=2 * w, reference=line, posture=q0)
+log_l = sim.run(1.2, controller=osc, q0=q0, qd0=np.zeros(7))
+ref_p = np.array([line(t)[0][:3, 3] for t in log_l.t])
+e_line = np.linalg.norm(ref_p - log_l.ee_pose[:, :3, 3], axis=1).max()
+print("claim: with the reference's acceleration fed forward, OSC tracks a moving line (e stays ~0)")
+print(f"  24 cm line in 1 s (peak speed {1.875 * np.linalg.norm(goal[:3, 3] - start[:3, 3]):.2f} m/s): max tracking "
+      f"error {e_line * 1e3:.3f} mm")
+assert e_line < 1e-3
 
 # Null-space posture: dynamically consistent vs kinematic projection, the tool held still.
 posture = q0 + np.array([0.6, 0.0, -0.6, 0.0, 0.0, 0.0, 0.0])

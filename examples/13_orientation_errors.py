@@ -6,7 +6,8 @@ errors; far from the target the sin(theta) error vanishes again at theta = pi, t
 sin(theta / 2) does not.
 
 Errors computed with `armkit.spatial` (quaternions [w, x, y, z], RPY as in URDF) and the Panda's
-`robot.analytic_jacobian`; the regulation comparison integrates R' = S(w) R with w = K e_o.
+`robot.analytic_jacobian`; the regulation comparison integrates R' = S(w) R with w = K e_o, then runs
+`armkit.control.OperationalSpace(orientation_error=...)` on the simulated Panda.
 
     python examples/13_orientation_errors.py [OUT_DIR]
 """
@@ -88,8 +89,27 @@ print(f"  w = 5 e_o: time to within 1 deg: quaternion {t_q:.2f} s, angle-axis (m
       f"{'never' if np.isinf(t_m) else f'{t_m:.2f} s'} within {dur:.0f} s")
 assert t_q < t_m
 
-# 3. Euler angles: the analytic Jacobian J_A = [I 0; 0 T(phi)^-1] J, det T = cos(pitch) for RPY.
+# The same comparison on the simulated Panda: operational-space control of a 170 deg turn of the tool about
+# its axis (joint 7 has the range), with the law's `orientation_error=` representation.
+from armkit import control  # noqa: E402
+
 robot = armkit.models.load("panda")
+q_w = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, -1.4])
+start = robot.fk(q_w)
+turned = start.copy()
+turned[:3, :3] = start[:3, :3] @ spatial.rpy_to_matrix([0.0, 0.0, np.radians(170.0)])
+sim = armkit.Simulation(robot, dt=1e-3)
+t_1deg = {}
+for rep in ("quaternion", "angle_axis", "rotation_matrix"):
+    c = control.OperationalSpace(robot, kp=25.0, kd=10.0, reference=turned, posture=q_w, orientation_error=rep)
+    lg = sim.run(3.0, controller=c, q0=q_w, qd0=np.zeros(7))
+    ang = np.array([np.linalg.norm(spatial.matrix_to_rotvec(turned[:3, :3].T @ p[:3, :3])) for p in lg.ee_pose])
+    t_1deg[rep] = lg.t[np.argmax(ang < np.radians(1.0))] if np.any(ang < np.radians(1.0)) else np.inf
+print("  simulated Panda, OperationalSpace turning the tool 170 deg: time to within 1 deg: "
+      + ", ".join(f"{k} {v:.2f} s" for k, v in t_1deg.items()))
+assert t_1deg["quaternion"] < t_1deg["rotation_matrix"] and t_1deg["angle_axis"] < t_1deg["rotation_matrix"]
+
+# 3. Euler angles: the analytic Jacobian J_A = [I 0; 0 T(phi)^-1] J, det T = cos(pitch) for RPY.
 q = (robot.lower + robot.upper) / 2
 norms, conds = [], []
 pitches = [60.0, 85.0, 89.0, 89.9, 89.999]
