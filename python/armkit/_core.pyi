@@ -26,7 +26,8 @@ __all__ = [
     "axis_angle_to_quat", "rotvec_to_quat", "quat_to_rotvec", "interpolate_rotation", "nearest_rotation",
     "exp_so3", "log_so3", "left_jacobian_so3", "left_jacobian_inv_so3", "exp_se3", "log_se3", "skew",
     "unskew", "adjoint", "transform_twist", "transform_wrench", "inverse_transform", "JointTrajectory",
-    "CartesianTrajectory", "_joint_profile", "_joint_polynomial", "Controller", "pd_equilibrium",
+    "CartesianTrajectory", "_joint_profile", "_joint_polynomial", "_joint_spline", "_joint_lspb_via",
+    "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "Controller", "pd_equilibrium",
     "Simulation", "set_num_threads", "get_num_threads",
 ]
 
@@ -465,6 +466,50 @@ def _joint_polynomial(
     qdd0: Optional[ArrayLike] = None,
     qdd1: Optional[ArrayLike] = None,
 ) -> JointTrajectory: ...
+def _joint_spline(
+    times: ArrayLike,
+    waypoints: ArrayLike,
+    kind: str,
+    qd0: Optional[ArrayLike] = None,
+    qd1: Optional[ArrayLike] = None,
+    velocities: Optional[ArrayLike] = None,
+) -> JointTrajectory: ...
+def _joint_lspb_via(times: ArrayLike, waypoints: ArrayLike, a_max: Any) -> JointTrajectory: ...
+def _cartesian_line(
+    t0: ArrayLike,
+    t1: ArrayLike,
+    duration: Optional[float] = None,
+    profile: str = "quintic",
+    v_max: Optional[float] = None,
+    a_max: Optional[float] = None,
+    j_max: Optional[float] = None,
+    w_max: Optional[float] = None,
+    dw_max: Optional[float] = None,
+) -> CartesianTrajectory: ...
+def _cartesian_arc(
+    t0: ArrayLike,
+    t1: ArrayLike,
+    duration: Optional[float] = None,
+    centre: Optional[ArrayLike] = None,
+    via: Optional[ArrayLike] = None,
+    axis: Optional[ArrayLike] = None,
+    profile: str = "quintic",
+    v_max: Optional[float] = None,
+    a_max: Optional[float] = None,
+    j_max: Optional[float] = None,
+    w_max: Optional[float] = None,
+    dw_max: Optional[float] = None,
+) -> CartesianTrajectory: ...
+def _cartesian_via_poses(
+    poses: ArrayLike,
+    times: Optional[ArrayLike] = None,
+    profile: str = "quintic",
+    v_max: Optional[float] = None,
+    a_max: Optional[float] = None,
+    j_max: Optional[float] = None,
+    w_max: Optional[float] = None,
+    dw_max: Optional[float] = None,
+) -> CartesianTrajectory: ...
 @final
 class Simulation:
     """A simulated robot (see ``armkit.sim``). One thread at a time: a call while another thread runs it
