@@ -18,5 +18,5 @@ C = robot.coriolis_matrix(q, np.ones(7))                    # Christoffel form: 
 res = robot.ik(T)                                  # box-constrained Levenberg-Marquardt with restarts
 assert res.success and np.all(res.q >= robot.lower) and np.all(res.q <= robot.upper)
 ur5 = armkit.models.load("ur5")
-branches = ur5.ik_analytic(ur5.fk([0.3, -1.2, 1.4, -0.7, 1.1, 0.4]))   # (k, 6): every closed-form branch
+branches = ur5.ik_analytic(ur5.fk([0.3, -1.2, 1.4, -0.7, 1.1, 0.4]))   # (8, 6): the distinct branches (aliases=True: +-2 pi copies)
 qd = robot.diff_ik(q, [0.1, 0, 0, 0, 0, 0], nullspace="joint_limits")  # J# v + (I - J+ J) qd0

@@ -19,7 +19,6 @@ __version__: str
 __all__ = [
     "__version__", "ArmkitError", "UrdfError", "ModelError", "ShapeError", "UnknownNameError",
     "SimulationError", "Robot", "IkResult", "load_model", "model_names", "_robot_from_state",
-    "_controller_from_state",
     "rpy_to_matrix", "matrix_to_rpy", "zyz_to_matrix", "matrix_to_zyz", "axis_angle_to_matrix",
     "rotvec_to_matrix", "matrix_to_rotvec", "_matrix_to_axis_angle", "_quat_to_axis_angle",
     "quat_to_matrix", "matrix_to_quat", "quat_multiply", "quat_conjugate", "quat_normalize",
@@ -315,8 +314,6 @@ def pd_equilibrium(
 def _robot_from_state(state: Dict[str, Any]) -> Robot:
     """The inverse of ``Robot.__reduce__`` (used by pickle)."""
 
-def _controller_from_state(cls: Any, kind: str, robot: Robot, params: Dict[str, Any], state: ArrayLike) -> Controller:
-    """The inverse of ``Controller.__reduce__`` (used by pickle and copy)."""
 
 def set_num_threads(n: int) -> None:
     """Batched calls run on ``n`` threads (0: one per core)."""
