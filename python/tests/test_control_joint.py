@@ -19,7 +19,7 @@ from armkit.control import (
     pd_equilibrium,
 )
 
-from conftest import load_erd
+from conftest import load_erd, require
 
 
 @pytest.fixture(scope="module")
@@ -151,7 +151,7 @@ def test_pd_equilibrium_solves_its_equation(panda):
 
 
 def test_state_space_matches_pinocchio_aba_derivatives():
-    pin = pytest.importorskip("pinocchio")
+    pin = require("pinocchio")
     robot, path, _ = load_erd("ur5")
     model = pin.buildModelFromUrdf(path)
     names = [model.names[i] for i in range(1, model.njoints)]

@@ -12,6 +12,7 @@ import pytest
 
 import armkit
 from armkit import control
+from conftest import require
 
 Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
 PANDA_URDF = os.path.join(os.path.dirname(__file__), "..", "..", "models", "panda.urdf")
@@ -139,7 +140,7 @@ def osc_peer(pin, model, data, fid, q, qd, target, kp, kd, q0, kn, dn):
 
 
 def test_operational_space_torque_matches_an_independent_pinocchio_implementation(robot):
-    pin = pytest.importorskip("pinocchio")
+    pin = require("pinocchio")
     model = pin.buildModelFromUrdf(PANDA_URDF)
     assert list(model.names)[1:] == list(robot.joint_names)
     data = model.createData()
@@ -239,7 +240,7 @@ def test_direct_force_holds_10n(robot):
 
 
 def test_impedance_gains_give_every_mode_the_damping_ratio():
-    scipy = pytest.importorskip("scipy.linalg")
+    scipy = require("scipy.linalg")
     g = control.impedance_gains(400.0, 0.5, 4.0)
     np.testing.assert_allclose(np.diag(g["damping"]), 2 * 0.5 * np.sqrt(4.0 * 400.0))
     rng = np.random.default_rng(0)
@@ -282,7 +283,7 @@ def test_predicted_contact_force_and_its_stable_sampling_range():
 
 
 def test_bench_control_section_compares_like_with_like():
-    pytest.importorskip("pinocchio")
+    require("pinocchio")
     import io
 
     from armkit import bench

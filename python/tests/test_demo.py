@@ -11,6 +11,7 @@ import pytest
 
 import armkit
 from armkit import demo
+from conftest import require
 
 
 def run_cli(*args, cwd=None):
@@ -125,7 +126,7 @@ needs_sim = pytest.mark.skipif(not hasattr(armkit, "Simulation"), reason="this b
 
 @needs_sim
 def test_demo_end_to_end_writes_the_folder_and_meets_the_targets(tmp_path):
-    pytest.importorskip("matplotlib")
+    require("matplotlib")
     out = tmp_path / "armkit-demo"
     res = run_cli("--json", "--out", str(out), cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]

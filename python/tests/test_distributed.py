@@ -1,13 +1,15 @@
 """armkit.distributed.map_batch on a local Ray instance (ray.init(num_cpus=2)): results bit-identical to
 the local batched call, in input order, with the same shapes; transient task failures retried; a chunk
-that keeps failing (or gets bad input) raises ChunkError with its index. Skipped without Ray."""
+that keeps failing (or gets bad input) raises ChunkError with its index. Skipped without Ray (a failure when CI is set)."""
 
 import os
 
 import numpy as np
 import pytest
 
-ray = pytest.importorskip("ray", reason="Ray is not installed (pip install 'armkit[ray]')")
+from conftest import require
+
+ray = require("ray")  # in the test extra: CI runs these on a local Ray instance
 
 import armkit  # noqa: E402
 from armkit.distributed import ChunkError, chunks_of, map_batch  # noqa: E402

@@ -1,5 +1,5 @@
 """The type stubs of armkit._core match the compiled module (mypy.stubtest) and type-check the examples;
-a deliberately wrong call is caught, so the stubs are really the ones mypy uses. Skipped without mypy."""
+a deliberately wrong call is caught, so the stubs are really the ones mypy uses. Skipped without mypy (a failure when CI is set)."""
 
 import os
 import subprocess
@@ -8,7 +8,9 @@ import textwrap
 
 import pytest
 
-pytest.importorskip("mypy", reason="mypy is not installed (it is in the 'test' extra)")
+from conftest import require
+
+require("mypy")  # in the test extra
 
 import armkit  # noqa: E402
 
