@@ -437,12 +437,17 @@ def _sim_mujoco(xml, integrator):
 
 def sim_cases(ctx):
     """armkit.Simulation against MuJoCo on the same Panda URDF (fingers locked), contacts and limits off,
-    no damping, dt = 1 ms, in microseconds per step: open loop (``sim.run`` against ``mujoco.rollout``, both
-    recording every step), closed loop (a built-in controller in Rust when one exists, and a numpy PD +
-    bias law called from each library's loop), a batch of 16 x 1000 steps on 2 threads
-    (``sim.run_batch`` against ``rollout`` with 2 MjData), and ``sim.step(tau)`` from a Python loop
-    against ``mj_step``. armkit's log also computes the end-effector pose and twist and the energy of every
-    row (more work than MuJoCo's state rows)."""
+    no damping, dt = 1 ms, in microseconds per step. Each row says what it records:
+
+    - open loop, 1 thread: ``sim.run(record="state")`` (t, q, qd per step, the equal work) and the default
+      full log (also qdd, torques, wrenches, sensor, ee pose and twist, energy per step) against
+      ``mujoco.rollout`` (the state per step);
+    - closed loop: the built-in ``PDGravity`` and ``ComputedTorque`` run in Rust (state log), and a
+      numpy PD + bias law called back from each library's loop (armkit: full log; MuJoCo: no record),
+      all against MuJoCo's numpy PD + bias loop around ``mj_step``;
+    - a batch of 16 x 1000 steps on 2 threads, ``sim.run_batch(record="state")`` against ``rollout``
+      with 2 MjData;
+    - ``sim.step(tau)`` from a Python loop against ``mj_step`` (neither records)."""
     try:
         import mujoco
         from mujoco import rollout
@@ -475,16 +480,21 @@ def sim_cases(ctx):
         sim = armkit.Simulation(robot, integrator=name, damping=0.0, friction=0.0, limits=False, saturate=False)
         per = lambda ms, n=steps: 1e3 * ms / n  # noqa: E731  (ms per run -> us per step)
 
-        # open loop, 1 thread
+        # open loop, 1 thread: the state log (rollout's work), then the full log
+        mj_open = per(batch_ms(lambda _: rollout.rollout(m, d, state[None], nstep=steps), None, repeat))
+        ak = batch_ms(lambda _: sim.run(steps * 1e-3, q0=q0, qd0=np.zeros(nq), record="state"), None, repeat)
+        rows.append(dict(integrator=name, what="open loop, 1 thread", armkit_us=per(ak), mujoco_us=mj_open,
+                         note="both record the state (t, q, qd) per step"))
         ak = batch_ms(lambda _: sim.run(steps * 1e-3, q0=q0, qd0=np.zeros(nq)), None, repeat)
-        mj = batch_ms(lambda _: rollout.rollout(m, d, state[None], nstep=steps), None, repeat)
-        rows.append(dict(integrator=name, what="open loop, 1 thread", armkit_us=per(ak), mujoco_us=per(mj)))
+        rows.append(dict(integrator=name, what="open loop, full log", armkit_us=per(ak), mujoco_us=mj_open,
+                         note="armkit records more (full log + ee pose/twist, energy); not a goal row"))
 
         # closed loop: a numpy PD + bias law called back from each library's loop
         def law(t, q, qd, sensors, g=robot.gravity_torques):
             return kp * (q0 - q) - kd * qd + g(q)
 
-        ak = batch_ms(lambda _: sim.run(steps * 1e-3, controller=law, q0=q0, qd0=np.zeros(nq)), None, repeat)
+        ak = batch_ms(lambda _: sim.run(steps * 1e-3, controller=law, q0=q0, qd0=np.zeros(nq), record="state"), None,
+                     repeat)
 
         def mj_loop(_):
             mujoco.mj_setState(m, d, state, spec)
@@ -494,33 +504,34 @@ def sim_cases(ctx):
 
         mj = batch_ms(mj_loop, None, repeat)
         rows.append(dict(integrator=name, what="closed loop, numpy PD", armkit_us=per(ak), mujoco_us=per(mj),
-                         note="armkit: callable in sim.run (gravity by robot.gravity_torques); MuJoCo: "
-                              "qfrc_applied = PD + qfrc_bias, mj_step"))
+                         note="armkit: callable in sim.run, state log (gravity by robot.gravity_torques); "
+                              "MuJoCo: qfrc_applied = PD + qfrc_bias, mj_step, no record; not a goal row"))
 
-        # closed loop with a built-in controller (no Python per step), when the branch has one
-        builtin = getattr(armkit.control, "PDGravity", None)
-        if builtin is not None:
+        # closed loop with the built-in controllers (run in Rust, no Python per step), state log
+        for cname, gains in [("PDGravity", dict(kp=kp, kd=kd)), ("ComputedTorque", dict(kp=kp, kd=2.0 * kd))]:
+            builtin = getattr(armkit.control, cname, None)
+            if builtin is None:
+                rows.append(dict(integrator=name, what=f"closed loop, {cname}", note="not on this branch"))
+                continue
             try:
-                ctrl = builtin(robot, kp=kp, kd=kd, reference=q0)
+                ctrl = builtin(robot, reference=q0, **gains)
             except Exception as e:  # noqa: BLE001  (the constructor's keywords are another engineer's)
-                ctrl, why = None, str(e)
-            if ctrl is not None:
-                ak = batch_ms(lambda _: sim.run(steps * 1e-3, controller=ctrl, q0=q0, qd0=np.zeros(nq)), None,
-                              repeat)
-                rows.append(dict(integrator=name, what="closed loop, built-in", armkit_us=per(ak),
-                                 mujoco_us=per(mj), note="against MuJoCo's numpy PD + bias loop"))
-            else:
-                rows.append(dict(integrator=name, what="closed loop, built-in", note=f"not run: {why}"))
+                rows.append(dict(integrator=name, what=f"closed loop, {cname}", note=f"not run: {e}"))
+                continue
+            ak = batch_ms(lambda _, c=ctrl: sim.run(steps * 1e-3, controller=c, q0=q0, qd0=np.zeros(nq),
+                                                    record="state"), None, repeat)
+            rows.append(dict(integrator=name, what=f"closed loop, {cname}", armkit_us=per(ak), mujoco_us=per(mj),
+                             note="in Rust, state log; against MuJoCo's numpy PD + bias loop (no record)"))
 
         # batch of nb x steps on 2 threads
         with armkit_threads(2):
-            sim.run_batch(steps * 1e-3, q0=Q0)
-            ak = batch_ms(lambda _: sim.run_batch(steps * 1e-3, q0=Q0), None, repeat)
+            sim.run_batch(steps * 1e-3, q0=Q0, record="state")
+            ak = batch_ms(lambda _: sim.run_batch(steps * 1e-3, q0=Q0, record="state"), None, repeat)
         datas = [mujoco.MjData(m) for _ in range(2)]
         rollout.rollout(m, datas, states, nstep=steps)
         mj = batch_ms(lambda _: rollout.rollout(m, datas, states, nstep=steps), None, repeat)
         rows.append(dict(integrator=name, what=f"batch {nb} x {steps}, 2 thr", armkit_us=per(ak, nb * steps),
-                         mujoco_us=per(mj, nb * steps)))
+                         mujoco_us=per(mj, nb * steps), note="both record the state per step"))
 
         # sim.step(tau) from a Python loop against mj_step
         tau = np.zeros(nq)
@@ -540,6 +551,8 @@ def sim_cases(ctx):
                          mujoco_us=per(batch_ms(mj_steps, None, repeat))))
     for r in rows:
         if r.get("armkit_us") and r.get("mujoco_us"):
+            if "full log" in r["what"] or "numpy PD" in r["what"]:
+                continue  # unequal work: shown, not judged
             r["goal"] = "met" if r["armkit_us"] <= (0.5 if "step(tau)" not in r["what"] else 1.0) * r["mujoco_us"] \
                 else "missed"
     return [Table("sim vs MuJoCo", f"us per step, medians of {repeat}; Panda 7 DoF, dt = 1 ms, contacts and "

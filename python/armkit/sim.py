@@ -27,10 +27,11 @@ limit_time_constant=0.02, limit_damping_ratio=1.0, max_velocity=1e4)
 - ``sensor``: a `ForceTorqueSensor`; ``disturbances``: `Pulse` and `WrenchFunction` objects.
 - ``control_every``: the control period in steps (zero-order hold).
 
-Methods: ``run(duration, controller=None, q0=None, qd0=None, record_every=1) -> Log`` (a controller is
+Methods: ``run(duration, controller=None, q0=None, qd0=None, record_every=1, record="full") -> Log``
+(``record="state"`` keeps only ``t``, ``q``, ``qd`` and the counts, what ``mujoco.rollout`` records; a controller is
 an `armkit.control.Controller`, run in Rust with the GIL released, or a callable
 ``tau = f(t, q, qd, sensors)`` with ``sensors = {"ft": (6,)}`` when a sensor is mounted; the controller is
-reset at the start of each run); ``run_batch(duration, q0 (B, nq), qd0=None, controller=None)`` (B runs on
+reset at the start of each run); ``run_batch(duration, q0 (B, nq), qd0=None, controller=None, record_every=1, record="full")`` (B runs on
 all cores, a Log with a leading B axis); ``step(tau)``; ``reset(q0=None, qd0=None)``; settable ``q``,
 ``qd``, ``t``; ``last_log``. A failure raises `armkit.SimulationError` naming the time, the step and the
 joint, with the log up to there as ``e.log`` (and ``sim.last_log``), and a Python callback's exception as
@@ -128,7 +129,7 @@ class Log:
     ``energy (n,)`` (kinetic + potential, J), ``reference (n, k)`` and ``error (n, m)`` (the
     controller's; ``(n, 0)`` without controller), and per-joint counts over the run
     ``saturation_count``, ``limit_count``, ``velocity_count`` (nq,). A batch log has a leading B axis.
-    Picklable.
+    A ``record="state"`` log has only ``t``, ``q``, ``qd`` and the counts. Picklable.
     """
 
     def __init__(self, arrays):

@@ -144,6 +144,29 @@ def test_contact_and_sensor_from_python(panda):
     np.testing.assert_allclose(log.ft[0], ft, atol=1e-9)
 
 
+def test_a_state_log_keeps_the_full_logs_states(panda):
+    rng = np.random.default_rng(2)
+    q0 = rng.uniform(-1, 1, (3, 7))
+    law = pd(panda.neutral())
+    full = passive(panda).run(0.05, controller=law, q0=q0[0], record_every=2)
+    state = passive(panda).run(0.05, controller=law, q0=q0[0], record_every=2, record="state")
+    assert len(state) == len(full) == 25
+    assert sorted(state.keys()) == sorted(["t", "q", "qd", "saturation_count", "limit_count", "velocity_count"])
+    for name in ["t", "q", "qd", "limit_count"]:
+        np.testing.assert_array_equal(getattr(state, name), getattr(full, name))
+    batch = passive(panda).run_batch(0.05, q0=q0, record="state")
+    one = passive(panda).run_batch(0.05, q0=q0)
+    assert batch.q.shape == (3, 50, 7) and not hasattr(batch, "ee_pose")
+    np.testing.assert_array_equal(batch.qd, one.qd)
+    with pytest.raises(armkit.ArmkitError, match="record"):
+        passive(panda).run(0.01, record="states")
+    # a failed run keeps its state rows
+    sim = armkit.Simulation(panda, dt=0.05, integrator="euler", limits=False, saturate=False)
+    with pytest.raises(armkit.SimulationError, match="diverged") as e:
+        sim.run(100.0, controller=pd(panda.neutral(), kp=5e3, kd=0.0), q0=panda.neutral() + 0.1, record="state")
+    assert len(e.value.log) > 0 and np.all(np.isfinite(e.value.log.q))
+
+
 def test_batch_equals_single_runs(panda):
     rng = np.random.default_rng(1)
     q0 = rng.uniform(-1, 1, (4, 7))

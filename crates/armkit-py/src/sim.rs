@@ -17,7 +17,8 @@ use rayon::prelude::*;
 use armkit::control::Controller;
 use armkit::math::{Real, Vec3, Vec6};
 use armkit::sim::{
-    ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects, Log, Plane, Pulse, SimOptions, Simulation,
+    ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects, Log, LogContent, Plane, Pulse, SimOptions,
+    Simulation,
 };
 
 use crate::control::PyController;
@@ -196,16 +197,19 @@ pub fn log_dict<'py>(py: Python<'py>, logs: &[Log], batched: bool) -> PyResult<B
     put("t", &|l| &l.t, &[])?;
     put("q", &|l| &l.q, &[nq])?;
     put("qd", &|l| &l.qd, &[nq])?;
-    put("qdd", &|l| &l.qdd, &[nq])?;
-    put("tau_cmd", &|l| &l.tau_cmd, &[nq])?;
-    put("tau", &|l| &l.tau, &[nq])?;
-    put("ee_pose", &|l| &l.ee_pose, &[4, 4])?;
-    put("ee_twist", &|l| &l.ee_twist, &[6])?;
-    put("contact_wrench", &|l| &l.contact_wrench, &[6])?;
-    put("ft", &|l| &l.ft, &[6])?;
-    put("energy", &|l| &l.energy, &[])?;
-    put("reference", &|l| &l.reference, &[nref])?;
-    put("error", &|l| &l.error, &[nerr])?;
+    // a state-only log (record="state") has nothing else
+    if logs[0].content == LogContent::Full {
+        put("qdd", &|l| &l.qdd, &[nq])?;
+        put("tau_cmd", &|l| &l.tau_cmd, &[nq])?;
+        put("tau", &|l| &l.tau, &[nq])?;
+        put("ee_pose", &|l| &l.ee_pose, &[4, 4])?;
+        put("ee_twist", &|l| &l.ee_twist, &[6])?;
+        put("contact_wrench", &|l| &l.contact_wrench, &[6])?;
+        put("ft", &|l| &l.ft, &[6])?;
+        put("energy", &|l| &l.energy, &[])?;
+        put("reference", &|l| &l.reference, &[nref])?;
+        put("error", &|l| &l.error, &[nerr])?;
+    }
     let cnt = |get: &dyn Fn(&Log) -> &[u64]| -> PyResult<Bound<'py, PyAny>> {
         if batched {
             let rows: Vec<Bound<'py, PyAny>> = logs.iter().map(|l| counts(py, get(l))).collect();
@@ -490,8 +494,9 @@ impl PySimulation {
         })
     }
 
-    /// run(duration, controller=None, q0=None, qd0=None, record_every=1) -> armkit.sim.Log
-    #[pyo3(signature = (duration, controller=None, q0=None, qd0=None, record_every=1))]
+    /// run(duration, controller=None, q0=None, qd0=None, record_every=1, record="full") -> armkit.sim.Log
+    /// (`record="state"`: the log holds only `t`, `q`, `qd` and the counts, what `mujoco.rollout` records)
+    #[pyo3(signature = (duration, controller=None, q0=None, qd0=None, record_every=1, record="full"))]
     fn run<'py>(
         &self,
         py: Python<'py>,
@@ -500,8 +505,10 @@ impl PySimulation {
         q0: Option<Bound<'py, PyAny>>,
         qd0: Option<Bound<'py, PyAny>>,
         record_every: usize,
+        record: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         catch_panic(|| {
+            let content: LogContent = record.parse().py()?;
             let mut guard = self.lock()?;
             let sim = &mut *guard;
             let nq = sim.model().nq;
@@ -510,7 +517,7 @@ impl PySimulation {
             let nsteps = sim.steps_for(duration).py()?;
             let (mut log, result, slot) = match ctrl {
                 Ctrl::None => {
-                    let mut log = sim.new_log(nsteps, record_every, None).py()?;
+                    let mut log = sim.new_log_with(nsteps, record_every, None, content).py()?;
                     let r = py.detach(|| sim.run_into(&mut log, nsteps, None, record_every));
                     (log, r, None)
                 }
@@ -519,12 +526,12 @@ impl PySimulation {
                     let mut g =
                         c.inner.try_lock().map_err(|_| value_err("the controller is in use by another thread"))?;
                     let ctl: &mut dyn Controller = &mut **g;
-                    let mut log = sim.new_log(nsteps, record_every, Some(&*ctl)).py()?;
+                    let mut log = sim.new_log_with(nsteps, record_every, Some(&*ctl), content).py()?;
                     let r = py.detach(|| sim.run_into(&mut log, nsteps, Some(ctl), record_every));
                     (log, r, None)
                 }
                 Ctrl::Callable(mut c) => {
-                    let mut log = sim.new_log(nsteps, record_every, Some(&c)).py()?;
+                    let mut log = sim.new_log_with(nsteps, record_every, Some(&c), content).py()?;
                     let r = sim.run_into(&mut log, nsteps, Some(&mut c), record_every);
                     (log, r, Some(c.error.clone()))
                 }
@@ -541,9 +548,9 @@ impl PySimulation {
         })
     }
 
-    /// run_batch(duration, q0, qd0=None, controller=None, record_every=1) -> armkit.sim.Log with a
-    /// leading axis B
-    #[pyo3(signature = (duration, q0, qd0=None, controller=None, record_every=1))]
+    /// run_batch(duration, q0, qd0=None, controller=None, record_every=1, record="full") -> armkit.sim.Log
+    /// with a leading axis B (`record` as in `run`)
+    #[pyo3(signature = (duration, q0, qd0=None, controller=None, record_every=1, record="full"))]
     fn run_batch<'py>(
         &self,
         py: Python<'py>,
@@ -552,8 +559,10 @@ impl PySimulation {
         qd0: Option<Bound<'py, PyAny>>,
         controller: Option<Bound<'py, PyAny>>,
         record_every: usize,
+        record: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         catch_panic(|| {
+            let content: LogContent = record.parse().py()?;
             let base = self.lock()?.clone();
             let nq = base.model().nq;
             let q0 = convert::batch(&q0, "q0", &[nq])?;
@@ -620,7 +629,7 @@ impl PySimulation {
                 runs.push((sim, ctl));
             }
             let one_run = |(sim, ctl): &mut (Simulation, Option<Box<dyn Controller>>)| -> (Log, armkit::Result<()>) {
-                let mut log = match sim.new_log(nsteps, record_every, ctl.as_deref()) {
+                let mut log = match sim.new_log_with(nsteps, record_every, ctl.as_deref(), content) {
                     Ok(l) => l,
                     Err(e) => return (Log::default(), Err(e)),
                 };

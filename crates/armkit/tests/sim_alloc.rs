@@ -8,7 +8,9 @@ use std::sync::Arc;
 
 use armkit::control::{ControlInput, Controller};
 use armkit::math::{Vec3, Vec6};
-use armkit::sim::{ContactPoint, Disturbance, ForceTorqueSensor, Integrator, Plane, Pulse, SimOptions, Simulation};
+use armkit::sim::{
+    ContactPoint, Disturbance, ForceTorqueSensor, Integrator, LogContent, Plane, Pulse, SimOptions, Simulation,
+};
 
 struct Counting;
 
@@ -102,6 +104,12 @@ fn the_loop_allocates_nothing() {
         let mut ctrl = Pd { q_ref: q0.clone(), err: vec![0.0; 7] };
         sim.reset(Some(&q0), None).unwrap();
         let mut log = sim.new_log(50, 1, Some(&ctrl)).unwrap();
+        let mut state_log = sim.new_log_with(50, 1, Some(&ctrl), LogContent::State).unwrap();
+        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        sim.run_into(&mut state_log, 50, Some(&mut ctrl), 1).unwrap();
+        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        assert_eq!(after - before, 0, "{integrator:?}, state log: {} allocations", after - before);
+        sim.reset(Some(&q0), None).unwrap();
         let before = ALLOCATIONS.load(Ordering::SeqCst);
         sim.run_into(&mut log, 50, Some(&mut ctrl), 1).unwrap();
         for _ in 0..10 {
@@ -112,5 +120,6 @@ fn the_loop_allocates_nothing() {
         // the stages really ran
         assert!(log.contact_wrench[2] > 0.0 && log.limit_count[3] > 0, "{integrator:?}");
         assert!(log.ft.iter().any(|&x| x != 0.0));
+        assert_eq!(state_log.rows, 50);
     }
 }

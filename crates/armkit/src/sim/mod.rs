@@ -38,7 +38,7 @@ pub use contact::{ContactForce, ContactPoint, Plane};
 pub use disturbance::{Disturbance, Pulse, WrenchProfile};
 pub use integrator::{Acceleration, Integrator, Stepper};
 pub use joint_effects::JointEffects;
-pub use log::Log;
+pub use log::{Log, LogContent};
 pub use sensor::{ForceTorqueSensor, Rng};
 
 /// The step-wide options of a simulation.
@@ -474,10 +474,10 @@ impl Simulation {
         if let Err(e) = self.plant.forces(self.t, &self.q, &self.qd) {
             return Err(self.fail(step, None, format!("{e}")));
         }
-        let ee_origin = contact::world_from_joint_frame_origin(&self.plant.model, &self.plant.data, self.ee_frame);
         self.contact_wrench = if self.plant.contacts.is_empty() {
             Vec6::zeros()
         } else {
+            let ee_origin = contact::world_from_joint_frame_origin(&self.plant.model, &self.plant.data, self.ee_frame);
             contact::total_wrench(&self.plant.contacts, &ee_origin)
         };
         // 2. sense
@@ -559,11 +559,22 @@ impl Simulation {
 
     /// An empty log for a run of `nsteps` steps recording every `record_every` steps with `controller`.
     pub fn new_log(&self, nsteps: usize, record_every: usize, controller: Option<&dyn Controller>) -> Result<Log> {
+        self.new_log_with(nsteps, record_every, controller, LogContent::Full)
+    }
+
+    /// [`Simulation::new_log`] recording `content` ([`LogContent::State`]: `t`, `q`, `qd` only).
+    pub fn new_log_with(
+        &self,
+        nsteps: usize,
+        record_every: usize,
+        controller: Option<&dyn Controller>,
+        content: LogContent,
+    ) -> Result<Log> {
         if record_every == 0 {
             return Err(Error::invalid("record_every", "must be >= 1"));
         }
         let (nref, nerr) = controller.map_or((0, 0), |c| (c.reference().len(), c.error().len()));
-        Ok(Log::with_capacity(self.plant.model.nq, nsteps.div_ceil(record_every), nref, nerr))
+        Ok(Log::with_content(self.plant.model.nq, nsteps.div_ceil(record_every), nref, nerr, content))
     }
 
     /// Runs `duration` seconds from the current state with `controller` (or zero commanded torque),
@@ -606,6 +617,12 @@ impl Simulation {
         self.clear_counts();
         log.rows = 0;
         let nq = self.plant.model.nq;
+        let full = log.content == LogContent::Full;
+        // A one-evaluation integrator leaves the kinematics of the step's start state (the recorded row) in
+        // the plant's data: the derived quantities are read from there instead of a second FK pass.
+        let derive_inline = full
+            && matches!(self.options.integrator, Integrator::SemiImplicitEuler | Integrator::Euler)
+            && !self.plant.model.has_mimic();
         let mut result = Ok(());
         for step in 0..nsteps {
             let record = step.is_multiple_of(record_every);
@@ -619,7 +636,7 @@ impl Simulation {
                 result = Err(e);
                 break;
             }
-            if record {
+            if record && full {
                 Log::row_mut(&mut log.qdd, nq, row).copy_from_slice(&self.qdd);
                 Log::row_mut(&mut log.tau_cmd, nq, row).copy_from_slice(&self.tau_cmd);
                 Log::row_mut(&mut log.tau, nq, row).copy_from_slice(&self.tau);
@@ -633,14 +650,21 @@ impl Simulation {
                         Log::row_mut(&mut log.error, log.nerr, row).copy_from_slice(e);
                     }
                 }
+                if derive_inline {
+                    log.derive_row(&self.plant.model, &self.plant.data, self.ee_frame, row);
+                }
+            }
+            if record {
                 log.rows += 1;
             }
         }
         log.saturation_count.copy_from_slice(&self.saturation_count);
         log.limit_count.copy_from_slice(&self.limit_count);
         log.velocity_count.copy_from_slice(&self.velocity_count);
-        let model = self.plant.model.clone();
-        log.finish(&model, &mut self.plant.data, self.ee_frame, 0);
+        if !derive_inline {
+            let model = self.plant.model.clone();
+            log.finish(&model, &mut self.plant.data, self.ee_frame, 0);
+        }
         result
     }
 }
