@@ -435,6 +435,20 @@ def _sim_mujoco(xml, integrator):
     return m
 
 
+def _sim_pair_ms(fa, fb, repeat):
+    """The median wall times (ms) of `fa(None)` and `fb(None)`, called alternately `repeat` times each
+    (after one untimed call of each), so that both see the same machine load."""
+    fa(None)
+    fb(None)
+    ta, tb = [], []
+    for _ in range(repeat):
+        for fn, times in ((fa, ta), (fb, tb)):
+            t0 = timeit.default_timer()
+            fn(None)
+            times.append(timeit.default_timer() - t0)
+    return 1e3 * statistics.median(ta), 1e3 * statistics.median(tb)
+
+
 def sim_cases(ctx):
     """armkit.Simulation against MuJoCo on the same Panda URDF (fingers locked), contacts and limits off,
     no damping, dt = 1 ms, in microseconds per step. Each row says what it records:
@@ -480,21 +494,23 @@ def sim_cases(ctx):
         sim = armkit.Simulation(robot, integrator=name, damping=0.0, friction=0.0, limits=False, saturate=False)
         per = lambda ms, n=steps: 1e3 * ms / n  # noqa: E731  (ms per run -> us per step)
 
+        def row(what, fa, fb, note, n=steps):
+            """A row from armkit's `fa` and MuJoCo's `fb`, timed alternately (the same load for both)."""
+            ak, mj = _sim_pair_ms(fa, fb, repeat)
+            rows.append(dict(integrator=name, what=what, armkit_us=per(ak, n), mujoco_us=per(mj, n), note=note))
+
+        def mj_open(_):
+            rollout.rollout(m, d, state[None], nstep=steps)
+
         # open loop, 1 thread: the state log (rollout's work), then the full log
-        mj_open = per(batch_ms(lambda _: rollout.rollout(m, d, state[None], nstep=steps), None, repeat))
-        ak = batch_ms(lambda _: sim.run(steps * 1e-3, q0=q0, qd0=np.zeros(nq), record="state"), None, repeat)
-        rows.append(dict(integrator=name, what="open loop, 1 thread", armkit_us=per(ak), mujoco_us=mj_open,
-                         note="both record the state (t, q, qd) per step"))
-        ak = batch_ms(lambda _: sim.run(steps * 1e-3, q0=q0, qd0=np.zeros(nq)), None, repeat)
-        rows.append(dict(integrator=name, what="open loop, full log", armkit_us=per(ak), mujoco_us=mj_open,
-                         note="armkit records more (full log + ee pose/twist, energy); not a goal row"))
+        row("open loop, 1 thread", lambda _: sim.run(steps * 1e-3, q0=q0, qd0=np.zeros(nq), record="state"), mj_open,
+            "both record the state (t, q, qd) per step")
+        row("open loop, full log", lambda _: sim.run(steps * 1e-3, q0=q0, qd0=np.zeros(nq)), mj_open,
+            "armkit records more (full log + ee pose/twist, energy); not a goal row")
 
         # closed loop: a numpy PD + bias law called back from each library's loop
         def law(t, q, qd, sensors, g=robot.gravity_torques):
             return kp * (q0 - q) - kd * qd + g(q)
-
-        ak = batch_ms(lambda _: sim.run(steps * 1e-3, controller=law, q0=q0, qd0=np.zeros(nq), record="state"), None,
-                     repeat)
 
         def mj_loop(_):
             mujoco.mj_setState(m, d, state, spec)
@@ -502,10 +518,10 @@ def sim_cases(ctx):
                 d.qfrc_applied[:] = kp * (q0 - d.qpos) - kd * d.qvel + d.qfrc_bias
                 mujoco.mj_step(m, d)
 
-        mj = batch_ms(mj_loop, None, repeat)
-        rows.append(dict(integrator=name, what="closed loop, numpy PD", armkit_us=per(ak), mujoco_us=per(mj),
-                         note="armkit: callable in sim.run, state log (gravity by robot.gravity_torques); "
-                              "MuJoCo: qfrc_applied = PD + qfrc_bias, mj_step, no record; not a goal row"))
+        row("closed loop, numpy PD",
+            lambda _: sim.run(steps * 1e-3, controller=law, q0=q0, qd0=np.zeros(nq), record="state"), mj_loop,
+            "armkit: callable in sim.run, state log (gravity by robot.gravity_torques); MuJoCo: qfrc_applied = "
+            "PD + qfrc_bias, mj_step, no record; not a goal row")
 
         # closed loop with the built-in controllers (run in Rust, no Python per step), state log
         for cname, gains in [("PDGravity", dict(kp=kp, kd=kd)), ("ComputedTorque", dict(kp=kp, kd=2.0 * kd))]:
@@ -518,20 +534,18 @@ def sim_cases(ctx):
             except Exception as e:  # noqa: BLE001  (the constructor's keywords are another engineer's)
                 rows.append(dict(integrator=name, what=f"closed loop, {cname}", note=f"not run: {e}"))
                 continue
-            ak = batch_ms(lambda _, c=ctrl: sim.run(steps * 1e-3, controller=c, q0=q0, qd0=np.zeros(nq),
-                                                    record="state"), None, repeat)
-            rows.append(dict(integrator=name, what=f"closed loop, {cname}", armkit_us=per(ak), mujoco_us=per(mj),
-                             note="in Rust, state log; against MuJoCo's numpy PD + bias loop (no record)"))
+            row(f"closed loop, {cname}",
+                lambda _, c=ctrl: sim.run(steps * 1e-3, controller=c, q0=q0, qd0=np.zeros(nq), record="state"),
+                mj_loop, "in Rust, state log; against MuJoCo's numpy PD + bias loop (no record)")
 
         # batch of nb x steps on 2 threads
-        with armkit_threads(2):
-            sim.run_batch(steps * 1e-3, q0=Q0, record="state")
-            ak = batch_ms(lambda _: sim.run_batch(steps * 1e-3, q0=Q0, record="state"), None, repeat)
         datas = [mujoco.MjData(m) for _ in range(2)]
         rollout.rollout(m, datas, states, nstep=steps)
-        mj = batch_ms(lambda _: rollout.rollout(m, datas, states, nstep=steps), None, repeat)
-        rows.append(dict(integrator=name, what=f"batch {nb} x {steps}, 2 thr", armkit_us=per(ak, nb * steps),
-                         mujoco_us=per(mj, nb * steps), note="both record the state per step"))
+        with armkit_threads(2):
+            sim.run_batch(steps * 1e-3, q0=Q0, record="state")
+            row(f"batch {nb} x {steps}, 2 thr", lambda _: sim.run_batch(steps * 1e-3, q0=Q0, record="state"),
+                lambda _: rollout.rollout(m, datas, states, nstep=steps), "both record the state per step",
+                n=nb * steps)
 
         # sim.step(tau) from a Python loop against mj_step
         tau = np.zeros(nq)
@@ -547,17 +561,17 @@ def sim_cases(ctx):
                 d.qfrc_applied[:] = tau
                 mujoco.mj_step(m, d)
 
-        rows.append(dict(integrator=name, what="step(tau) from Python", armkit_us=per(batch_ms(ak_steps, None, repeat)),
-                         mujoco_us=per(batch_ms(mj_steps, None, repeat))))
+        row("step(tau) from Python", ak_steps, mj_steps, "neither records")
     for r in rows:
         if r.get("armkit_us") and r.get("mujoco_us"):
             if "full log" in r["what"] or "numpy PD" in r["what"]:
                 continue  # unequal work: shown, not judged
             r["goal"] = "met" if r["armkit_us"] <= (0.5 if "step(tau)" not in r["what"] else 1.0) * r["mujoco_us"] \
                 else "missed"
-    return [Table("sim vs MuJoCo", f"us per step, medians of {repeat}; Panda 7 DoF, dt = 1 ms, contacts and "
-                  f"limits off; goal: armkit <= 1/2 MuJoCo (step(tau): <= MuJoCo); mujoco {mujoco.__version__}",
-                  [("integrator", "integrator", 19, "s"), ("what", "case", 24, "s"), ("armkit_us", "armkit", 11, "us"),
+    return [Table("sim vs MuJoCo", f"us per step, medians of {repeat} (armkit and MuJoCo alternated); Panda 7 "
+                  f"DoF, dt = 1 ms, contacts and limits off; goal: armkit <= 1/2 MuJoCo (step(tau): <= MuJoCo); "
+                  f"mujoco {mujoco.__version__}",
+                  [("integrator", "integrator", 19, "s"), ("what", "case", 29, "s"), ("armkit_us", "armkit", 11, "us"),
                    ("mujoco_us", "mujoco", 11, "us"), (("armkit_us", "mujoco_us"), "ratio", 7, "ratio"),
                    ("goal", "goal", 6, "s"), ("note", "note", 1, "s")], rows)]
 

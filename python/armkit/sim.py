@@ -31,7 +31,8 @@ Methods: ``run(duration, controller=None, q0=None, qd0=None, record_every=1, rec
 (``record="state"`` keeps only ``t``, ``q``, ``qd`` and the counts, what ``mujoco.rollout`` records; a controller is
 an `armkit.control.Controller`, run in Rust with the GIL released, or a callable
 ``tau = f(t, q, qd, sensors)`` with ``sensors = {"ft": (6,)}`` when a sensor is mounted; the controller is
-reset at the start of each run); ``run_batch(duration, q0 (B, nq), qd0=None, controller=None, record_every=1, record="full")`` (B runs on
+reset at the start of each run); ``run_batch(duration, q0 (B, nq), qd0=None, controller=None,
+record_every=1, record="full")`` (B runs on
 all cores, a Log with a leading B axis); ``step(tau)``; ``reset(q0=None, qd0=None)``; settable ``q``,
 ``qd``, ``t``; ``last_log``. A failure raises `armkit.SimulationError` naming the time, the step and the
 joint, with the log up to there as ``e.log`` (and ``sim.last_log``), and a Python callback's exception as

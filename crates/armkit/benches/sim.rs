@@ -1,11 +1,11 @@
 //! The simulator on the embedded Panda: one step (semi-implicit Euler, RK4), a 1000-step run open loop
-//! and with a PD law in the loop, recording every step.
+//! (full log, state-only log, one row) and with a PD law in the loop, recording every step.
 //! `cargo bench -p armkit --bench sim -- --warm-up-time 1 --measurement-time 2`
 
 use std::sync::Arc;
 
 use armkit::control::{ControlInput, Controller};
-use armkit::sim::{Integrator, JointEffects, SimOptions, Simulation};
+use armkit::sim::{Integrator, JointEffects, LogContent, SimOptions, Simulation};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 /// A PD law plus gravity compensation written here (the project's controllers live elsewhere).
@@ -78,6 +78,13 @@ fn sim(c: &mut Criterion) {
             b.iter(|| {
                 s.reset(Some(&q0), None).unwrap();
                 s.run_into(&mut log, 1000, None, 1).unwrap();
+            })
+        });
+        let mut state = s.new_log_with(1000, 1, None, LogContent::State).unwrap();
+        c.bench_function(&format!("panda/sim_run1000_state_{name}"), |b| {
+            b.iter(|| {
+                s.reset(Some(&q0), None).unwrap();
+                s.run_into(&mut state, 1000, None, 1).unwrap();
             })
         });
         let mut sparse = s.new_log(1000, 1000, None).unwrap();
