@@ -130,3 +130,40 @@ fn derived_rows_match_independent_passes() {
         }
     }
 }
+
+/// Joint effects that exert no torque are skipped; switching them on and off again gives the same runs
+/// as simulations built with those effects (and a damped run differs from the free one).
+#[test]
+fn switching_joint_effects_on_and_off() {
+    let (_, mut sim, q0) = panda_sim(Integrator::Rk4);
+    let free = armkit::sim::JointEffects {
+        damping: vec![0.0; 7],
+        friction: vec![0.0; 7],
+        limits: false,
+        ..sim.effects().clone()
+    };
+    let damped = armkit::sim::JointEffects { damping: vec![0.5; 7], friction: vec![0.2; 7], ..free.clone() };
+    let run = |sim: &mut Simulation| {
+        sim.reset(Some(&q0), Some(&[0.5; 7])).unwrap();
+        sim.run(0.05, None, 1).unwrap()
+    };
+    let fresh = |fx: &armkit::sim::JointEffects| {
+        let (_, mut s, _) = panda_sim(Integrator::Rk4);
+        s.set_effects(fx.clone()).unwrap();
+        run(&mut s)
+    };
+    sim.set_effects(free.clone()).unwrap();
+    let a = run(&mut sim);
+    sim.set_effects(damped.clone()).unwrap();
+    let b = run(&mut sim);
+    sim.set_effects(free.clone()).unwrap();
+    let c = run(&mut sim);
+    assert_eq!(a.q, fresh(&free).q);
+    assert_eq!(b.q, fresh(&damped).q);
+    assert_eq!(a.q, c.q);
+    assert!(a.q != b.q);
+    // the damped run loses energy the free one keeps (RK4, 50 ms: drift far below the loss)
+    let n = a.rows - 1;
+    let (ea, eb) = (a.energy[n] - a.energy[0], b.energy[n] - b.energy[0]);
+    assert!(ea.abs() < 1e-6 && eb < -1e-3, "free {ea}, damped {eb}");
+}

@@ -118,6 +118,9 @@ pub struct Plant {
     /// True when the forces in the buffers belong to the next evaluation's state (set by the pipeline
     /// after step 1, consumed by the first stage).
     ready: bool,
+    /// True when the joint effects can exert no torque (no damping, no friction, limits off): the
+    /// passive torques stay zero and are not evaluated (kept by [`Plant::set_effects`]).
+    passive_free: bool,
 }
 
 impl Plant {
@@ -135,8 +138,26 @@ impl Plant {
             wrenches: Vec::new(),
             tau_total: vec![0.0; nq],
             ready: false,
+            passive_free: false,
             model,
         }
+        .with_effects_flag()
+    }
+
+    fn with_effects_flag(mut self) -> Self {
+        self.set_effects(self.effects.clone());
+        self
+    }
+
+    /// Replaces the joint effects and clears the passive torques and limit flags when they exert none.
+    fn set_effects(&mut self, effects: JointEffects) {
+        let e = &effects;
+        self.passive_free = !e.limits && e.damping.iter().all(|&d| d == 0.0) && e.friction.iter().all(|&f| f == 0.0);
+        if self.passive_free {
+            self.tau_passive.fill(0.0);
+            self.at_limit.fill(false);
+        }
+        self.effects = effects;
     }
 
     /// Sizes the contact and wrench buffers for the environment (the only allocation).
@@ -149,15 +170,17 @@ impl Plant {
     /// Stage 1 of the pipeline at `(t, q, qd)`: passive torques, contact forces and disturbance wrenches.
     pub fn forces(&mut self, t: Real, q: &[Real], qd: &[Real]) -> Result<()> {
         let model = &*self.model;
-        joint_effects::passive_torques(
-            model,
-            &mut self.data,
-            &self.effects,
-            q,
-            qd,
-            &mut self.tau_passive,
-            &mut self.at_limit,
-        );
+        if !self.passive_free {
+            joint_effects::passive_torques(
+                model,
+                &mut self.data,
+                &self.effects,
+                q,
+                qd,
+                &mut self.tau_passive,
+                &mut self.at_limit,
+            );
+        }
         self.wrenches.clear();
         self.contacts.clear();
         if !self.planes.is_empty() && !self.points.is_empty() {
@@ -189,10 +212,15 @@ impl Acceleration for Plant {
         if !std::mem::take(&mut self.ready) {
             self.forces(t, q, qd)?;
         }
-        for k in 0..tau.len() {
-            self.tau_total[k] = tau[k] + self.tau_passive[k];
-        }
-        let a = algo::forward_dynamics(&self.model, &mut self.data, q, qd, &self.tau_total, &self.wrenches);
+        let tau_total = if self.passive_free {
+            tau
+        } else {
+            for k in 0..tau.len() {
+                self.tau_total[k] = tau[k] + self.tau_passive[k];
+            }
+            &self.tau_total[..]
+        };
+        let a = algo::forward_dynamics(&self.model, &mut self.data, q, qd, tau_total, &self.wrenches);
         qdd.copy_from_slice(a.as_slice());
         Ok(())
     }
@@ -280,7 +308,7 @@ impl Simulation {
     /// Replaces the joint effects (checked first).
     pub fn set_effects(&mut self, effects: JointEffects) -> Result<()> {
         effects.validate(self.plant.model.nq)?;
-        self.plant.effects = effects;
+        self.plant.set_effects(effects);
         Ok(())
     }
 
