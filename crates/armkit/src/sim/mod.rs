@@ -38,7 +38,7 @@ pub use contact::{ContactForce, ContactPoint, Plane};
 pub use disturbance::{Disturbance, Pulse, WrenchProfile};
 pub use integrator::{Acceleration, Integrator, Stepper};
 pub use joint_effects::JointEffects;
-pub use log::Log;
+pub use log::{Log, LogContent};
 pub use sensor::{ForceTorqueSensor, Rng};
 
 /// The step-wide options of a simulation.
@@ -118,6 +118,9 @@ pub struct Plant {
     /// True when the forces in the buffers belong to the next evaluation's state (set by the pipeline
     /// after step 1, consumed by the first stage).
     ready: bool,
+    /// True when the joint effects can exert no torque (no damping, no friction, limits off): the
+    /// passive torques stay zero and are not evaluated (kept by [`Plant::set_effects`]).
+    passive_free: bool,
 }
 
 impl Plant {
@@ -135,8 +138,26 @@ impl Plant {
             wrenches: Vec::new(),
             tau_total: vec![0.0; nq],
             ready: false,
+            passive_free: false,
             model,
         }
+        .with_effects_flag()
+    }
+
+    fn with_effects_flag(mut self) -> Self {
+        self.set_effects(self.effects.clone());
+        self
+    }
+
+    /// Replaces the joint effects and clears the passive torques and limit flags when they exert none.
+    fn set_effects(&mut self, effects: JointEffects) {
+        let e = &effects;
+        self.passive_free = !e.limits && e.damping.iter().all(|&d| d == 0.0) && e.friction.iter().all(|&f| f == 0.0);
+        if self.passive_free {
+            self.tau_passive.fill(0.0);
+            self.at_limit.fill(false);
+        }
+        self.effects = effects;
     }
 
     /// Sizes the contact and wrench buffers for the environment (the only allocation).
@@ -149,15 +170,17 @@ impl Plant {
     /// Stage 1 of the pipeline at `(t, q, qd)`: passive torques, contact forces and disturbance wrenches.
     pub fn forces(&mut self, t: Real, q: &[Real], qd: &[Real]) -> Result<()> {
         let model = &*self.model;
-        joint_effects::passive_torques(
-            model,
-            &mut self.data,
-            &self.effects,
-            q,
-            qd,
-            &mut self.tau_passive,
-            &mut self.at_limit,
-        );
+        if !self.passive_free {
+            joint_effects::passive_torques(
+                model,
+                &mut self.data,
+                &self.effects,
+                q,
+                qd,
+                &mut self.tau_passive,
+                &mut self.at_limit,
+            );
+        }
         self.wrenches.clear();
         self.contacts.clear();
         if !self.planes.is_empty() && !self.points.is_empty() {
@@ -189,10 +212,15 @@ impl Acceleration for Plant {
         if !std::mem::take(&mut self.ready) {
             self.forces(t, q, qd)?;
         }
-        for k in 0..tau.len() {
-            self.tau_total[k] = tau[k] + self.tau_passive[k];
-        }
-        let a = algo::forward_dynamics(&self.model, &mut self.data, q, qd, &self.tau_total, &self.wrenches);
+        let tau_total = if self.passive_free {
+            tau
+        } else {
+            for k in 0..tau.len() {
+                self.tau_total[k] = tau[k] + self.tau_passive[k];
+            }
+            &self.tau_total[..]
+        };
+        let a = algo::forward_dynamics(&self.model, &mut self.data, q, qd, tau_total, &self.wrenches);
         qdd.copy_from_slice(a.as_slice());
         Ok(())
     }
@@ -280,7 +308,7 @@ impl Simulation {
     /// Replaces the joint effects (checked first).
     pub fn set_effects(&mut self, effects: JointEffects) -> Result<()> {
         effects.validate(self.plant.model.nq)?;
-        self.plant.effects = effects;
+        self.plant.set_effects(effects);
         Ok(())
     }
 
@@ -474,10 +502,10 @@ impl Simulation {
         if let Err(e) = self.plant.forces(self.t, &self.q, &self.qd) {
             return Err(self.fail(step, None, format!("{e}")));
         }
-        let ee_origin = contact::world_from_joint_frame_origin(&self.plant.model, &self.plant.data, self.ee_frame);
         self.contact_wrench = if self.plant.contacts.is_empty() {
             Vec6::zeros()
         } else {
+            let ee_origin = contact::world_from_joint_frame_origin(&self.plant.model, &self.plant.data, self.ee_frame);
             contact::total_wrench(&self.plant.contacts, &ee_origin)
         };
         // 2. sense
@@ -559,11 +587,22 @@ impl Simulation {
 
     /// An empty log for a run of `nsteps` steps recording every `record_every` steps with `controller`.
     pub fn new_log(&self, nsteps: usize, record_every: usize, controller: Option<&dyn Controller>) -> Result<Log> {
+        self.new_log_with(nsteps, record_every, controller, LogContent::Full)
+    }
+
+    /// [`Simulation::new_log`] recording `content` ([`LogContent::State`]: `t`, `q`, `qd` only).
+    pub fn new_log_with(
+        &self,
+        nsteps: usize,
+        record_every: usize,
+        controller: Option<&dyn Controller>,
+        content: LogContent,
+    ) -> Result<Log> {
         if record_every == 0 {
             return Err(Error::invalid("record_every", "must be >= 1"));
         }
         let (nref, nerr) = controller.map_or((0, 0), |c| (c.reference().len(), c.error().len()));
-        Ok(Log::with_capacity(self.plant.model.nq, nsteps.div_ceil(record_every), nref, nerr))
+        Ok(Log::with_content(self.plant.model.nq, nsteps.div_ceil(record_every), nref, nerr, content))
     }
 
     /// Runs `duration` seconds from the current state with `controller` (or zero commanded torque),
@@ -606,6 +645,12 @@ impl Simulation {
         self.clear_counts();
         log.rows = 0;
         let nq = self.plant.model.nq;
+        let full = log.content == LogContent::Full;
+        // A one-evaluation integrator leaves the kinematics of the step's start state (the recorded row) in
+        // the plant's data: the derived quantities are read from there instead of a second FK pass.
+        let derive_inline = full
+            && matches!(self.options.integrator, Integrator::SemiImplicitEuler | Integrator::Euler)
+            && !self.plant.model.has_mimic();
         let mut result = Ok(());
         for step in 0..nsteps {
             let record = step.is_multiple_of(record_every);
@@ -619,7 +664,7 @@ impl Simulation {
                 result = Err(e);
                 break;
             }
-            if record {
+            if record && full {
                 Log::row_mut(&mut log.qdd, nq, row).copy_from_slice(&self.qdd);
                 Log::row_mut(&mut log.tau_cmd, nq, row).copy_from_slice(&self.tau_cmd);
                 Log::row_mut(&mut log.tau, nq, row).copy_from_slice(&self.tau);
@@ -633,14 +678,21 @@ impl Simulation {
                         Log::row_mut(&mut log.error, log.nerr, row).copy_from_slice(e);
                     }
                 }
+                if derive_inline {
+                    log.derive_row(&self.plant.model, &self.plant.data, self.ee_frame, row);
+                }
+            }
+            if record {
                 log.rows += 1;
             }
         }
         log.saturation_count.copy_from_slice(&self.saturation_count);
         log.limit_count.copy_from_slice(&self.limit_count);
         log.velocity_count.copy_from_slice(&self.velocity_count);
-        let model = self.plant.model.clone();
-        log.finish(&model, &mut self.plant.data, self.ee_frame, 0);
+        if !derive_inline {
+            let model = self.plant.model.clone();
+            log.finish(&model, &mut self.plant.data, self.ee_frame, 0);
+        }
         result
     }
 }
