@@ -89,7 +89,8 @@ class ContactPoint:
 @dataclass
 class ForceTorqueSensor:
     """A six-axis force/torque sensor on ``frame``: the wrench ``[f; n]`` (N, N m) the environment exerts
-    on the tool (contacts on the bodies at or beyond the sensor), in the sensor frame, moment about its
+    on the tool (contacts and disturbances, `Pulse` / `WrenchFunction`, on the bodies at or beyond the
+    sensor), in the sensor frame, moment about its
     origin; plus ``bias`` (6,), Gaussian noise of std ``noise_std`` (scalar or (6,), seeded by ``seed``),
     then a first-order low-pass filter of cutoff ``cutoff_hz`` (None: no filter)."""
 

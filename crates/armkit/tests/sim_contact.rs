@@ -1,12 +1,15 @@
 //! Contact, friction and the force/torque sensor against closed forms: a prismatic robot pushed onto a
 //! plane by gravity settles at `d = m g / k`; a joint sliding under Coulomb friction decelerates at
 //! `F / m`; a block sliding on a table decelerates at `mu g`; the sensor reads the contact wrench
-//! moved into its frame by the wrench adjoint computed here.
+//! moved into its frame by the wrench adjoint computed here, and a push on the tool (a disturbance) the same
+//! way, while a push on a body upstream of the sensor does not reach it.
 
 use std::sync::Arc;
 
 use armkit::math::{Mat3, Vec3, Vec6};
-use armkit::sim::{ContactPoint, ForceTorqueSensor, Integrator, JointEffects, Plane, SimOptions, Simulation};
+use armkit::sim::{
+    ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects, Plane, Pulse, SimOptions, Simulation,
+};
 use armkit::spatial::Se3;
 use armkit::Model;
 
@@ -172,6 +175,49 @@ fn the_sensor_reads_the_contact_wrench_in_its_frame() {
         assert!((got - expected).norm() <= 1e-9 * (1.0 + expected.norm()), "row {i}: {got} vs {expected}");
     }
     assert!(touched > 30, "the tool touched the table in {touched} of {} rows", log.rows);
+}
+
+#[test]
+fn the_sensor_reads_a_push_on_the_tool_and_not_one_upstream() {
+    let mut model = prismatic(&["0 0 1", "1 0 0", "0 1 0"], 1.5);
+    let ee_name = model.frames[model.end_effector].name.clone();
+    let sensor_from =
+        Se3::new(Se3::from_xyz_rpy(Vec3::zeros(), Vec3::new(-0.4, 0.2, 0.7)).rot, Vec3::new(0.01, 0.04, -0.05));
+    let sensor_frame = model.add_frame("ft", &ee_name, sensor_from).unwrap();
+    let tool_from = Se3::from_translation(Vec3::new(0.1, -0.2, 0.3));
+    let tool = model.add_frame("tool", &ee_name, tool_from).unwrap();
+    let upstream = model.frame_index("l0").unwrap();
+    let mut sim = sim_of(model, 1e-3, Integrator::Rk4);
+    sim.set_sensor(Some(ForceTorqueSensor::new(sensor_frame))).unwrap();
+    let push = Vec6::new(3.0, -1.0, 2.0, 0.2, 0.1, -0.3);
+    let on_tool = Pulse { wrench: push, start: 0.1, end: 0.2 };
+    let upstream_push = Pulse { wrench: Vec6::new(50.0, 0.0, 0.0, 0.0, 0.0, 5.0), start: 0.0, end: 0.3 };
+    sim.add_disturbance(Disturbance { frame: tool, profile: Box::new(on_tool) }).unwrap();
+    sim.add_disturbance(Disturbance { frame: upstream, profile: Box::new(upstream_push) }).unwrap();
+    sim.reset(Some(&[0.0, 0.0, 0.0]), None).unwrap();
+    let log = sim.run(0.3, None, 1).unwrap();
+    let model = sim.model().clone();
+    let mut data = armkit::Data::new(&model);
+    let mut pushed = 0;
+    for i in 0..log.rows {
+        let t = log.t[i];
+        let got = Vec6::from_column_slice(&log.ft[6 * i..6 * i + 6]);
+        let expected = if (0.1..0.2).contains(&t) {
+            pushed += 1;
+            // [f; n] at the tool origin (world axes) moved to the sensor: n_s = n + (o_tool - o_s) x f
+            let q = &log.q[i * model.nq..(i + 1) * model.nq];
+            armkit::algo::forward_kinematics_frames(&model, &mut data, q);
+            let (x_t, x_s) = (data.world_from_frame[tool], data.world_from_frame[sensor_frame]);
+            let f = Vec3::new(push[0], push[1], push[2]);
+            let n = Vec3::new(push[3], push[4], push[5]) + (x_t.trans - x_s.trans).cross(&f);
+            let r: Mat3 = x_s.rot;
+            Vec6::from_iterator((r.transpose() * f).iter().chain((r.transpose() * n).iter()).copied())
+        } else {
+            Vec6::zeros()
+        };
+        assert!((got - expected).norm() <= 1e-9 * (1.0 + expected.norm()), "row {i} (t = {t}): {got} vs {expected}");
+    }
+    assert!(pushed >= 99, "the push lasted {pushed} rows");
 }
 
 #[test]

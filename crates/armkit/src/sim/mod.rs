@@ -8,7 +8,7 @@
 //!
 //! 1. forces at the state: passive joint torques ([`joint_effects`]), contacts ([`contact`]),
 //!    disturbances ([`disturbance`]);
-//! 2. sense: the force/torque sensor reads the contact wrench ([`sensor`]);
+//! 2. sense: the force/torque sensor reads the contact and disturbance wrenches on the tool ([`sensor`]);
 //! 3. control, every `control_every` steps (zero-order hold in between);
 //! 4. saturate at the effort limits;
 //! 5. forward dynamics and integration ([`integrator`]): every Runge-Kutta stage recomputes the passive
@@ -510,7 +510,8 @@ impl Simulation {
         };
         // 2. sense
         if let Some(s) = self.sensor.as_mut() {
-            let w = s.true_wrench(&self.plant.model, &self.plant.data, &self.plant.contacts);
+            let disturbances = &self.plant.wrenches[self.plant.contacts.len()..];
+            let w = s.true_wrench(&self.plant.model, &self.plant.data, &self.plant.contacts, disturbances);
             let wrench = s.sample(&w, dt);
             self.sensors.ft = Some(ForceTorqueReading { frame: s.frame, wrench });
         }

@@ -2,6 +2,7 @@
 //! on the bodies at or beyond the sensor), in the sensor frame, with bias, seeded Gaussian noise and a
 //! first-order low-pass filter. Also the small deterministic random generator behind the noise.
 
+use crate::algo::ExternalWrench;
 use crate::data::Data;
 use crate::math::{Real, Vec3, Vec6};
 use crate::model::Model;
@@ -106,18 +107,36 @@ impl ForceTorqueSensor {
         self.started = false;
     }
 
-    /// The true wrench on the tool: the contact forces on bodies at or beyond the sensor's joint, as
-    /// `[R^T f; R^T sum (x - o) x f]` with `(R, o)` the sensor frame's placement from `data`
-    /// (`world_from_joint` current).
-    pub fn true_wrench(&self, model: &Model, data: &Data, contacts: &[ContactForce]) -> Vec6 {
+    /// The true wrench on the tool: the contact forces and the disturbance wrenches acting on bodies at or
+    /// beyond the sensor's joint (what the environment, a wall or a hand, exerts on the tool), as
+    /// `[R^T f; R^T n_o]` with `(R, o)` the sensor frame's placement from `data` (`world_from_joint`
+    /// current), `f` the total force and `n_o` the total moment about `o`: a contact force `f_c` at point
+    /// `x` adds `(x - o) x f_c`; a disturbance `[f_d; n_d]` at frame origin `p` (world axes, moment about `p`,
+    /// as [`crate::algo::ExternalWrench`]) adds `n_d + (p - o) x f_d`.
+    pub fn true_wrench(
+        &self,
+        model: &Model,
+        data: &Data,
+        contacts: &[ContactForce],
+        disturbances: &[ExternalWrench],
+    ) -> Vec6 {
         let fr = &model.frames[self.frame];
         let world_from_sensor = data.world_from_joint[fr.joint] * fr.joint_from_frame;
+        let o = world_from_sensor.trans;
         let mut f = Vec3::zeros();
         let mut n = Vec3::zeros();
         for c in contacts {
             if is_at_or_beyond(model, c.joint, fr.joint) {
                 f += c.force;
-                n += (c.point - world_from_sensor.trans).cross(&c.force);
+                n += (c.point - o).cross(&c.force);
+            }
+        }
+        for d in disturbances {
+            let fd = &model.frames[d.frame];
+            if is_at_or_beyond(model, fd.joint, fr.joint) {
+                let p = data.world_from_joint[fd.joint].act_point(&fd.joint_from_frame.trans);
+                f += d.wrench.lin;
+                n += d.wrench.ang + (p - o).cross(&d.wrench.lin);
             }
         }
         let f_s = world_from_sensor.rot.tr_mul(&f);
