@@ -92,7 +92,7 @@ impl Controller for Admittance {
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         let c = &mut self.core;
         c.bias(input.q, input.qd, true);
-        c.kinematics(input.q, input.qd, true);
+        c.kinematics_after_bias(input.qd);
         if !c.read_wrench(input.t, input.sensors)? {
             return Err(Error::invalid("Admittance", "needs a force/torque sensor reading (mount one)"));
         }

@@ -13,7 +13,8 @@ use crate::Result;
 /// Inverse kinematics at the acceleration level, then joint-space computed torque:
 ///
 /// `qdd_d = J^# (a - Jdot qd) + (I - J^# J) qdd_0`, `a = x''_d + K_d e' + K_p e`,
-/// `u = H qdd_d + h` (one RNEA),
+/// `u = H qdd_d + h` (with the dynamic projector `H` and `h` are at hand: `h` from the RNEA at
+/// `qdd = 0` that also gives `Jdot qd`, `H` from the task inertia; with the kinematic one, one RNEA),
 ///
 /// with `J^#` the dynamically consistent inverse `J-bar = H^-1 J^T Lambda` (`projector = Dynamic`, the
 /// default) or the pseudo-inverse `J^+ = J^T (J J^T)^-1` (`Kinematic`), both damped near singularities, and
@@ -61,7 +62,12 @@ impl Controller for IKComputedTorque {
         let projector = self.projector();
         let c = &mut self.core;
         let nq = c.model.nq;
-        c.kinematics(q, qd, true);
+        if projector == Projector::Dynamic {
+            c.bias(q, qd, true);
+            c.kinematics_after_bias(qd);
+        } else {
+            c.kinematics(q, qd, true);
+        }
         let s = c.cfg.reference.eval(input.t);
         c.errors(&s)?;
         let a = c.accel_command(&(self.kp * c.e + self.kd * c.edot));
@@ -108,8 +114,19 @@ impl Controller for IKComputedTorque {
                 self.qdd[j] += c.tau0[j] - (0..m).map(|i| self.pinv[(j, i)] * jq0[i]).sum::<Real>();
             }
         }
-        let t = inverse_dynamics(&c.model, &mut c.data, q, qd, self.qdd.as_slice(), &[]);
-        tau.copy_from_slice(t.as_slice());
+        if projector == Projector::Dynamic {
+            // u = H qdd + h (H includes the armature, as inverse_dynamics does)
+            let h = c.data.mass_matrix.as_slice();
+            tau.copy_from_slice(c.h.as_slice());
+            for (j, &a) in self.qdd.iter().enumerate() {
+                for (t, hij) in tau.iter_mut().zip(&h[j * nq..(j + 1) * nq]) {
+                    *t += hij * a;
+                }
+            }
+        } else {
+            let t = inverse_dynamics(&c.model, &mut c.data, q, qd, self.qdd.as_slice(), &[]);
+            tau.copy_from_slice(t.as_slice());
+        }
         Ok(())
     }
 

@@ -71,7 +71,7 @@ impl Controller for Impedance {
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         let c = &mut self.core;
         c.bias(input.q, input.qd, true);
-        c.kinematics(input.q, input.qd, true);
+        c.kinematics_after_bias(input.qd);
         let has_ft = c.read_wrench(input.t, input.sensors)?;
         let s = c.cfg.reference.eval(input.t);
         c.errors(&s)?;

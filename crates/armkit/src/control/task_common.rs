@@ -10,8 +10,8 @@
 
 use std::sync::Arc;
 
-use crate::algo::crba::{back_substitute, cholesky_in_place, forward_substitute, mass_matrix_after_placements};
-use crate::algo::jacobian::{frame_jacobian, frame_jacobian_dot, Reference};
+use crate::algo::crba::mass_matrix_after_placements;
+use crate::algo::jacobian::{frame_acceleration, frame_jacobian, frame_jacobian_after_fk, motion_to_vec, Reference};
 use crate::algo::kinematics::frame_placement;
 use crate::algo::rnea::{gravity_torques, nonlinear_effects};
 use crate::control::orientation::{orientation_error_and_rate, OrientationError, OrientationMaps};
@@ -335,30 +335,54 @@ impl TaskCore {
         self.h.copy_from(h);
     }
 
-    /// Pose, twist, `J` and (when `with_jdot`) `Jdot qd` of the controlled frame; leaves the placements of
-    /// `q` in `data`.
+    /// Pose, twist, `J` and (when `with_jdot`) `Jdot qd` of the controlled frame from scratch; leaves the
+    /// placements of `q` in `data`. `Jdot qd` is the frame's world acceleration at `qdd = 0`, from one
+    /// forward velocity/acceleration pass ([`frame_acceleration`]), not from a `6 x nq` `Jdot`.
+    /// After [`TaskCore::bias`] with `full = true`, [`TaskCore::kinematics_after_bias`] gives the same
+    /// results without repeating the forward pass.
     pub fn kinematics(&mut self, q: &[Real], qd: &[Real], with_jdot: bool) {
         let (model, data) = (&*self.model, &mut self.data);
         let frame = self.cfg.frame;
         if with_jdot {
-            frame_jacobian_dot(model, data, q, qd, frame, Reference::World);
-            self.pose = frame_placement(model, data, frame);
-            let mut a = Vec6::zeros();
-            for k in 0..model.nq {
-                for r in 0..6 {
-                    a[r] += data.jacobian_dot[(r, k)] * qd[k];
-                }
-            }
-            self.jdot_qd = a;
+            self.tmp.fill(0.0);
+            let a = frame_acceleration(model, data, q, qd, self.tmp.as_slice(), frame, Reference::World);
+            self.jdot_qd = motion_to_vec(&a);
+            self.pose = frame_jacobian_after_fk(model, data, frame, Reference::World);
         } else {
             self.pose = frame_jacobian(model, data, q, frame, Reference::World);
             self.jdot_qd = Vec6::zeros();
         }
-        self.jac.copy_from(&data.jacobian);
+        self.finish_kinematics(qd);
+    }
+
+    /// [`TaskCore::kinematics`] with `Jdot qd`, reusing the pass of [`TaskCore::bias`] (`full = true`, same
+    /// `q` and `qd`): RNEA leaves the placements, the body twists `v_i` and the body accelerations `a_i` at
+    /// `qdd = 0` with the base accelerating at `-g`. With `v_f`, `a_f` the frame's (fixed on its body) in
+    /// its own axes and `R` its orientation, the world acceleration of its origin at `qdd = 0` is
+    /// `Jdot qd = [R (a_f,lin + w_f x v_f,lin) + g; R a_f,ang]` (the `+ g` removes the base's `-g`, which
+    /// every body sees as the pure linear acceleration `R_i^T (-g)`).
+    pub fn kinematics_after_bias(&mut self, qd: &[Real]) {
+        let (model, data) = (&*self.model, &mut self.data);
+        let frame = self.cfg.frame;
+        self.pose = frame_jacobian_after_fk(model, data, frame, Reference::World);
+        let fr = &model.frames[frame];
+        let v_f = fr.joint_from_frame.inv_act_motion(&data.v[fr.joint]);
+        let a_f = fr.joint_from_frame.inv_act_motion(&data.a[fr.joint]);
+        let r = &self.pose.rot;
+        let lin = r * (a_f.lin + v_f.ang.cross(&v_f.lin)) + model.gravity;
+        let ang = r * a_f.ang;
+        self.jdot_qd = Vec6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z);
+        self.finish_kinematics(qd);
+    }
+
+    /// Copies `data.jacobian` into `jac` and sets `twist = J qd`.
+    fn finish_kinematics(&mut self, qd: &[Real]) {
+        self.jac.copy_from(&self.data.jacobian);
         let mut v = Vec6::zeros();
-        for k in 0..model.nq {
+        for (k, &w) in qd.iter().enumerate() {
+            let col = self.jac.column(k);
             for r in 0..6 {
-                v[r] += self.jac[(r, k)] * qd[k];
+                v[r] += col[r] * w;
             }
         }
         self.twist = v;
@@ -453,29 +477,47 @@ impl TaskCore {
     /// [`TaskCore::kinematics`] (needs the placements of `q`). Returns false (and fills NaN) for a singular
     /// `H`.
     pub fn task_inertia(&mut self) -> bool {
-        let (model, data) = (&*self.model, &mut self.data);
-        let nq = model.nq;
-        mass_matrix_after_placements(model, data);
-        // H = L L^T
-        data.scratch_qq.copy_from(&data.mass_matrix);
-        if !cholesky_in_place(&mut data.scratch_qq) {
+        mass_matrix_after_placements(&self.model, &mut self.data);
+        // the common arm sizes get a copy of the kernel with `nq` a constant (unrolled, no bounds checks)
+        match self.model.nq {
+            6 => self.task_inertia_kernel(6),
+            7 => self.task_inertia_kernel(7),
+            nq => self.task_inertia_kernel(nq),
+        }
+    }
+
+    /// [`TaskCore::task_inertia`] after the mass matrix, for `nq` coordinates (inlined so that a constant
+    /// `nq` specialises it).
+    #[inline(always)]
+    fn task_inertia_kernel(&mut self, nq: usize) -> bool {
+        let data = &mut self.data;
+        // H = L L^T (lower triangle of `l`, column-major slices: (i, j) at i + j nq)
+        Data::ensure_square(&mut data.scratch_qq, nq);
+        let l = data.scratch_qq.as_mut_slice();
+        l.copy_from_slice(data.mass_matrix.as_slice());
+        if !cholesky_lower(l, nq) {
             self.lambda.fill(Real::NAN);
             self.jbar.fill(Real::NAN);
             return false;
         }
-        // Y = L^-1 J_s^T, A = Y^T Y
+        let l = &*l;
+        // Y = L^-1 J_s^T (column c of Y in scratch_q6's column c), A = Y^T Y
         let m = self.m;
+        let y = data.scratch_q6.as_mut_slice();
         for c in 0..m {
-            let col = &mut data.scratch_q6.as_mut_slice()[c * nq..(c + 1) * nq];
-            for k in 0..nq {
-                col[k] = self.jac[(self.rows[c], k)];
+            let col = &mut y[c * nq..(c + 1) * nq];
+            let jr = self.rows[c];
+            for (k, v) in col.iter_mut().enumerate() {
+                *v = self.jac[(jr, k)];
             }
-            forward_substitute(&data.scratch_qq, col);
+            solve_lower(l, nq, col);
         }
         let mut a = Mat6::zeros();
         for r in 0..m {
+            let yr = &y[r * nq..(r + 1) * nq];
             for c in 0..=r {
-                let v = data.scratch_q6.column(r).dot(&data.scratch_q6.column(c));
+                let yc = &y[c * nq..(c + 1) * nq];
+                let v: Real = yr.iter().zip(yc).map(|(p, q)| p * q).sum();
                 a[(r, c)] = v;
                 a[(c, r)] = v;
             }
@@ -486,17 +528,17 @@ impl TaskCore {
         self.damping_applied = d;
         self.sigma_min = s;
         // J-bar = L^-T (Y Lambda)
-        self.jbar.fill(0.0);
+        let jbar = self.jbar.as_mut_slice();
+        jbar.fill(0.0);
         for c in 0..m {
-            for k in 0..nq {
-                let mut s = 0.0;
-                for r in 0..m {
-                    s += data.scratch_q6[(k, r)] * lambda[(r, c)];
+            let col = &mut jbar[c * nq..(c + 1) * nq];
+            for r in 0..m {
+                let w = lambda[(r, c)];
+                for (o, v) in col.iter_mut().zip(&y[r * nq..(r + 1) * nq]) {
+                    *o += v * w;
                 }
-                self.jbar[(k, c)] = s;
             }
-            let col = &mut self.jbar.as_mut_slice()[c * nq..(c + 1) * nq];
-            back_substitute(&data.scratch_qq, col);
+            solve_upper_transposed(l, nq, col);
         }
         true
     }
@@ -548,14 +590,17 @@ impl TaskCore {
     pub fn posture_raw(&mut self, q: &[Real], qd: &[Real]) -> bool {
         let Some(p) = &self.cfg.posture else { return false };
         let nq = q.len();
-        for k in 0..nq {
-            self.tmp[k] = p.q0[k] - q[k];
+        let (kp, kd) = (p.kp.as_slice(), p.kd.as_slice());
+        let tau0 = self.tau0.as_mut_slice();
+        tau0.fill(0.0);
+        // column-major gains: tau_0 += K_p[:, j] (q_0 - q)_j - K_d[:, j] qd_j
+        for j in 0..nq {
+            let (ej, vj) = (p.q0[j] - q[j], qd[j]);
+            let (cp, cd) = (&kp[j * nq..(j + 1) * nq], &kd[j * nq..(j + 1) * nq]);
+            for ((t, a), b) in tau0.iter_mut().zip(cp).zip(cd) {
+                *t += a * ej - b * vj;
+            }
         }
-        self.tau0.gemv(1.0, &p.kp, &self.tmp, 0.0);
-        for k in 0..nq {
-            self.tmp[k] = qd[k];
-        }
-        self.tau0.gemv(-1.0, &p.kd, &self.tmp, 1.0);
         true
     }
 
@@ -628,6 +673,59 @@ impl TaskCore {
             self.filter_t = t;
         }
         Ok(true)
+    }
+}
+
+/// Cholesky `A = L L^T` in place of the lower triangle of the column-major `n x n` slice `a` (the upper
+/// triangle is left as it was). False when a pivot is not positive (or NaN): `A` is not positive definite.
+#[inline(always)]
+fn cholesky_lower(a: &mut [Real], n: usize) -> bool {
+    for j in 0..n {
+        // L_jj = sqrt(A_jj - sum_k L_jk^2)
+        let mut d = a[j + j * n];
+        for k in 0..j {
+            d -= a[j + k * n] * a[j + k * n];
+        }
+        if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return false;
+        }
+        let ljj = d.sqrt();
+        a[j + j * n] = ljj;
+        // column j below the diagonal: L_ij = (A_ij - sum_k L_ik L_jk) / L_jj
+        for k in 0..j {
+            let ljk = a[j + k * n];
+            let (head, tail) = a.split_at_mut(j * n);
+            let src = &head[k * n + j + 1..(k + 1) * n];
+            for (dst, s) in tail[j + 1..n].iter_mut().zip(src) {
+                *dst -= s * ljk;
+            }
+        }
+        let inv = 1.0 / ljj;
+        for v in &mut a[j * n + j + 1..(j + 1) * n] {
+            *v *= inv;
+        }
+    }
+    true
+}
+
+/// Solves `L y = b` in place, `L` the lower triangle of the column-major `n x n` slice `l`.
+#[inline(always)]
+fn solve_lower(l: &[Real], n: usize, b: &mut [Real]) {
+    for j in 0..n {
+        let yj = b[j] / l[j + j * n];
+        b[j] = yj;
+        for (bi, lij) in b[j + 1..n].iter_mut().zip(&l[j * n + j + 1..(j + 1) * n]) {
+            *bi -= lij * yj;
+        }
+    }
+}
+
+/// Solves `L^T x = y` in place, `L` the lower triangle of the column-major `n x n` slice `l`.
+#[inline(always)]
+fn solve_upper_transposed(l: &[Real], n: usize, y: &mut [Real]) {
+    for i in (0..n).rev() {
+        let s: Real = l[i * n + i + 1..(i + 1) * n].iter().zip(&y[i + 1..n]).map(|(a, b)| a * b).sum();
+        y[i] = (y[i] - s) / l[i + i * n];
     }
 }
 

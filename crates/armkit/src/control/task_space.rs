@@ -128,7 +128,7 @@ impl Controller for OperationalSpace {
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         let c = &mut self.core;
         c.bias(input.q, input.qd, true);
-        c.kinematics(input.q, input.qd, true);
+        c.kinematics_after_bias(input.qd);
         let s = c.cfg.reference.eval(input.t);
         c.errors(&s)?;
         c.task_inertia();
