@@ -3,32 +3,15 @@
 //! analytic (Euler-rate) Jacobians, RNEA, CRBA, ABA, gravity, nonlinear effects, the Coriolis matrix, the inverse mass
 //! matrix, energies and the task-space inertia on every embedded model and on a mimic model.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
+
+use common::alloc::{allocations, Counting};
 
 use armkit::algo::{self, Euler, ExternalWrench, Reference, TaskSelection};
 use armkit::math::Vec3;
 use armkit::model::{InertialSpec, JointSpec, JointType, LinkSpec, ModelBuilder};
 use armkit::spatial::Se3;
 use armkit::{Data, Model};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.realloc(ptr, layout, new_size)
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -64,7 +47,7 @@ fn count_allocations(model: &Model, data: &mut Data) -> usize {
     let qdd: Vec<f64> = (0..nq).map(|k| -0.4 + 0.15 * k as f64).collect();
     let frame = model.end_effector;
     let f_ext = [ExternalWrench::new(frame, Vec3::new(1.0, 2.0, 3.0), Vec3::new(0.1, 0.2, 0.3))];
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     algo::forward_kinematics_frames(model, data, &q);
     for r in [Reference::World, Reference::Local, Reference::Spatial] {
         algo::frame_jacobian(model, data, &q, frame, r);
@@ -76,9 +59,9 @@ fn count_allocations(model: &Model, data: &mut Data) -> usize {
     for e in [Euler::Rpy, Euler::Zyz] {
         // at an Euler singularity (ZYZ on a planar arm) the error carries its message: only the success
         // path is a hot path
-        let at = ALLOCATIONS.load(Ordering::SeqCst);
+        let at = allocations();
         if algo::analytic_jacobian(model, data, &q, frame, e).is_err() {
-            error_allocations += ALLOCATIONS.load(Ordering::SeqCst) - at;
+            error_allocations += allocations() - at;
         }
     }
     algo::inverse_dynamics(model, data, &q, &qd, &qdd, &f_ext);
@@ -94,15 +77,15 @@ fn count_allocations(model: &Model, data: &mut Data) -> usize {
     std::hint::black_box(algo::center_of_mass_jacobian(model, data, &q));
     algo::task_space_inertia(model, data, &q, frame, Reference::World, TaskSelection::POSITION, 1e-4);
     algo::task_space_inertia(model, data, &q, frame, Reference::World, TaskSelection::FULL, 1e-4);
-    ALLOCATIONS.load(Ordering::SeqCst) - before - error_allocations
+    allocations() - before - error_allocations
 }
 
 #[test]
 fn hot_paths_allocate_nothing() {
     // the counter sees allocations
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     std::hint::black_box(vec![0u8; 16]);
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > before);
+    assert!(allocations() > before);
     let mut models: Vec<Model> = armkit::models::names().iter().map(|n| armkit::models::load(n).unwrap()).collect();
     models.push(mimic_model());
     for model in &models {

@@ -1,8 +1,10 @@
 //! The joint-space controllers' `compute` allocates nothing (a counting global allocator), with a
 //! constant reference and with a trajectory reference, on every embedded model.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
+
+use common::alloc::{allocations, Counting};
+
 use std::sync::Arc;
 
 use armkit::control::{
@@ -12,24 +14,6 @@ use armkit::control::{
 use armkit::math::{DMat, Real};
 use armkit::trajectory::JointTrajectory;
 use armkit::Model;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.realloc(ptr, layout, new_size)
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -95,9 +79,9 @@ fn controllers(model: &Arc<Model>, reference: Option<JointReference>) -> Vec<Box
 #[test]
 fn joint_controllers_allocate_nothing_in_compute() {
     // the counter sees allocations
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     std::hint::black_box(vec![0u8; 16]);
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > before);
+    assert!(allocations() > before);
     for name in armkit::models::names() {
         let model = Arc::new(armkit::models::load(name).unwrap());
         let nq = model.nq;
@@ -109,13 +93,13 @@ fn joint_controllers_allocate_nothing_in_compute() {
             let mut tau = vec![0.0; nq];
             let sensors = Sensors::default();
             for c in ctrls.iter_mut() {
-                let before = ALLOCATIONS.load(Ordering::SeqCst);
+                let before = allocations();
                 for s in 0..5 {
                     let input = ControlInput { t: 0.01 * s as Real, q: &q, qd: &qd, sensors: &sensors };
                     c.compute(&input, &mut tau).unwrap();
                 }
                 std::hint::black_box(&tau);
-                let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+                let n = allocations() - before;
                 assert_eq!(n, 0, "{name}: {} allocated {n} times in compute", c.name());
             }
         }

@@ -2,8 +2,10 @@
 //! watches `compute` of every law (with a posture task through both projectors, every orientation error,
 //! a force/torque reading and the filter) on the Panda, after a first call.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
+
+use common::alloc::{allocations, Counting};
+
 use std::sync::Arc;
 
 use armkit::control::admittance::Admittance;
@@ -16,24 +18,6 @@ use armkit::control::task_space::{OperationalSpace, TaskSpacePD};
 use armkit::control::{ControlInput, Controller, ForceTorqueReading, PoseReference, Sensors};
 use armkit::math::{DMat, DVec, Mat6, Vec3, Vec6};
 use armkit::spatial::Se3;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.realloc(ptr, layout, new_size)
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -79,12 +63,12 @@ fn task_space_and_interaction_controllers_allocate_nothing_per_step() {
     let mut tau = [0.0; 7];
     for law in laws.iter_mut() {
         law.compute(&ControlInput { t: 0.0, q: &q, qd: &qd, sensors: &sensors }, &mut tau).unwrap();
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         for step in 1..5 {
             let t = step as f64 * 1e-3;
             law.compute(&ControlInput { t, q: &q, qd: &qd, sensors: &sensors }, &mut tau).unwrap();
         }
-        let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+        let n = allocations() - before;
         assert_eq!(n, 0, "{} allocated {n} times in 4 steps", law.name());
         assert!(tau.iter().all(|x| x.is_finite()));
     }

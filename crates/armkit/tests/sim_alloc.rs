@@ -2,31 +2,15 @@
 //! every stage active (friction, limits, saturation, contacts, sensor noise and filter, a pulse, a
 //! controller in the loop), for every integrator.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
+
+use common::alloc::{allocations, Counting};
+
 use std::sync::Arc;
 
 use armkit::control::{ControlInput, Controller};
 use armkit::math::{Vec3, Vec6};
 use armkit::sim::{ContactPoint, Disturbance, ForceTorqueSensor, Integrator, Plane, Pulse, SimOptions, Simulation};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.realloc(ptr, layout, new_size)
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -102,12 +86,12 @@ fn the_loop_allocates_nothing() {
         let mut ctrl = Pd { q_ref: q0.clone(), err: vec![0.0; 7] };
         sim.reset(Some(&q0), None).unwrap();
         let mut log = sim.new_log(50, 1, Some(&ctrl)).unwrap();
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         sim.run_into(&mut log, 50, Some(&mut ctrl), 1).unwrap();
         for _ in 0..10 {
             sim.step(&[1.0; 7]).unwrap();
         }
-        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        let after = allocations();
         assert_eq!(after - before, 0, "{integrator:?}: {} allocations", after - before);
         // the stages really ran
         assert!(log.contact_wrench[2] > 0.0 && log.limit_count[3] > 0, "{integrator:?}");

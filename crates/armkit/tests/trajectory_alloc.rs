@@ -1,8 +1,9 @@
 //! Trajectory evaluation allocates nothing: a counting global allocator watches `eval` of every joint
 //! and Cartesian trajectory type (point-to-point laws, splines, LSPB via points, lines, arcs, via poses).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod common;
+
+use common::alloc::{allocations, Counting};
 
 use armkit::math::Vec3;
 use armkit::spatial::rotation::rpy_to_matrix;
@@ -11,24 +12,6 @@ use armkit::trajectory::{
     cubic_boundary, lspb_via, spline, CartesianLimits, CartesianTrajectory, JointTrajectory, PathTrajectory,
     PointToPoint, SplineKind,
 };
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        System.realloc(ptr, layout, new_size)
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -59,7 +42,7 @@ fn eval_allocates_nothing() {
     ];
     let (mut q, mut qd, mut qdd) = ([0.0; 3], [0.0; 3], [0.0; 3]);
     let mut acc_sum = 0.0;
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     for t in &joint {
         for i in 0..=50 {
             t.eval(-0.5 + i as f64 * 0.1, &mut q, &mut qd, &mut qdd);
@@ -72,7 +55,7 @@ fn eval_allocates_nothing() {
             acc_sum += s.pose.trans.x + s.twist[3] + s.acc[0];
         }
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     assert!(acc_sum.is_finite());
     assert_eq!(after - before, 0, "trajectory eval allocated {} times", after - before);
 }
