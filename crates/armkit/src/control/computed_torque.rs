@@ -7,51 +7,28 @@
 //! - [`InverseDynamicsFeedForward`]: `u = RNEA_hat(q_d, qd_d, qdd_d) + Kp e + Kd e_dot`, the torque of
 //!   the reference computed open loop plus PD feedback.
 
-use std::sync::Arc;
-
 use crate::algo;
-use crate::control::joint::{Gain, JointLoop};
-use crate::control::pd::joint_loop_items;
-use crate::control::{ControlInput, Controller, JointReference};
-use crate::math::{DMat, Real};
-use crate::{Model, Result};
+use crate::control::joint::{joint_loop_items, pd_shaped_law};
+use crate::control::{ControlInput, Controller};
+use crate::math::Real;
+use crate::Result;
 
-/// Computed-torque control `u = H_hat(q) (qdd_d + Kd e_dot + Kp e) + h_hat(q, qd)` (N m).
-///
-/// `Kp`, `Kd` are acceleration-level gains (`nq x nq`, 1/s^2 and 1/s): `Kp = omega_n^2`,
-/// `Kd = 2 zeta omega_n` place each joint's error poles (see `armkit.control.gains`).
-#[derive(Clone, Debug)]
-pub struct ComputedTorque {
-    lp: JointLoop,
-    kp: Gain,
-    kd: Gain,
-}
-
-impl ComputedTorque {
+pd_shaped_law! {
+    /// Computed-torque control `u = H_hat(q) (qdd_d + Kd e_dot + Kp e) + h_hat(q, qd)` (N m).
+    ///
+    /// `Kp`, `Kd` are acceleration-level gains (`nq x nq`, 1/s^2 and 1/s): `Kp = omega_n^2`,
+    /// `Kd = 2 zeta omega_n` place each joint's error poles (see `armkit.control.gains`).
+    struct ComputedTorque;
     /// Computed-torque control of `model` (the `H_hat`, `h_hat` it cancels) with acceleration gains
     /// `kp`, `kd` (`nq x nq`) towards `reference` (`None`: the neutral configuration).
     /// Errors: `Error::Shape` / `NonFinite` / `Invalid` for bad gains or reference.
-    pub fn new(model: Arc<Model>, kp: DMat, kd: DMat, reference: Option<JointReference>) -> Result<Self> {
-        let nq = model.nq;
-        let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
-        Ok(ComputedTorque { lp: JointLoop::new(model, reference)?, kp, kd })
-    }
-    /// The proportional gain `Kp` (`nq x nq`, 1/s^2).
-    pub fn kp(&self) -> &DMat {
-        self.kp.matrix()
-    }
-    /// The derivative gain `Kd` (`nq x nq`, 1/s).
-    pub fn kd(&self) -> &DMat {
-        self.kd.matrix()
-    }
-    /// The model the controller believes.
-    pub fn model(&self) -> &Arc<Model> {
-        &self.lp.model
-    }
+    fn new;
+    kp: "The proportional gain `Kp` (`nq x nq`, 1/s^2).",
+    kd: "The derivative gain `Kd` (`nq x nq`, 1/s).",
 }
 
 impl Controller for ComputedTorque {
-    joint_loop_items!("ComputedTorque");
+    joint_loop_items!("ComputedTorque", stateless);
 
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         self.lp.update(input, tau)?;
@@ -65,45 +42,23 @@ impl Controller for ComputedTorque {
         tau.copy_from_slice(u.as_slice());
         Ok(())
     }
-
-    fn reset(&mut self) {}
 }
 
-/// Inverse-dynamics feed-forward plus PD: `u = H_hat(q_d) qdd_d + h_hat(q_d, qd_d) + Kp e + Kd e_dot`.
-///
-/// `Kp`, `Kd` are torque-level gains (`nq x nq`, N m/rad and N m s/rad), as for [`crate::control::Pd`].
-#[derive(Clone, Debug)]
-pub struct InverseDynamicsFeedForward {
-    lp: JointLoop,
-    kp: Gain,
-    kd: Gain,
-}
-
-impl InverseDynamicsFeedForward {
+pd_shaped_law! {
+    /// Inverse-dynamics feed-forward plus PD: `u = H_hat(q_d) qdd_d + h_hat(q_d, qd_d) + Kp e + Kd e_dot`.
+    ///
+    /// `Kp`, `Kd` are torque-level gains (`nq x nq`, N m/rad and N m s/rad), as for [`crate::control::Pd`].
+    struct InverseDynamicsFeedForward;
     /// Feed-forward of the believed `model`'s inverse dynamics along `reference` (`None`: the neutral
     /// configuration, i.e. gravity compensation at it) plus PD feedback `kp`, `kd` (`nq x nq`).
     /// Errors as [`ComputedTorque::new`].
-    pub fn new(model: Arc<Model>, kp: DMat, kd: DMat, reference: Option<JointReference>) -> Result<Self> {
-        let nq = model.nq;
-        let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
-        Ok(InverseDynamicsFeedForward { lp: JointLoop::new(model, reference)?, kp, kd })
-    }
-    /// The proportional gain `Kp` (`nq x nq`).
-    pub fn kp(&self) -> &DMat {
-        self.kp.matrix()
-    }
-    /// The derivative gain `Kd` (`nq x nq`).
-    pub fn kd(&self) -> &DMat {
-        self.kd.matrix()
-    }
-    /// The model the controller believes.
-    pub fn model(&self) -> &Arc<Model> {
-        &self.lp.model
-    }
+    fn new;
+    kp: "The proportional gain `Kp` (`nq x nq`).",
+    kd: "The derivative gain `Kd` (`nq x nq`).",
 }
 
 impl Controller for InverseDynamicsFeedForward {
-    joint_loop_items!("InverseDynamicsFeedForward");
+    joint_loop_items!("InverseDynamicsFeedForward", stateless);
 
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         self.lp.update(input, tau)?;
@@ -116,6 +71,4 @@ impl Controller for InverseDynamicsFeedForward {
         self.kd.mul_add(&lp.e_dot, tau);
         Ok(())
     }
-
-    fn reset(&mut self) {}
 }

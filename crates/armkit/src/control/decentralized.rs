@@ -10,8 +10,7 @@
 use std::sync::Arc;
 
 use crate::control::gains::{reflected_inertia, second_order_gains};
-use crate::control::joint::{check_positive, JointLoop};
-use crate::control::pd::joint_loop_items;
+use crate::control::joint::{check_positive, joint_loop_items, JointLoop};
 use crate::control::pid::{PidLaw, PidOptions};
 use crate::control::{ControlInput, Controller, JointReference};
 use crate::math::{DMat, DVec, Real};
@@ -97,7 +96,7 @@ impl Decentralized {
 }
 
 impl Controller for Decentralized {
-    joint_loop_items!("Decentralized");
+    joint_loop_items!("Decentralized", pid_law);
 
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         self.lp.update(input, tau)?;
@@ -113,17 +112,5 @@ impl Controller for Decentralized {
             self.ff[k] = u;
         }
         self.law.step(input.t, &self.lp.e, &self.lp.e_dot, &self.ff, tau)
-    }
-
-    fn reset(&mut self) {
-        self.law.reset();
-    }
-
-    fn state(&self) -> Vec<Real> {
-        self.law.state()
-    }
-
-    fn set_state(&mut self, state: &[Real]) -> Result<()> {
-        self.law.set_state(state)
     }
 }

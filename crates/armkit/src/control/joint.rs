@@ -168,3 +168,99 @@ pub fn check_positive(what: &str, x: &[Real], nq: usize, allow_zero: bool) -> Re
     }
     Ok(())
 }
+
+/// The common [`crate::control::Controller`] items of a joint-space law holding its [`JointLoop`] in
+/// `self.lp`: `name`, `nq`, `reference` (`q_d` of the last call), `error` (`e` of the last call),
+/// `box_clone`, `as_any`, and then either `reset` with nothing to clear (`stateless`) or `reset`,
+/// `state`, `set_state` delegated to the [`crate::control::pid::PidLaw`] in `self.law` (`pid_law`).
+macro_rules! joint_loop_items {
+    ($name:literal, stateless) => {
+        $crate::control::joint::joint_loop_items!($name);
+        fn reset(&mut self) {}
+    };
+    ($name:literal, pid_law) => {
+        $crate::control::joint::joint_loop_items!($name);
+        fn reset(&mut self) {
+            self.law.reset();
+        }
+        fn state(&self) -> Vec<$crate::math::Real> {
+            self.law.state()
+        }
+        fn set_state(&mut self, state: &[$crate::math::Real]) -> $crate::Result<()> {
+            self.law.set_state(state)
+        }
+    };
+    ($name:literal) => {
+        fn name(&self) -> &'static str {
+            $name
+        }
+        fn nq(&self) -> usize {
+            self.lp.nq()
+        }
+        fn reference(&self) -> &[$crate::math::Real] {
+            &self.lp.q_d
+        }
+        fn error(&self) -> &[$crate::math::Real] {
+            &self.lp.e
+        }
+        fn box_clone(&self) -> Box<dyn $crate::control::Controller> {
+            Box::new(self.clone())
+        }
+        fn as_any(&self) -> &dyn std::any::Any {
+            self
+        }
+    };
+}
+pub(crate) use joint_loop_items;
+
+/// Declares a PD-shaped joint-space law: the struct `{ lp: JointLoop, kp: Gain, kd: Gain }` (with the
+/// given docs), its constructor `new(model, kp, kd, reference)` (`Kp`, `Kd` checked by [`Gain::new`],
+/// then [`JointLoop::new`]; errors `Error::Shape` / `NonFinite` / `Invalid`) and the accessors `kp()`,
+/// `kd()` (`nq x nq`, documented by the given strings) and `model()`. The caller writes the
+/// `Controller` impl with the law itself.
+macro_rules! pd_shaped_law {
+    (
+        $(#[$struct_doc:meta])*
+        struct $name:ident;
+        $(#[$new_doc:meta])*
+        fn new;
+        kp: $kp_doc:literal,
+        kd: $kd_doc:literal $(,)?
+    ) => {
+        $(#[$struct_doc])*
+        #[derive(Clone, Debug)]
+        pub struct $name {
+            lp: $crate::control::joint::JointLoop,
+            kp: $crate::control::joint::Gain,
+            kd: $crate::control::joint::Gain,
+        }
+
+        impl $name {
+            $(#[$new_doc])*
+            pub fn new(
+                model: std::sync::Arc<$crate::Model>,
+                kp: $crate::math::DMat,
+                kd: $crate::math::DMat,
+                reference: Option<$crate::control::JointReference>,
+            ) -> $crate::Result<Self> {
+                use $crate::control::joint::{Gain, JointLoop};
+                let nq = model.nq;
+                let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
+                Ok($name { lp: JointLoop::new(model, reference)?, kp, kd })
+            }
+            #[doc = $kp_doc]
+            pub fn kp(&self) -> &$crate::math::DMat {
+                self.kp.matrix()
+            }
+            #[doc = $kd_doc]
+            pub fn kd(&self) -> &$crate::math::DMat {
+                self.kd.matrix()
+            }
+            /// The model the controller believes.
+            pub fn model(&self) -> &std::sync::Arc<$crate::Model> {
+                &self.lp.model
+            }
+        }
+    };
+}
+pub(crate) use pd_shaped_law;

@@ -5,71 +5,24 @@
 //!   `g(q) = Kp (q_d - q)` (a steady-state error, see [`crate::control::pd_equilibrium`]).
 //! - [`PdGravity`]: `u = Kp e + Kd e_dot + g_hat(q)`, which settles at `q_d` when `g_hat = g`.
 
-use std::sync::Arc;
-
 use crate::algo;
-use crate::control::joint::{Gain, JointLoop};
-use crate::control::{ControlInput, Controller, JointReference};
-use crate::math::{DMat, Real};
-use crate::{Model, Result};
+use crate::control::joint::{joint_loop_items, pd_shaped_law};
+use crate::control::{ControlInput, Controller};
+use crate::math::Real;
+use crate::Result;
 
-/// The common trait items of a joint-space law holding its [`JointLoop`] in `self.lp`.
-macro_rules! joint_loop_items {
-    ($name:literal) => {
-        fn name(&self) -> &'static str {
-            $name
-        }
-        fn nq(&self) -> usize {
-            self.lp.nq()
-        }
-        fn reference(&self) -> &[Real] {
-            &self.lp.q_d
-        }
-        fn error(&self) -> &[Real] {
-            &self.lp.e
-        }
-        fn box_clone(&self) -> Box<dyn Controller> {
-            Box::new(self.clone())
-        }
-        fn as_any(&self) -> &dyn std::any::Any {
-            self
-        }
-    };
-}
-pub(crate) use joint_loop_items;
-
-/// PD control `u = Kp (q_d - q) + Kd (qd_d - qd)` (N m; gains `nq x nq`, N m/rad and N m s/rad).
-#[derive(Clone, Debug)]
-pub struct Pd {
-    lp: JointLoop,
-    kp: Gain,
-    kd: Gain,
-}
-
-impl Pd {
+pd_shaped_law! {
+    /// PD control `u = Kp (q_d - q) + Kd (qd_d - qd)` (N m; gains `nq x nq`, N m/rad and N m s/rad).
+    struct Pd;
     /// PD control of `model` with gains `kp`, `kd` (`nq x nq`, finite, diagonal `>= 0`) towards
     /// `reference` (`None`: the neutral configuration). Errors: `Error::Shape` / `NonFinite` / `Invalid`.
-    pub fn new(model: Arc<Model>, kp: DMat, kd: DMat, reference: Option<JointReference>) -> Result<Self> {
-        let nq = model.nq;
-        let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
-        Ok(Pd { lp: JointLoop::new(model, reference)?, kp, kd })
-    }
-    /// The proportional gain `Kp` (`nq x nq`).
-    pub fn kp(&self) -> &DMat {
-        self.kp.matrix()
-    }
-    /// The derivative gain `Kd` (`nq x nq`).
-    pub fn kd(&self) -> &DMat {
-        self.kd.matrix()
-    }
-    /// The model the controller believes.
-    pub fn model(&self) -> &Arc<Model> {
-        &self.lp.model
-    }
+    fn new;
+    kp: "The proportional gain `Kp` (`nq x nq`).",
+    kd: "The derivative gain `Kd` (`nq x nq`).",
 }
 
 impl Controller for Pd {
-    joint_loop_items!("PD");
+    joint_loop_items!("PD", stateless);
 
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         self.lp.update(input, tau)?;
@@ -79,42 +32,20 @@ impl Controller for Pd {
         self.kd.mul_add(&self.lp.e_dot, tau);
         Ok(())
     }
-
-    fn reset(&mut self) {}
 }
 
-/// PD control with gravity compensation `u = Kp e + Kd e_dot + g_hat(q)` (`g_hat` from the believed model).
-#[derive(Clone, Debug)]
-pub struct PdGravity {
-    lp: JointLoop,
-    kp: Gain,
-    kd: Gain,
-}
-
-impl PdGravity {
+pd_shaped_law! {
+    /// PD control with gravity compensation `u = Kp e + Kd e_dot + g_hat(q)` (`g_hat` from the believed model).
+    struct PdGravity;
     /// PD + gravity control of `model` (the `g_hat` it compensates) with gains `kp`, `kd` (`nq x nq`)
     /// towards `reference` (`None`: the neutral configuration). Errors as [`Pd::new`].
-    pub fn new(model: Arc<Model>, kp: DMat, kd: DMat, reference: Option<JointReference>) -> Result<Self> {
-        let nq = model.nq;
-        let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
-        Ok(PdGravity { lp: JointLoop::new(model, reference)?, kp, kd })
-    }
-    /// The proportional gain `Kp` (`nq x nq`).
-    pub fn kp(&self) -> &DMat {
-        self.kp.matrix()
-    }
-    /// The derivative gain `Kd` (`nq x nq`).
-    pub fn kd(&self) -> &DMat {
-        self.kd.matrix()
-    }
-    /// The model the controller believes.
-    pub fn model(&self) -> &Arc<Model> {
-        &self.lp.model
-    }
+    fn new;
+    kp: "The proportional gain `Kp` (`nq x nq`).",
+    kd: "The derivative gain `Kd` (`nq x nq`).",
 }
 
 impl Controller for PdGravity {
-    joint_loop_items!("PDGravity");
+    joint_loop_items!("PDGravity", stateless);
 
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         self.lp.update(input, tau)?;
@@ -125,6 +56,4 @@ impl Controller for PdGravity {
         self.kd.mul_add(&self.lp.e_dot, tau);
         Ok(())
     }
-
-    fn reset(&mut self) {}
 }

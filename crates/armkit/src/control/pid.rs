@@ -9,8 +9,7 @@
 
 use std::sync::Arc;
 
-use crate::control::joint::{check_positive, Gain, JointLoop};
-use crate::control::pd::joint_loop_items;
+use crate::control::joint::{check_positive, joint_loop_items, Gain, JointLoop};
 use crate::control::{ControlInput, Controller, JointReference};
 use crate::math::{DMat, Real};
 use crate::{Error, Model, Result};
@@ -298,22 +297,10 @@ impl Pid {
 }
 
 impl Controller for Pid {
-    joint_loop_items!("PID");
+    joint_loop_items!("PID", pid_law);
 
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         self.lp.update(input, tau)?;
         self.law.step(input.t, &self.lp.e, &self.lp.e_dot, &self.zeros, tau)
-    }
-
-    fn reset(&mut self) {
-        self.law.reset();
-    }
-
-    fn state(&self) -> Vec<Real> {
-        self.law.state()
-    }
-
-    fn set_state(&mut self, state: &[Real]) -> Result<()> {
-        self.law.set_state(state)
     }
 }
