@@ -177,27 +177,17 @@ impl Stepper {
         let n = q.len();
         // k1 = f(t, y)
         sys.accel(t, q, qd, tau, qdd0)?;
-        // k2 = f(t + h/2, y + h/2 k1)
-        for k in 0..n {
-            self.yq[k] = q[k] + 0.5 * h * qd[k];
-            self.yv[k] = qd[k] + 0.5 * h * qdd0[k];
+        self.kq[0].copy_from_slice(qd);
+        self.kv[0].copy_from_slice(qdd0);
+        // k2 = f(t + h/2, y + h/2 k1), k3 = f(t + h/2, y + h/2 k2), k4 = f(t + h, y + h k3)
+        for (i, c) in [(1, 0.5), (2, 0.5), (3, 1.0)] {
+            for k in 0..n {
+                self.yq[k] = q[k] + c * h * self.kq[i - 1][k];
+                self.yv[k] = qd[k] + c * h * self.kv[i - 1][k];
+            }
+            self.kq[i].copy_from_slice(&self.yv);
+            sys.accel(t + c * h, &self.yq, &self.yv, tau, &mut self.kv[i])?;
         }
-        self.kq[1].copy_from_slice(&self.yv);
-        sys.accel(t + 0.5 * h, &self.yq, &self.yv, tau, &mut self.kv[1])?;
-        // k3 = f(t + h/2, y + h/2 k2)
-        for k in 0..n {
-            self.yq[k] = q[k] + 0.5 * h * self.kq[1][k];
-            self.yv[k] = qd[k] + 0.5 * h * self.kv[1][k];
-        }
-        self.kq[2].copy_from_slice(&self.yv);
-        sys.accel(t + 0.5 * h, &self.yq, &self.yv, tau, &mut self.kv[2])?;
-        // k4 = f(t + h, y + h k3)
-        for k in 0..n {
-            self.yq[k] = q[k] + h * self.kq[2][k];
-            self.yv[k] = qd[k] + h * self.kv[2][k];
-        }
-        self.kq[3].copy_from_slice(&self.yv);
-        sys.accel(t + h, &self.yq, &self.yv, tau, &mut self.kv[3])?;
         // y' = y + h/6 (k1 + 2 k2 + 2 k3 + k4)
         for k in 0..n {
             q_out[k] = q[k] + h / 6.0 * (qd[k] + 2.0 * self.kq[1][k] + 2.0 * self.kq[2][k] + self.kq[3][k]);
