@@ -64,7 +64,7 @@ print(f"  UR5 with the elbow straight: a 100 N wrench along the lost direction n
       f"{np.abs(tau_u).max():.1e} N m; a random 100 N wrench needs "
       f"{np.abs(ur5.joint_torques_from_wrench(q_s, 100.0 * rng.standard_normal(6) / np.sqrt(6))).max():.1f} N m")
 assert np.abs(tau_u).max() < 1e-6
-_, f_len = ur5.force_ellipsoid(q_s)
+f_axes, f_len = ur5.force_ellipsoid(q_s)
 print(f"  its force ellipsoid {{F : |J^T F| <= 1}} is unbounded along that direction: semi-axes "
       f"{np.array2string(f_len, precision=3)}")
 assert np.isinf(f_len).any()

@@ -576,8 +576,10 @@ class Simulation:
         q0: Optional[ArrayLike] = None,
         qd0: Optional[ArrayLike] = None,
         record_every: int = 1,
+        record: str = "full",
     ) -> Any:
-        """-> ``armkit.sim.Log`` (arrays with one row per recorded step)."""
+        """-> ``armkit.sim.Log`` (arrays with one row per recorded step); ``record="state"`` keeps only
+        ``t``, ``q``, ``qd`` and the counts (what ``mujoco.rollout`` records)."""
     def run_batch(
         self,
         duration: float,
@@ -585,5 +587,6 @@ class Simulation:
         qd0: Optional[ArrayLike] = None,
         controller: Any = None,
         record_every: int = 1,
+        record: str = "full",
     ) -> Any:
         """B runs from ``q0`` (B, nq) on all cores: a Log with a leading B axis."""
