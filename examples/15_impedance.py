@@ -27,8 +27,9 @@ scene = plan_scene(robot)
 q0 = scene.q_pre
 pose0 = robot.fk(q0)
 k = np.array([800.0, 800.0, 400.0, 40.0, 40.0, 40.0])
-# M_d = Lambda(q) (no inertia given, no force feedback): the F/T sensor measures contacts only, and the
-# push below is a disturbance it does not see. The damping is designed for a 2 kg / 0.05 kg m^2 apparent inertia.
+# M_d = Lambda(q) (no inertia given, so no force feedback: the law never reads the F/T sensor, and the push
+# below acts on the robot as an unmeasured disturbance). The damping is designed for a 2 kg / 0.05 kg m^2
+# apparent inertia.
 gains = control.impedance_gains(k, damping_ratio=1.0, inertia=[2.0] * 3 + [0.05] * 3)
 gains.pop("inertia")
 push = np.array([6.0, -4.0, 8.0, 0.0, 0.0, 0.0])  # N on the tool, world axes
