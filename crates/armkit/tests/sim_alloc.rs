@@ -5,10 +5,10 @@
 mod common;
 
 use common::alloc::{allocations, Counting};
+use common::pd::Pd;
 
 use std::sync::Arc;
 
-use armkit::control::{ControlInput, Controller};
 use armkit::math::{Vec3, Vec6};
 use armkit::sim::{
     ContactPoint, Disturbance, ForceTorqueSensor, Integrator, LogContent, Plane, Pulse, SimOptions, Simulation,
@@ -16,42 +16,6 @@ use armkit::sim::{
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// A test-local PD law towards a fixed configuration, with a reference and an error.
-#[derive(Clone, Debug)]
-struct Pd {
-    q_ref: Vec<f64>,
-    err: Vec<f64>,
-}
-
-impl Controller for Pd {
-    fn name(&self) -> &'static str {
-        "TestPd"
-    }
-    fn nq(&self) -> usize {
-        self.q_ref.len()
-    }
-    fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [f64]) -> armkit::Result<()> {
-        for k in 0..tau.len() {
-            self.err[k] = self.q_ref[k] - input.q[k];
-            tau[k] = 400.0 * self.err[k] - 20.0 * input.qd[k];
-        }
-        Ok(())
-    }
-    fn reset(&mut self) {}
-    fn reference(&self) -> &[f64] {
-        &self.q_ref
-    }
-    fn error(&self) -> &[f64] {
-        &self.err
-    }
-    fn box_clone(&self) -> Box<dyn Controller> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
-}
 
 #[test]
 fn the_loop_allocates_nothing() {
@@ -85,7 +49,7 @@ fn the_loop_allocates_nothing() {
         sim.set_sensor(Some(s)).unwrap();
         let push = Pulse { wrench: Vec6::new(0.0, 5.0, 0.0, 0.0, 0.0, 0.0), start: 0.01, end: 0.02 };
         sim.add_disturbance(Disturbance { frame: ee, profile: Box::new(push) }).unwrap();
-        let mut ctrl = Pd { q_ref: q0.clone(), err: vec![0.0; 7] };
+        let mut ctrl = Pd::new(q0.clone(), 400.0, 20.0);
         sim.reset(Some(&q0), None).unwrap();
         let mut log = sim.new_log(50, 1, Some(&ctrl)).unwrap();
         let mut state_log = sim.new_log_with(50, 1, Some(&ctrl), LogContent::State).unwrap();

@@ -5,44 +5,11 @@
 use std::sync::Arc;
 
 use armkit::algo;
-use armkit::control::{ControlInput, Controller};
+mod common;
+
+use common::pd::Pd;
+
 use armkit::sim::{Integrator, Log, LogContent, SimOptions, Simulation};
-
-/// A test-local PD law with a reference and an error (so the full log records both).
-#[derive(Clone, Debug)]
-struct Pd {
-    q_ref: Vec<f64>,
-    err: Vec<f64>,
-}
-
-impl Controller for Pd {
-    fn name(&self) -> &'static str {
-        "TestPd"
-    }
-    fn nq(&self) -> usize {
-        self.q_ref.len()
-    }
-    fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [f64]) -> armkit::Result<()> {
-        for k in 0..tau.len() {
-            self.err[k] = self.q_ref[k] - input.q[k];
-            tau[k] = 200.0 * self.err[k] - 10.0 * input.qd[k];
-        }
-        Ok(())
-    }
-    fn reset(&mut self) {}
-    fn reference(&self) -> &[f64] {
-        &self.q_ref
-    }
-    fn error(&self) -> &[f64] {
-        &self.err
-    }
-    fn box_clone(&self) -> Box<dyn Controller> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
-}
 
 const INTEGRATORS: [Integrator; 4] =
     [Integrator::SemiImplicitEuler, Integrator::Euler, Integrator::Rk4, Integrator::Rk45];
@@ -64,7 +31,7 @@ fn a_state_log_holds_the_full_logs_states() {
         let (model, mut sim, q0) = panda_sim(integrator);
         let qref = model.neutral();
         for every in [1, 3] {
-            let mut ctrl = Pd { q_ref: qref.clone(), err: vec![0.0; 7] };
+            let mut ctrl = Pd::new(qref.clone(), 200.0, 10.0);
             let qd0 = [0.1, -0.2, 0.3, 0.0, 0.5, -0.1, 0.2];
             sim.reset(Some(&q0), Some(&qd0)).unwrap();
             let mut full = sim.new_log(100, every, Some(&ctrl)).unwrap();
@@ -96,7 +63,7 @@ fn a_state_log_holds_the_full_logs_states() {
 fn derived_rows_match_independent_passes() {
     for integrator in INTEGRATORS {
         let (model, mut sim, q0) = panda_sim(integrator);
-        let mut ctrl = Pd { q_ref: model.neutral(), err: vec![0.0; 7] };
+        let mut ctrl = Pd::new(model.neutral(), 200.0, 10.0);
         sim.reset(Some(&q0), Some(&[0.3; 7])).unwrap();
         let log: Log = sim.run(0.05, Some(&mut ctrl), 2).unwrap();
         let ee = model.end_effector;

@@ -1,3 +1,7 @@
 //! Helpers shared by several integration tests (each test includes this with `mod common;`).
 
+// not every test crate that includes `common` uses both
+#[allow(dead_code)]
 pub mod alloc;
+#[allow(dead_code)]
+pub mod pd;
