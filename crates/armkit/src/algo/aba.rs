@@ -73,18 +73,58 @@ impl ArticulatedInertia {
     /// The same inertia expressed in `a`, for `self` in `b` and `a_from_b = (R, t)`:
     /// `M_a = X* M_b X^-1`. With `A, B, C` the rotated blocks `R (.) R^T` and `T = [t]x`:
     /// `ll = A`, `la = B - A T`, `aa = C - T A T + T B - B^T T`.
+    ///
+    /// `A` and `C` are computed as exact symmetric matrices (upper triangle, mirrored), and the products
+    /// with `T` as cross products, which skips the multiplications by the skew matrix's zeros.
     #[inline]
     pub fn transform(&self, a_from_b: &Se3) -> Self {
         let r = &a_from_b.rot;
-        let rt = r.transpose();
-        let a = r * self.ll * rt;
-        let b = r * self.la * rt;
-        let c = r * self.aa * rt;
-        let t = skew(&a_from_b.trans);
-        let at = a * t;
-        let tb = t * b;
-        ArticulatedInertia { ll: a, la: b - at, aa: c - t * at + tb + tb.transpose() }
+        let a = congruence_sym(r, &self.ll);
+        let b = r * self.la * r.transpose();
+        let c = congruence_sym(r, &self.aa);
+        let t = &a_from_b.trans;
+        let at = mul_skew(&a, t);
+        let tb = skew_mul(t, &b);
+        let tat = skew_mul(t, &at);
+        ArticulatedInertia { ll: a, la: b - at, aa: c - tat + tb + tb.transpose() }
     }
+}
+
+/// `R S R^T` for a symmetric 3x3 `S`: the upper triangle of `(R S) R^T`, mirrored.
+#[inline(always)]
+fn congruence_sym(r: &Mat3, s: &Mat3) -> Mat3 {
+    let p = r * s;
+    let d = |i: usize, j: usize| p[(i, 0)] * r[(j, 0)] + p[(i, 1)] * r[(j, 1)] + p[(i, 2)] * r[(j, 2)];
+    let (m00, m01, m02, m11, m12, m22) = (d(0, 0), d(0, 1), d(0, 2), d(1, 1), d(1, 2), d(2, 2));
+    Mat3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22)
+}
+
+/// `M [t]x`: row `i` is `m_i x t` (`m_i` the row of `M`).
+#[inline(always)]
+fn mul_skew(m: &Mat3, t: &Vec3) -> Mat3 {
+    let (x, y, z) = (t.x, t.y, t.z);
+    let mut out = Mat3::zeros();
+    for i in 0..3 {
+        let (u0, u1, u2) = (m[(i, 0)], m[(i, 1)], m[(i, 2)]);
+        out[(i, 0)] = u1 * z - u2 * y;
+        out[(i, 1)] = u2 * x - u0 * z;
+        out[(i, 2)] = u0 * y - u1 * x;
+    }
+    out
+}
+
+/// `[t]x M`: column `j` is `t x m_j` (`m_j` the column of `M`).
+#[inline(always)]
+fn skew_mul(t: &Vec3, m: &Mat3) -> Mat3 {
+    let (x, y, z) = (t.x, t.y, t.z);
+    let mut out = Mat3::zeros();
+    for j in 0..3 {
+        let (u0, u1, u2) = (m[(0, j)], m[(1, j)], m[(2, j)]);
+        out[(0, j)] = y * u2 - z * u1;
+        out[(1, j)] = z * u0 - x * u2;
+        out[(2, j)] = x * u1 - y * u0;
+    }
+    out
 }
 
 impl std::ops::AddAssign for ArticulatedInertia {
