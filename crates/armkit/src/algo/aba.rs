@@ -50,10 +50,14 @@ impl ArticulatedInertia {
     }
 
     /// `M S` for a joint's motion subspace: `[la a; aa a]` (revolute, axis `a`), `[ll a; la^T a]`
-    /// (prismatic).
+    /// (prismatic); a revolute axis `+-z` takes one column of each block.
     #[inline]
     pub fn times_s(&self, kind: &JointKind) -> Force {
         match kind {
+            // axis +-z (every Panda and UR5 joint): one column, exactly `M [0; 0; k]`
+            JointKind::Revolute { axis } if axis.x == 0.0 && axis.y == 0.0 => {
+                Force { lin: self.la.column(2) * axis.z, ang: self.aa.column(2) * axis.z }
+            }
             JointKind::Revolute { axis } => Force { lin: self.la * axis, ang: self.aa * axis },
             JointKind::Prismatic { axis } => Force { lin: self.ll * axis, ang: self.la.tr_mul(axis) },
             JointKind::Base => Force::zero(),
