@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import armkit
-from armkit import control
+from armkit import bench, control
 from conftest import require
 
 Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
@@ -112,33 +112,6 @@ def test_damping_of_lambda_is_reported_near_a_singularity(robot):
     assert np.all(np.isfinite(d["task_inertia"]))
 
 
-def osc_peer(pin, model, data, fid, q, qd, target, kp, kd, q0, kn, dn):
-    """The OSC step of a course user, in numpy over Pinocchio: Lambda, the quaternion error and a
-    dynamically consistent posture (independent of armkit)."""
-    pin.computeAllTerms(model, data, q, qd)
-    pin.updateFramePlacements(model, data)
-    pin.computeJointJacobiansTimeVariation(model, data, q, qd)
-    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    J = pin.getFrameJacobian(model, data, fid, lwa)
-    Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, lwa)
-    M, h = data.M, data.nle
-    oMf = data.oMf[fid]
-    Minv = np.linalg.inv(M)
-    Lam = np.linalg.inv(J @ Minv @ J.T)
-    Jbar = Minv @ J.T @ Lam
-    qe = pin.Quaternion(oMf.rotation).coeffs()  # x, y, z, w
-    qdes = pin.Quaternion(target[:3, :3]).coeffs()
-    eta_e, eps_e, eta_d, eps_d = qe[3], qe[:3], qdes[3], qdes[:3]
-    eo = eta_e * eps_d - eta_d * eps_e - np.cross(eps_d, eps_e)
-    if eta_d * eta_e + eps_d @ eps_e < 0:
-        eo = -eo
-    e = np.concatenate([target[:3, 3] - oMf.translation, 2.0 * eo])
-    edot = -(J @ qd)
-    F = Lam @ (kp * e + kd * edot - Jdot @ qd)
-    tau0 = kn * (q0 - q) - dn * qd
-    return J.T @ F + h + (np.eye(len(q)) - J.T @ Jbar.T) @ tau0
-
-
 def test_operational_space_torque_matches_an_independent_pinocchio_implementation(robot):
     pin = require("pinocchio")
     model = pin.buildModelFromUrdf(PANDA_URDF)
@@ -154,7 +127,7 @@ def test_operational_space_torque_matches_an_independent_pinocchio_implementatio
         c = control.OperationalSpace(robot, kp=64.0, kd=16.0, reference=target, posture=q0, posture_gain=10.0,
                                      posture_damping=3.0)
         ours = c.task_compute(0.0, q, qd)
-        peer = osc_peer(pin, model, data, fid, q, qd, target, 64.0, 16.0, q0, 10.0, 3.0)
+        peer = bench.osc_peer_step(pin, model, data, fid, q, qd, target, 64.0, 16.0, q0, 10.0, 3.0)
         np.testing.assert_allclose(ours, peer, rtol=1e-7, atol=1e-7 * np.abs(peer).max())
 
 
@@ -285,8 +258,6 @@ def test_predicted_contact_force_and_its_stable_sampling_range():
 def test_bench_control_section_compares_like_with_like():
     require("pinocchio")
     import io
-
-    from armkit import bench
 
     arms = bench.load_arms(n=4)
     arm = next(a for a in arms if a.name == "panda")
