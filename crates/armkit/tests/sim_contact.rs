@@ -4,12 +4,12 @@
 //! moved into its frame by the wrench adjoint computed here, and a push on the tool (a disturbance) the same
 //! way, while a push on a body upstream of the sensor does not reach it.
 
-use std::sync::Arc;
+mod common;
+
+use common::sim::passive;
 
 use armkit::math::{Mat3, Vec3, Vec6};
-use armkit::sim::{
-    ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects, Plane, Pulse, SimOptions, Simulation,
-};
+use armkit::sim::{ContactPoint, Disturbance, ForceTorqueSensor, Integrator, Plane, Pulse};
 use armkit::spatial::Se3;
 use armkit::Model;
 
@@ -39,28 +39,13 @@ fn prismatic(axes: &[&str], mass: f64) -> Model {
     armkit::io::urdf::parse_urdf(&xml).unwrap().build().unwrap()
 }
 
-fn sim_of(model: Model, dt: f64, integrator: Integrator) -> Simulation {
-    let nq = model.nq;
-    let mut sim = Simulation::new(Arc::new(model));
-    sim.set_options(SimOptions { dt, integrator, ..SimOptions::default() }).unwrap();
-    let fx = JointEffects {
-        damping: vec![0.0; nq],
-        friction: vec![0.0; nq],
-        limits: false,
-        saturate: false,
-        ..sim.effects().clone()
-    };
-    sim.set_effects(fx).unwrap();
-    sim
-}
-
 #[test]
 fn a_prismatic_robot_pushed_onto_a_plane_settles_at_the_analytic_penetration() {
     let (m, k) = (2.0, 2e4);
     let model = prismatic(&["0 0 1"], m);
     let ee = model.end_effector;
     for integrator in [Integrator::SemiImplicitEuler, Integrator::Rk4] {
-        let mut sim = sim_of(model.clone(), 1e-3, integrator);
+        let mut sim = passive(model.clone(), 1e-3, integrator);
         // the table's surface at z = 0.5 (the link starts at z = 1 + q), a sphere of radius 0.05
         let table = Plane::new(Vec3::new(0.0, 0.0, 0.5), Vec3::z(), k, 50.0, 0.0).unwrap();
         sim.set_environment(vec![table], vec![ContactPoint { frame: ee, offset: Vec3::zeros(), radius: 0.05 }])
@@ -80,7 +65,7 @@ fn the_normal_force_never_pulls() {
     // leaving the plane fast: the damping term would pull, the law clips it at zero
     let model = prismatic(&["0 0 1"], 1.0);
     let ee = model.end_effector;
-    let mut sim = sim_of(model, 1e-4, Integrator::Rk4);
+    let mut sim = passive(model, 1e-4, Integrator::Rk4);
     let table = Plane::new(Vec3::new(0.0, 0.0, 0.5), Vec3::z(), 1e4, 50.0, 0.0).unwrap();
     sim.set_environment(vec![table], vec![ContactPoint { frame: ee, offset: Vec3::zeros(), radius: 0.0 }]).unwrap();
     sim.reset(Some(&[-0.501]), Some(&[3.0])).unwrap();
@@ -94,7 +79,7 @@ fn the_normal_force_never_pulls() {
 fn a_joint_sliding_under_coulomb_friction_decelerates_at_f_over_m() {
     let (m, f) = (3.0, 1.5);
     let model = prismatic(&["1 0 0"], m);
-    let mut sim = sim_of(model, 1e-3, Integrator::Rk4);
+    let mut sim = passive(model, 1e-3, Integrator::Rk4);
     let mut fx = sim.effects().clone();
     fx.friction = vec![f];
     fx.friction_velocity = 1e-3;
@@ -119,7 +104,7 @@ fn a_block_sliding_on_a_table_decelerates_at_mu_g() {
     // z then x: the block rests on the table by gravity and slides along x
     let model = prismatic(&["0 0 1", "1 0 0"], m);
     let ee = model.end_effector;
-    let mut sim = sim_of(model, 1e-4, Integrator::Rk4);
+    let mut sim = passive(model, 1e-4, Integrator::Rk4);
     let mut fx = sim.effects().clone();
     fx.friction_velocity = 1e-4;
     sim.set_effects(fx).unwrap();
@@ -145,7 +130,7 @@ fn the_sensor_reads_the_contact_wrench_in_its_frame() {
         Se3::new(Se3::from_xyz_rpy(Vec3::zeros(), Vec3::new(0.3, -0.5, 1.1)).rot, Vec3::new(0.02, -0.03, 0.1));
     let sensor_frame = model.add_frame("ft", &ee_name, sensor_from).unwrap();
     let ee = model.end_effector;
-    let mut sim = sim_of(model, 1e-3, Integrator::Rk4);
+    let mut sim = passive(model, 1e-3, Integrator::Rk4);
     let table = Plane::new(Vec3::new(0.0, 0.0, 0.5), Vec3::new(0.1, 0.0, 1.0), 1e4, 0.2, 0.5).unwrap();
     let points = vec![
         ContactPoint { frame: ee, offset: Vec3::new(0.05, 0.0, 0.0), radius: 0.02 },
@@ -187,7 +172,7 @@ fn the_sensor_reads_a_push_on_the_tool_and_not_one_upstream() {
     let tool_from = Se3::from_translation(Vec3::new(0.1, -0.2, 0.3));
     let tool = model.add_frame("tool", &ee_name, tool_from).unwrap();
     let upstream = model.frame_index("l0").unwrap();
-    let mut sim = sim_of(model, 1e-3, Integrator::Rk4);
+    let mut sim = passive(model, 1e-3, Integrator::Rk4);
     sim.set_sensor(Some(ForceTorqueSensor::new(sensor_frame))).unwrap();
     let push = Vec6::new(3.0, -1.0, 2.0, 0.2, 0.1, -0.3);
     let on_tool = Pulse { wrench: push, start: 0.1, end: 0.2 };
@@ -224,7 +209,7 @@ fn the_sensor_reads_a_push_on_the_tool_and_not_one_upstream() {
 fn the_sensor_bias_noise_and_filter_behave_as_documented() {
     let model = prismatic(&["0 0 1"], 1.0);
     let ee = model.end_effector;
-    let mut sim = sim_of(model, 1e-3, Integrator::SemiImplicitEuler);
+    let mut sim = passive(model, 1e-3, Integrator::SemiImplicitEuler);
     let table = Plane::new(Vec3::new(0.0, 0.0, 0.5), Vec3::z(), 1e4, 1.0, 0.0).unwrap();
     sim.set_environment(vec![table], vec![ContactPoint { frame: ee, offset: Vec3::zeros(), radius: 0.0 }]).unwrap();
     let bias = Vec6::new(1.0, -2.0, 0.5, 0.0, 0.1, 0.0);
@@ -248,7 +233,7 @@ fn the_sensor_bias_noise_and_filter_behave_as_documented() {
     // the filtered one is y_f += (1 - exp(-2 pi f_c dt)) (y - y_f) of the unfiltered one
     let fc = 5.0;
     let drop = |cutoff: f64| {
-        let mut s2 = sim_of(prismatic(&["0 0 1"], 1.0), 1e-3, Integrator::SemiImplicitEuler);
+        let mut s2 = passive(prismatic(&["0 0 1"], 1.0), 1e-3, Integrator::SemiImplicitEuler);
         let ee2 = s2.model().end_effector;
         let table = Plane::new(Vec3::new(0.0, 0.0, 0.5), Vec3::z(), 1e4, 1.0, 0.0).unwrap();
         s2.set_environment(vec![table], vec![ContactPoint { frame: ee2, offset: Vec3::zeros(), radius: 0.0 }]).unwrap();

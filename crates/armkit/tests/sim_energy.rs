@@ -3,26 +3,15 @@
 //! not drift, viscous friction removes exactly the integral of `qd^T D qd`, and applied torques do
 //! the work that the energy gains.
 
+mod common;
+
 use std::sync::Arc;
 
 use armkit::sim::{Integrator, JointEffects, SimOptions, Simulation};
-use armkit::Model;
 
-/// A passive simulation of `name`: no friction, no limits, no saturation.
+/// A passive simulation of the embedded robot `name`: no friction, no limits, no saturation.
 fn passive(name: &str, dt: f64, integrator: Integrator) -> Simulation {
-    let model: Arc<Model> = Arc::new(armkit::models::load(name).unwrap());
-    let nq = model.nq;
-    let mut sim = Simulation::new(model);
-    sim.set_options(SimOptions { dt, integrator, ..SimOptions::default() }).unwrap();
-    let effects = JointEffects {
-        damping: vec![0.0; nq],
-        friction: vec![0.0; nq],
-        limits: false,
-        saturate: false,
-        ..sim.effects().clone()
-    };
-    sim.set_effects(effects).unwrap();
-    sim
+    common::sim::passive(armkit::models::load(name).unwrap(), dt, integrator)
 }
 
 /// A seeded pseudo-random state (q in [-1.5, 1.5], qd in [-1, 1]).
