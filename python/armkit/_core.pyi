@@ -571,15 +571,17 @@ class Simulation:
         """One step of ``dt`` with the commanded torques (nq,)."""
     def run(
         self,
-        duration: float,
+        duration: Optional[float] = None,
         controller: Any = None,
         q0: Optional[ArrayLike] = None,
         qd0: Optional[ArrayLike] = None,
         record_every: int = 1,
         record: str = "full",
+        phases: Optional[Sequence[Tuple[float, Any]]] = None,
     ) -> Any:
         """-> ``armkit.sim.Log`` (arrays with one row per recorded step); ``record="state"`` keeps only
-        ``t``, ``q``, ``qd`` and the counts (what ``mujoco.rollout`` records)."""
+        ``t``, ``q``, ``qd``, ``phase`` and the counts (what ``mujoco.rollout`` records);
+        ``phases=[(duration, controller), ...]`` runs them back to back (one clock, one Log, ``log.phase``)."""
     def run_batch(
         self,
         duration: float,

@@ -28,7 +28,10 @@ limit_time_constant=0.02, limit_damping_ratio=1.0, max_velocity=1e4)
 - ``control_every``: the control period in steps (zero-order hold).
 
 Methods: ``run(duration, controller=None, q0=None, qd0=None, record_every=1, record="full") -> Log``
-(``record="state"`` keeps only ``t``, ``q``, ``qd`` and the counts, what ``mujoco.rollout`` records; a controller is
+(``record="state"`` keeps only ``t``, ``q``, ``qd``, ``phase`` and the counts, what ``mujoco.rollout`` records;
+``run(phases=[(duration, controller), ...], q0=..., qd0=...)`` runs the phases back to back with one clock and
+one state, each controller reset at the start of its phase and run at its first step, and returns one Log whose
+``phase (n,)`` holds each row's phase index; a controller is
 an `armkit.control.Controller`, run in Rust with the GIL released, or a callable
 ``tau = f(t, q, qd, sensors)`` with ``sensors = {"ft": (6,)}`` when a sensor is mounted; the controller is
 reset at the start of each run); ``run_batch(duration, q0 (B, nq), qd0=None, controller=None,
@@ -130,15 +133,21 @@ class Log:
     about the end-effector origin), ``ft (n, 6)`` (the sensor's reading, zeros without sensor),
     ``energy (n,)`` (kinetic + potential, J), ``reference (n, k)`` and ``error (n, m)`` (the
     controller's; ``(n, 0)`` without controller), and per-joint counts over the run
-    ``saturation_count``, ``limit_count``, ``velocity_count`` (nq,). A batch log has a leading B axis.
-    A ``record="state"`` log has only ``t``, ``q``, ``qd`` and the counts. Picklable.
+    ``saturation_count``, ``limit_count``, ``velocity_count`` (nq,), and ``phase (n,)`` (int64, the
+    phase index of each row; 0 for a one-phase run). With phases whose controllers report references or
+    errors of different widths, ``reference`` and ``error`` are as wide as the widest and the narrower
+    phases' rows are NaN beyond their width. A batch log has a leading B axis and ``len()`` is the batch
+    size. A ``record="state"`` log has only ``t``, ``q``, ``qd``, ``phase`` and the counts. Picklable.
+
+    Parameters: ``arrays`` (dict of name -> numpy array, as the simulator builds it).
     """
 
     def __init__(self, arrays):
         self.__dict__.update(arrays)
 
     def __len__(self):
-        return int(self.t.shape[-1])
+        # rows of a single run's log, runs of a batch log (t is (B, n))
+        return int(self.t.shape[0])
 
     def keys(self):
         """The names of the arrays."""

@@ -6,13 +6,10 @@ single-threaded run."""
 import threading
 
 import numpy as np
-import pytest
 
 import armkit
 
-if not hasattr(armkit, "Simulation"):
-    pytest.skip("armkit.Simulation is not in this build", allow_module_level=True)
-from armkit import control, trajectory  # noqa: E402
+from armkit import control, trajectory
 
 
 def _threads(target, n=8):
@@ -72,53 +69,75 @@ def test_eight_threads_mix_simulations_batches_and_mutations_on_one_robot():
     assert sum(f.startswith("probe_") for f in robot.frame_names) == 2 * 3
 
 
-def test_a_running_simulation_refuses_a_second_thread():
+RUNNING_HERE = "this Simulation is running in this thread: its own callback cannot call it"
+RUNNING_ELSEWHERE = "this Simulation is running in another thread"
+
+
+def test_a_running_simulation_refuses_its_own_callback_with_the_exact_error():
     robot = armkit.models.load("panda")
     sim = armkit.Simulation(robot, dt=1e-3)
-    started, results = threading.Event(), {}
+    seen = []
 
-    def long_run():
-        started.set()
-        results["log"] = sim.run(3.0, q0=robot.neutral())
+    def law(t, q, qd, sensors):
+        for call in (lambda: sim.step(np.zeros(7)), lambda: sim.q, lambda: sim.run(0.01)):
+            try:
+                call()
+                seen.append("accepted")
+            except armkit.ArmkitError as e:
+                seen.append(str(e))
+        return np.zeros(7)
 
-    th = threading.Thread(target=long_run)
-    th.start()
-    started.wait()
-    refused = 0
-    while th.is_alive():
+    log = sim.run(0.002, controller=law, q0=robot.neutral())
+    assert seen == [RUNNING_HERE] * 6 and len(log) == 2
+
+
+def test_a_running_simulation_refuses_a_second_thread_with_the_exact_error():
+    # the run is parked inside its callback until the second thread has tried: a version that blocks the
+    # second thread on the lock instead of refusing never sets `tried` and the run ends without a refusal
+    robot = armkit.models.load("panda")
+    sim = armkit.Simulation(robot, dt=1e-3)
+    inside, tried, seen = threading.Event(), threading.Event(), []
+
+    def law(t, q, qd, sensors):
+        if not inside.is_set():
+            inside.set()
+            tried.wait(20.0)
+        return np.zeros(7)
+
+    def second():
+        inside.wait(20.0)
         try:
             sim.step(np.zeros(7))
+            seen.append("accepted")
         except armkit.ArmkitError as e:
-            assert "another thread" in str(e)
-            refused += 1
-            break
+            seen.append(str(e))
+        tried.set()
+
+    th = threading.Thread(target=second)
+    th.start()
+    log = sim.run(0.003, controller=law, q0=robot.neutral())
     th.join()
-    assert refused == 1 or "log" in results  # a run shorter than the race is acceptable, never a crash
-    assert len(results["log"]) == 3000
+    assert seen == [RUNNING_ELSEWHERE] and len(log) == 3
+    sim.step(np.zeros(7))  # free again afterwards
 
 
 def test_a_controller_running_in_a_simulation_refuses_direct_calls():
+    # called from a wrench function while the simulation runs it
     robot = armkit.models.load("panda")
     ctrl = control.PDGravity(robot, kp=50.0, kd=5.0)
-    sim = armkit.Simulation(robot, dt=1e-3)
-    started, done = threading.Event(), {}
+    seen = []
 
-    def run():
-        started.set()
-        done["log"] = sim.run(3.0, controller=ctrl, q0=robot.neutral())
-
-    th = threading.Thread(target=run)
-    th.start()
-    started.wait()
-    seen = None
-    while th.is_alive() and seen is None:
+    def wrench(t):
         try:
             ctrl(0.0, robot.neutral(), np.zeros(7))
+            seen.append("accepted")
         except armkit.ArmkitError as e:
-            seen = str(e)
-    th.join()
-    assert seen is None or "in use by another thread" in seen
-    assert len(done["log"]) == 3000
+            seen.append(str(e))
+        return np.zeros(6)
+
+    sim = armkit.Simulation(robot, dt=1e-3, disturbances=[armkit.sim.WrenchFunction(None, wrench)])
+    log = sim.run(0.002, controller=ctrl, q0=robot.neutral())
+    assert len(seen) == 2 and all("in use" in m for m in seen) and len(log) == 2
 
 
 def test_trajectories_are_shared_read_only():

@@ -56,7 +56,10 @@ def test_log_derived_quantities_match_the_robot(panda):
     twist = np.einsum("nij,nj->ni", panda.jacobian(log.q), log.qd)
     np.testing.assert_allclose(log.ee_twist, twist, atol=1e-10)
     ke = 0.5 * np.einsum("ni,nij,nj->n", log.qd, panda.mass_matrix(log.q), log.qd)
-    assert np.ptp(log.energy) < 1e-6 and np.all(np.isfinite(ke))
+    # the log's energy is T + V, T from the mass matrix here, V from the centre of mass (issue 16 item 12)
+    np.testing.assert_allclose(log.energy, ke + panda.potential_energy(log.q), rtol=0, atol=1e-12 * ke.max() + 1e-12)
+    # RK4 at 1 ms keeps it: the drift is relative to the kinetic energy (the potential has an arbitrary origin)
+    assert np.ptp(log.energy) < 3e-11 * ke.max()  # measured 2.6e-12
     # the accelerations are the forward dynamics of the recorded state and torque
     np.testing.assert_allclose(log.qdd, panda.forward_dynamics(log.q, log.qd, log.tau), atol=1e-9)
 
@@ -151,7 +154,8 @@ def test_a_state_log_keeps_the_full_logs_states(panda):
     full = passive(panda).run(0.05, controller=law, q0=q0[0], record_every=2)
     state = passive(panda).run(0.05, controller=law, q0=q0[0], record_every=2, record="state")
     assert len(state) == len(full) == 25
-    assert sorted(state.keys()) == sorted(["t", "q", "qd", "saturation_count", "limit_count", "velocity_count"])
+    assert sorted(state.keys()) == sorted(["t", "phase", "q", "qd", "saturation_count", "limit_count",
+                                          "velocity_count"])
     for name in ["t", "q", "qd", "limit_count"]:
         np.testing.assert_array_equal(getattr(state, name), getattr(full, name))
     batch = passive(panda).run_batch(0.05, q0=q0, record="state")
@@ -309,17 +313,3 @@ def test_sensors_reach_a_python_controller(panda):
     assert log.ft[0, 2] != 0.0
     no_sensor = passive(panda)
     no_sensor.run(0.002, controller=lambda t, q, qd, s: (np.zeros(7) if s == {} else None))
-
-
-def test_the_sim_benchmark_runs_in_quick_mode():
-    pytest.importorskip("mujoco")
-    pytest.importorskip("pinocchio")
-    import io
-
-    from armkit import bench
-
-    out = io.StringIO()
-    results = bench.run(["sim"], repeat=1, out=out, quick=True)
-    rows = [r for r in results if r.get("table") == "sim vs MuJoCo"]
-    assert len(rows) >= 8 and all(r["armkit_us"] > 0 and r["mujoco_us"] > 0 for r in rows if "armkit_us" in r)
-    assert "sim vs MuJoCo" in out.getvalue()

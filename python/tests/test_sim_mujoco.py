@@ -1,6 +1,7 @@
 """MuJoCo as an independent oracle of the simulator: the same URDF (example-robot-data's Panda, fingers
 locked, and UR5; visuals stripped, contacts and limits off, no joint damping on either side), the same
-state, the same integrator: armkit and MuJoCo agree to 1e-8 rad after 1 s of free motion."""
+state, the same integrator: armkit and MuJoCo agree to 1e-8 rad after 1 s of free motion. And the stock
+xarm7 with its stiff joint damping, which both treat implicitly in their (semi-implicit) Euler."""
 
 import os
 import re
@@ -86,3 +87,30 @@ def test_rk4_with_the_urdf_damping_on_both_sides_agrees_with_mujoco():
     # MuJoCo reads <dynamics damping> as joint damping, like armkit's default; RK4 treats it explicitly
     q, q_mj, _, _ = both_runs(ROBOTS[0], "rk4", mujoco.mjtIntegrator.mjINT_RK4, 4, keep_damping=True)
     assert np.abs(q - q_mj).max() < 1e-8
+
+
+XARM7 = "xarm_description/urdf/xarm7.urdf"
+
+
+@pytest.mark.parametrize("seed", [5, 6])
+def test_stock_xarm7_with_its_damping_agrees_with_mujocos_implicit_euler(seed):
+    # issue 14: example-robot-data's xarm7 as shipped (damping 2-10 N m s, wrist 1.4e-4 kg m^2: dt D / H_kk
+    # ~ 14, explicit damping diverges); MuJoCo's Euler and armkit's default semi-implicit Euler both
+    # solve (H + dt D) qdd = tau - h - D qd. Friction (MuJoCo's frictionloss is a constraint) and limits off.
+    q, q_mj, t, t_mj = both_runs(XARM7, "semi_implicit_euler", mujoco.mjtIntegrator.mjINT_EULER, seed,
+                                 keep_damping=True)
+    assert abs(t - t_mj) < 1e-12
+    assert np.abs(q - q_mj).max() < 1e-8
+
+
+def test_stock_xarm7_as_shipped_simulates_and_rk4_says_why_it_cannot():
+    path = os.path.join(ERD_ROBOTS, XARM7)
+    if not os.path.exists(path):
+        skip_or_fail(f"example-robot-data file missing: {path}")
+    robot = armkit.Robot.from_urdf(path)
+    log = armkit.Simulation(robot, dt=1e-3).run(1.0, q0=robot.neutral(), record="state")
+    assert np.all(np.isfinite(log.q)) and len(log) == 1000
+    for integrator in ["rk4", "euler"]:
+        with pytest.raises(armkit.SimulationError, match="semi_implicit_euler") as e:
+            armkit.Simulation(robot, dt=1e-3, integrator=integrator).run(1.0, q0=robot.neutral())
+        assert "too stiff" in str(e.value)

@@ -59,6 +59,7 @@ fn exception(e: &armkit::Error, msg: String) -> PyErr {
         armkit::Error::Shape { .. } | armkit::Error::NonFinite { .. } => ShapeError::new_err(msg),
         armkit::Error::UnknownName { .. } => UnknownNameError::new_err(msg),
         armkit::Error::Simulation { .. } => SimulationError::new_err(msg),
+        armkit::Error::OutOfMemory { .. } => pyo3::exceptions::PyMemoryError::new_err(msg),
         _ => ArmkitError::new_err(msg),
     }
 }

@@ -6,19 +6,20 @@
 //! `ContactPoint`, `ForceTorqueSensor`, `Pulse`, `WrenchFunction`), read here by attribute. A run returns
 //! an `armkit.sim.Log` (a picklable object of numpy arrays) built from the dict of [`log_dict`].
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
 
 use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::types::{PyDict, PyString};
 use rayon::prelude::*;
 
 use armkit::control::Controller;
 use armkit::math::{Real, Vec3, Vec6};
 use armkit::sim::{
-    ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects, Log, LogContent, Plane, Pulse, SimOptions,
-    Simulation,
+    run_batch, BatchFailure, BatchOptions, ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects,
+    Log, LogContent, Phase, Plane, Pulse, SimOptions, Simulation,
 };
 
 use crate::control::PyController;
@@ -36,6 +37,33 @@ pub struct PySimulation {
     /// Where Python wrench functions leave their exceptions.
     wrench_errors: ErrorSlot,
     last_log: Mutex<Option<Py<PyAny>>>,
+    /// The thread holding `inner` (to tell a re-entrant call from another thread's).
+    owner: Mutex<Option<std::thread::ThreadId>>,
+}
+
+/// The locked simulation; unlocking clears the owner.
+struct SimGuard<'a> {
+    guard: MutexGuard<'a, Simulation>,
+    owner: &'a Mutex<Option<std::thread::ThreadId>>,
+}
+
+impl std::ops::Deref for SimGuard<'_> {
+    type Target = Simulation;
+    fn deref(&self) -> &Simulation {
+        &self.guard
+    }
+}
+
+impl std::ops::DerefMut for SimGuard<'_> {
+    fn deref_mut(&mut self) -> &mut Simulation {
+        &mut self.guard
+    }
+}
+
+impl Drop for SimGuard<'_> {
+    fn drop(&mut self) {
+        *self.owner.lock().unwrap_or_else(|p| p.into_inner()) = None;
+    }
 }
 
 /// Reads attribute `name` of `obj` as `T` (an `ArmkitError` naming it when missing or of the wrong type).
@@ -163,6 +191,118 @@ fn controller_arg<'py>(obj: Option<&Bound<'py, PyAny>>, nq: usize) -> PyResult<C
     }
 }
 
+/// A controller of a run, borrowed from Python for the run's length.
+enum Owned<'py> {
+    BuiltIn(PyRef<'py, PyController>),
+    Callable(CallableController),
+}
+
+/// A controller of a run, locked for it.
+enum Held<'a> {
+    Guard(MutexGuard<'a, Box<dyn Controller>>),
+    Callable(&'a mut CallableController),
+}
+
+/// The `(duration, controller)` pairs of a run: `phases` (a sequence of pairs), or the one pair
+/// `(duration, controller)` (an `ArmkitError` for both or neither).
+fn phase_items<'py>(
+    duration: Option<Real>,
+    controller: Option<Bound<'py, PyAny>>,
+    phases: Option<Bound<'py, PyAny>>,
+) -> PyResult<Vec<(Real, Option<Bound<'py, PyAny>>)>> {
+    match (phases.filter(|p| !p.is_none()), duration) {
+        (None, Some(d)) => Ok(vec![(d, controller)]),
+        (None, None) => Err(value_err("run: give a duration or phases=[(duration, controller), ...]")),
+        (Some(_), Some(_)) => Err(value_err("run: give either a duration (and a controller) or phases, not both")),
+        (Some(p), None) => {
+            if controller.as_ref().is_some_and(|c| !c.is_none()) {
+                return Err(value_err("run: with phases, each phase names its controller (controller= must be None)"));
+            }
+            let items: Vec<Bound<'py, PyAny>> = p
+                .try_iter()
+                .map_err(|_| value_err("phases: expected a list of (duration, controller) pairs"))?
+                .collect::<PyResult<_>>()?;
+            if items.is_empty() {
+                return Err(value_err("phases: expected at least one (duration, controller) pair"));
+            }
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, it)| {
+                    let bad = || value_err(format!("phases[{i}]: expected a (duration, controller) pair"));
+                    let pair: Vec<Bound<'py, PyAny>> = it.extract().map_err(|_| bad())?;
+                    if pair.len() != 2 {
+                        return Err(bad());
+                    }
+                    let d: Real = pair[0]
+                        .extract()
+                        .map_err(|_| value_err(format!("phases[{i}]: the duration must be a number")))?;
+                    Ok((d, Some(pair[1].clone())))
+                })
+                .collect()
+        }
+    }
+}
+
+/// A period in steps (`record_every`, `control_every`): an integer >= 1 (an `ArmkitError` otherwise).
+fn count_arg(n: i64, what: &str) -> PyResult<usize> {
+    usize::try_from(n)
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| value_err(format!("invalid {what}: {n} is not an integer >= 1")))
+}
+
+/// Python's pending signals (Ctrl-C): stores the exception their handler raised in `slot` and returns
+/// true (the run then stops), false when there is none.
+fn poll_signals(slot: &Mutex<Option<PyErr>>) -> bool {
+    Python::attach(|py| match py.check_signals() {
+        Ok(()) => false,
+        Err(e) => {
+            *slot.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+            true
+        }
+    })
+}
+
+/// The `B` controllers of a batch (a list of `B`, or one cloned `B` times; `None` entries run without
+/// controller) and the error slots of the Python callables among them (empty: the batch may run in
+/// parallel).
+#[allow(clippy::type_complexity)]
+fn batch_controllers(
+    controller: Option<Bound<'_, PyAny>>,
+    b: usize,
+    nq: usize,
+) -> PyResult<(Vec<Option<Box<dyn Controller>>>, Vec<ErrorSlot>)> {
+    let mut slots = Vec::new();
+    let mut one = |it: &Bound<'_, PyAny>| -> PyResult<Option<Box<dyn Controller>>> {
+        Ok(match controller_arg(Some(it), nq)? {
+            Ctrl::None => None,
+            Ctrl::BuiltIn(c) => Some(c.borrow().with(|x| x.box_clone())),
+            Ctrl::Callable(c) => {
+                slots.push(c.error.clone());
+                Some(Box::new(c))
+            }
+        })
+    };
+    let ctrls = match controller.filter(|o| !o.is_none()) {
+        None => (0..b).map(|_| None).collect(),
+        Some(o) if o.cast::<PyController>().is_err() && !o.is_callable() => {
+            let items: Vec<Bound<'_, PyAny>> = o
+                .extract()
+                .map_err(|_| value_err("controller: expected a Controller, a callable or a list of B of them"))?;
+            if items.len() != b {
+                return Err(shape_err(format!("controller: a list of {} controllers for {b} runs", items.len())));
+            }
+            items.iter().map(&mut one).collect::<PyResult<Vec<_>>>()?
+        }
+        Some(o) => {
+            let first = one(&o)?;
+            (0..b).map(|_| first.as_ref().map(|c| c.box_clone())).collect()
+        }
+    };
+    Ok((ctrls, slots))
+}
+
 /// `armkit.sim.Log` (cached).
 fn log_class(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
     static C: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
@@ -170,35 +310,44 @@ fn log_class(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
         .bind(py))
 }
 
-fn counts<'py>(py: Python<'py>, c: &[u64]) -> Bound<'py, PyAny> {
-    numpy::PyArray1::from_iter(py, c.iter().map(|&x| x as i64)).into_any()
-}
-
-/// The arrays of `logs` (all with the same row count), stacked on a leading axis when `batched`.
-pub fn log_dict<'py>(py: Python<'py>, logs: &[Log], batched: bool) -> PyResult<Bound<'py, PyDict>> {
+/// The arrays of `logs` (all with `shape`'s row count and widths), stacked on a leading axis when
+/// `batched` (an empty batch gives arrays of leading length 0). A large batch is copied into numpy in
+/// parallel with the GIL released.
+pub fn log_dict<'py>(py: Python<'py>, logs: &[Log], batched: bool, shape: &Log) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let n = logs[0].rows;
-    let (nq, nref, nerr) = (logs[0].nq, logs[0].nref, logs[0].nerr);
-    let put = |name: &str, get: &dyn Fn(&Log) -> &[Real], item: &[usize]| -> PyResult<()> {
+    let n = shape.rows;
+    let (nq, nref, nerr) = (shape.nq, shape.nref, shape.nerr);
+    let b = logs.len();
+    type Get = dyn Fn(&Log) -> &[Real] + Sync;
+    let put = |name: &str, get: &Get, item: &[usize]| -> PyResult<()> {
         let per: usize = item.iter().product::<usize>() * n;
-        let mut shape: Vec<usize> = if batched { vec![logs.len()] } else { vec![] };
-        shape.push(n);
-        shape.extend_from_slice(item);
+        let mut dims: Vec<usize> = if batched { vec![b] } else { vec![] };
+        dims.push(n);
+        dims.extend_from_slice(item);
         // one copy, straight into the numpy buffer
-        let a = convert::output_uninit(py, None, &[per * logs.len()]);
+        let a = convert::output_uninit(py, None, &[per * b]);
         // SAFETY: a fresh array, every element written below before Python sees it.
         let out = unsafe { convert::output_slice(&a) };
-        for (i, l) in logs.iter().enumerate() {
-            out[i * per..(i + 1) * per].copy_from_slice(&get(l)[..per]);
+        if per > 0 {
+            let copy = |(o, l): (&mut [Real], &Log)| o.copy_from_slice(&get(l)[..per]);
+            if per * b > PARALLEL_COPY {
+                py.detach(|| threads::install(|| out.par_chunks_mut(per).zip(logs.par_iter()).for_each(copy)));
+            } else {
+                out.chunks_mut(per).zip(logs.iter()).for_each(copy);
+            }
         }
-        d.set_item(name, a.reshape(shape)?)?;
+        d.set_item(name, a.reshape(dims)?)?;
         Ok(())
     };
     put("t", &|l| &l.t, &[])?;
+    // the phase of each row, int64
+    let phase = numpy::PyArray1::from_iter(py, logs.iter().flat_map(|l| l.phase[..n].iter().map(|&p| p as i64)));
+    let dims: Vec<usize> = if batched { vec![b, n] } else { vec![n] };
+    d.set_item("phase", phase.reshape(dims)?)?;
     put("q", &|l| &l.q, &[nq])?;
     put("qd", &|l| &l.qd, &[nq])?;
     // a state-only log (record="state") has nothing else
-    if logs[0].content == LogContent::Full {
+    if shape.content == LogContent::Full {
         put("qdd", &|l| &l.qdd, &[nq])?;
         put("tau_cmd", &|l| &l.tau_cmd, &[nq])?;
         put("tau", &|l| &l.tau, &[nq])?;
@@ -211,12 +360,9 @@ pub fn log_dict<'py>(py: Python<'py>, logs: &[Log], batched: bool) -> PyResult<B
         put("error", &|l| &l.error, &[nerr])?;
     }
     let cnt = |get: &dyn Fn(&Log) -> &[u64]| -> PyResult<Bound<'py, PyAny>> {
-        if batched {
-            let rows: Vec<Bound<'py, PyAny>> = logs.iter().map(|l| counts(py, get(l))).collect();
-            Ok(PyList::new(py, rows)?.into_any())
-        } else {
-            Ok(counts(py, get(&logs[0])))
-        }
+        let a = numpy::PyArray1::from_iter(py, logs.iter().flat_map(|l| get(l).iter().map(|&x| x as i64)));
+        let dims: Vec<usize> = if batched { vec![b, nq] } else { vec![nq] };
+        Ok(a.reshape(dims)?.into_any())
     };
     d.set_item("saturation_count", cnt(&|l| &l.saturation_count)?)?;
     d.set_item("limit_count", cnt(&|l| &l.limit_count)?)?;
@@ -224,29 +370,36 @@ pub fn log_dict<'py>(py: Python<'py>, logs: &[Log], batched: bool) -> PyResult<B
     Ok(d)
 }
 
-fn make_log<'py>(py: Python<'py>, logs: &[Log], batched: bool) -> PyResult<Bound<'py, PyAny>> {
-    let d = log_dict(py, logs, batched)?;
-    if batched {
-        let np = py.import("numpy")?;
-        for key in ["saturation_count", "limit_count", "velocity_count"] {
-            let v = d.get_item(key)?.expect("set above");
-            d.set_item(key, np.call_method1("stack", (v,))?)?;
-        }
-    }
+/// Above this many values, a batch log is copied into numpy on the thread pool.
+const PARALLEL_COPY: usize = 1 << 16;
+
+fn make_log<'py>(py: Python<'py>, logs: &[Log], batched: bool, shape: &Log) -> PyResult<Bound<'py, PyAny>> {
+    let d = log_dict(py, logs, batched, shape)?;
     log_class(py)?.call1((d,))
 }
 
 impl PySimulation {
-    /// The simulation, or an `ArmkitError` when another thread runs it.
-    fn lock(&self) -> PyResult<MutexGuard<'_, Simulation>> {
-        match self.inner.try_lock() {
-            Ok(g) => Ok(g),
+    /// The simulation, or an `ArmkitError` when it is running: in another thread, or in this one (a call
+    /// from inside its own callback).
+    fn lock(&self) -> PyResult<SimGuard<'_>> {
+        let guard = match self.inner.try_lock() {
+            Ok(g) => g,
             Err(TryLockError::Poisoned(p)) => {
                 self.inner.clear_poison();
-                Ok(p.into_inner())
+                p.into_inner()
             }
-            Err(TryLockError::WouldBlock) => Err(value_err("this Simulation is running in another thread")),
-        }
+            Err(TryLockError::WouldBlock) => {
+                let me = std::thread::current().id();
+                let owner = *self.owner.lock().unwrap_or_else(|p| p.into_inner());
+                return Err(value_err(if owner == Some(me) {
+                    "this Simulation is running in this thread: its own callback cannot call it"
+                } else {
+                    "this Simulation is running in another thread"
+                }));
+            }
+        };
+        *self.owner.lock().unwrap_or_else(|p| p.into_inner()) = Some(std::thread::current().id());
+        Ok(SimGuard { guard, owner: &self.owner })
     }
 
     /// The `SimulationError` of `e` with the log `log` attached (`e.log`) and the Python exception of a
@@ -264,10 +417,14 @@ impl PySimulation {
             None => to_py(e),
         };
         if let Some(log) = log {
-            if let Ok(l) = make_log(py, std::slice::from_ref(log), false) {
+            if let Ok(l) = make_log(py, std::slice::from_ref(log), false, log) {
                 let _ = err.value(py).setattr("log", &l);
                 *self.last_log.lock().unwrap_or_else(|p| p.into_inner()) = Some(l.unbind());
             }
+        }
+        // KeyboardInterrupt, SystemExit (not an Exception) propagate as themselves
+        if let Some(c) = cause.as_ref().filter(|c| !c.is_instance_of::<pyo3::exceptions::PyException>(py)) {
+            return c.clone_ref(py);
         }
         if let Some(c) = cause {
             err.set_cause(py, Some(c));
@@ -322,7 +479,7 @@ impl PySimulation {
         contact_radius: Real,
         sensor: Option<Bound<'_, PyAny>>,
         disturbances: Option<Vec<Bound<'_, PyAny>>>,
-        control_every: usize,
+        control_every: i64,
         rtol: Real,
         atol: Real,
         damping: Option<Bound<'_, PyAny>>,
@@ -340,6 +497,7 @@ impl PySimulation {
             let nq = model.nq;
             let mut sim = Simulation::new(model.clone());
             let integrator: Integrator = integrator.parse().py()?;
+            let control_every = count_arg(control_every, "control_every")?;
             sim.set_options(SimOptions { dt, integrator, rtol, atol, control_every, max_velocity }).py()?;
             sim.set_effects(JointEffects {
                 damping: per_joint(damping.as_ref(), nq, "damping", &model.damping)?,
@@ -365,7 +523,13 @@ impl PySimulation {
                 sim.add_disturbance(disturbance(&r, &d, &slot)?).py()?;
             }
             drop(r);
-            Ok(PySimulation { inner: Mutex::new(sim), robot, wrench_errors: slot, last_log: Mutex::new(None) })
+            Ok(PySimulation {
+                inner: Mutex::new(sim),
+                robot,
+                wrench_errors: slot,
+                last_log: Mutex::new(None),
+                owner: Mutex::new(None),
+            })
         })
     }
 
@@ -494,63 +658,117 @@ impl PySimulation {
         })
     }
 
-    /// run(duration, controller=None, q0=None, qd0=None, record_every=1, record="full") -> armkit.sim.Log
-    /// (`record="state"`: the log holds only `t`, `q`, `qd` and the counts, what `mujoco.rollout` records)
-    #[pyo3(signature = (duration, controller=None, q0=None, qd0=None, record_every=1, record="full"))]
+    /// run(duration=None, controller=None, q0=None, qd0=None, record_every=1, record="full", phases=None)
+    /// -> armkit.sim.Log (`record="state"`: the log holds only `t`, `q`, `qd`, `phase` and the counts, what
+    /// `mujoco.rollout` records; `phases=[(duration, controller), ...]` instead of `duration, controller`:
+    /// the phases back to back, one clock, one log with `log.phase`)
+    #[pyo3(signature = (duration=None, controller=None, q0=None, qd0=None, record_every=1, record="full",
+        phases=None))]
+    #[allow(clippy::too_many_arguments)]
     fn run<'py>(
         &self,
         py: Python<'py>,
-        duration: Real,
+        duration: Option<Real>,
         controller: Option<Bound<'py, PyAny>>,
         q0: Option<Bound<'py, PyAny>>,
         qd0: Option<Bound<'py, PyAny>>,
-        record_every: usize,
+        record_every: i64,
         record: &str,
+        phases: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         catch_panic(|| {
             let content: LogContent = record.parse().py()?;
+            let record_every = count_arg(record_every, "record_every")?;
+            let items = phase_items(duration, controller, phases)?;
             let mut guard = self.lock()?;
             let sim = &mut *guard;
             let nq = sim.model().nq;
-            let ctrl = controller_arg(controller.as_ref(), nq)?;
+            // the distinct controllers (by identity) and each phase's index into them
+            let mut objects: Vec<Bound<'py, PyAny>> = Vec::new();
+            let mut owned: Vec<Owned<'py>> = Vec::new();
+            let mut plan: Vec<Phase> = Vec::with_capacity(items.len());
+            for (d, c) in &items {
+                let steps = sim.steps_for(*d).py()?;
+                let index = match c.as_ref().filter(|o| !o.is_none()) {
+                    None => None,
+                    Some(o) => Some(match objects.iter().position(|x| x.is(o)) {
+                        Some(i) => i,
+                        None => {
+                            owned.push(match controller_arg(Some(o), nq)? {
+                                Ctrl::BuiltIn(b) => Owned::BuiltIn(b.borrow()),
+                                Ctrl::Callable(f) => Owned::Callable(f),
+                                Ctrl::None => unreachable!("None filtered above"),
+                            });
+                            objects.push(o.clone());
+                            owned.len() - 1
+                        }
+                    }),
+                };
+                plan.push(Phase { steps, controller: index });
+            }
             self.start_state(sim, q0.as_ref(), qd0.as_ref())?;
-            let nsteps = sim.steps_for(duration).py()?;
-            let (mut log, result, slot) = match ctrl {
-                Ctrl::None => {
-                    let mut log = sim.new_log_with(nsteps, record_every, None, content).py()?;
-                    let r = py.detach(|| sim.run_into(&mut log, nsteps, None, record_every));
-                    (log, r, None)
-                }
-                Ctrl::BuiltIn(c) => {
-                    let c = c.borrow();
-                    let mut g =
-                        c.inner.try_lock().map_err(|_| value_err("the controller is in use by another thread"))?;
-                    let ctl: &mut dyn Controller = &mut **g;
-                    let mut log = sim.new_log_with(nsteps, record_every, Some(&*ctl), content).py()?;
-                    let r = py.detach(|| sim.run_into(&mut log, nsteps, Some(ctl), record_every));
-                    (log, r, None)
-                }
-                Ctrl::Callable(mut c) => {
-                    let mut log = sim.new_log_with(nsteps, record_every, Some(&c), content).py()?;
-                    let r = sim.run_into(&mut log, nsteps, Some(&mut c), record_every);
-                    (log, r, Some(c.error.clone()))
-                }
+            let python = owned.iter().any(|o| matches!(o, Owned::Callable(_)));
+            let slots: Vec<ErrorSlot> = owned
+                .iter()
+                .filter_map(|o| match o {
+                    Owned::Callable(c) => Some(c.error.clone()),
+                    Owned::BuiltIn(_) => None,
+                })
+                .collect();
+            let mut held: Vec<Held<'_>> = Vec::with_capacity(owned.len());
+            for o in owned.iter_mut() {
+                held.push(match o {
+                    Owned::BuiltIn(b) => Held::Guard(
+                        b.inner.try_lock().map_err(|_| value_err("the controller is in use by another thread"))?,
+                    ),
+                    Owned::Callable(c) => Held::Callable(c),
+                });
+            }
+            let mut ctrls: Vec<&mut dyn Controller> = held
+                .iter_mut()
+                .map(|h| -> &mut dyn Controller {
+                    match h {
+                        Held::Guard(g) => &mut ***g,
+                        Held::Callable(c) => &mut **c,
+                    }
+                })
+                .collect();
+            let views: Vec<&dyn Controller> = ctrls.iter().map(|c| &**c as &dyn Controller).collect();
+            let mut log = sim.new_phase_log(&plan, &views, record_every, content).py()?;
+            drop(views);
+            let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
+            let poll = || poll_signals(&interrupted);
+            let result = if python {
+                // a Python controller needs the GIL at every call
+                sim.run_phases_into(&mut log, &plan, &mut ctrls, record_every, Some(&poll))
+            } else {
+                py.detach(|| sim.run_phases_into(&mut log, &plan, &mut ctrls, record_every, Some(&poll)))
             };
+            drop(ctrls);
+            drop(held);
             drop(guard);
+            if let Some(e) = interrupted.lock().unwrap_or_else(|p| p.into_inner()).take() {
+                return Err(e);
+            }
             match result {
                 Ok(()) => {
-                    let l = make_log(py, std::slice::from_mut(&mut log), false)?;
+                    let l = make_log(py, std::slice::from_ref(&log), false, &log)?;
                     *self.last_log.lock().unwrap_or_else(|p| p.into_inner()) = Some(l.clone().unbind());
                     Ok(l)
                 }
-                Err(e) => Err(self.fail(py, e, Some(&log), self.cause(slot.as_ref()), None)),
+                Err(e) => {
+                    let cause = slots.iter().find_map(sim_callback::take).or_else(|| self.cause(None));
+                    Err(self.fail(py, e, Some(&log), cause, None))
+                }
             }
         })
     }
 
     /// run_batch(duration, q0, qd0=None, controller=None, record_every=1, record="full") -> armkit.sim.Log
-    /// with a leading axis B (`record` as in `run`)
+    /// with a leading axis B (`record` as in `run`; controllers of different widths: NaN-padded to the
+    /// widest)
     #[pyo3(signature = (duration, q0, qd0=None, controller=None, record_every=1, record="full"))]
+    #[allow(clippy::too_many_arguments)]
     fn run_batch<'py>(
         &self,
         py: Python<'py>,
@@ -558,11 +776,12 @@ impl PySimulation {
         q0: Bound<'py, PyAny>,
         qd0: Option<Bound<'py, PyAny>>,
         controller: Option<Bound<'py, PyAny>>,
-        record_every: usize,
+        record_every: i64,
         record: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         catch_panic(|| {
             let content: LogContent = record.parse().py()?;
+            let record_every = count_arg(record_every, "record_every")?;
             let base = self.lock()?.clone();
             let nq = base.model().nq;
             let q0 = convert::batch(&q0, "q0", &[nq])?;
@@ -576,80 +795,65 @@ impl PySimulation {
                     return Err(shape_err(format!("qd0: expected shape ({b}, {nq})")));
                 }
             }
-            // one controller per run: a list of B, or one cloned B times
-            let mut ctrls: Vec<Option<Box<dyn Controller>>> = Vec::with_capacity(b);
-            let mut python = false;
-            match controller.filter(|o| !o.is_none()) {
-                None => ctrls.resize_with(b, || None),
-                Some(o) if o.cast::<PyController>().is_err() && !o.is_callable() => {
-                    let items: Vec<Bound<'py, PyAny>> = o.extract().map_err(|_| {
-                        value_err("controller: expected a Controller, a callable or a list of B of them")
-                    })?;
-                    if items.len() != b {
-                        return Err(shape_err(format!(
-                            "controller: a list of {} controllers for {b} runs",
-                            items.len()
-                        )));
-                    }
-                    for it in &items {
-                        match controller_arg(Some(it), nq)? {
-                            Ctrl::None => ctrls.push(None),
-                            Ctrl::BuiltIn(c) => ctrls.push(Some(c.borrow().with(|x| x.box_clone()))),
-                            Ctrl::Callable(c) => {
-                                python = true;
-                                ctrls.push(Some(Box::new(c)))
+            let (mut ctrls, slots) = batch_controllers(controller, b, nq)?;
+            let options = BatchOptions {
+                steps: base.steps_for(duration).py()?,
+                record_every,
+                content,
+                parallel: slots.is_empty(),
+            };
+            let (q0s, qd0s) = (q0.as_slice(), qd0.as_ref().map(|x| x.as_slice()));
+            let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
+            let result = if options.parallel {
+                // the runs on the pool; this thread watches for Ctrl-C meanwhile
+                let stop = AtomicBool::new(false);
+                let poll = || stop.load(Ordering::Relaxed);
+                py.detach(|| {
+                    std::thread::scope(|scope| {
+                        let me = std::thread::current();
+                        let (base, ctrls, poll) = (&base, &mut ctrls, &poll);
+                        let worker = scope.spawn(move || {
+                            let r = threads::install(|| run_batch(base, q0s, qd0s, ctrls, options, Some(poll)));
+                            me.unpark();
+                            r
+                        });
+                        while !worker.is_finished() {
+                            std::thread::park_timeout(std::time::Duration::from_millis(50));
+                            if !worker.is_finished() && poll_signals(&interrupted) {
+                                stop.store(true, Ordering::Relaxed);
                             }
                         }
-                    }
-                }
-                Some(o) => {
-                    let one: Box<dyn Controller> = match controller_arg(Some(&o), nq)? {
-                        Ctrl::BuiltIn(c) => c.borrow().with(|x| x.box_clone()),
-                        Ctrl::Callable(c) => {
-                            python = true;
-                            Box::new(c)
-                        }
-                        Ctrl::None => unreachable!("filtered above"),
-                    };
-                    for _ in 0..b {
-                        ctrls.push(Some(one.box_clone()));
-                    }
-                }
-            }
-            let nsteps = base.steps_for(duration).py()?;
-            let q0s = q0.as_slice();
-            let qd0s = qd0.as_ref().map(|x| x.as_slice());
-            // B independent simulations from their initial states (cloned here, with the GIL held)
-            let mut runs: Vec<(Simulation, Option<Box<dyn Controller>>)> = Vec::with_capacity(b);
-            for (i, ctl) in ctrls.into_iter().enumerate() {
-                let mut sim = base.clone();
-                let zero = vec![0.0; nq];
-                let qd = qd0s.map_or(&zero[..], |x| &x[i * nq..(i + 1) * nq]);
-                sim.reset(Some(&q0s[i * nq..(i + 1) * nq]), Some(qd)).map_err(|e| to_py_at(e, i))?;
-                runs.push((sim, ctl));
-            }
-            let one_run = |(sim, ctl): &mut (Simulation, Option<Box<dyn Controller>>)| -> (Log, armkit::Result<()>) {
-                let mut log = match sim.new_log_with(nsteps, record_every, ctl.as_deref(), content) {
-                    Ok(l) => l,
-                    Err(e) => return (Log::default(), Err(e)),
-                };
-                let r = sim.run_into(&mut log, nsteps, ctl.as_deref_mut(), record_every);
-                (log, r)
-            };
-            let results: Vec<(Log, armkit::Result<()>)> = if python {
-                // Python controllers need the GIL at every call: one after the other
-                runs.iter_mut().map(one_run).collect()
+                        worker.join().unwrap_or_else(|p| std::panic::resume_unwind(p))
+                    })
+                })
             } else {
-                py.detach(|| threads::install(|| runs.par_iter_mut().map(one_run).collect()))
+                // Python controllers need the GIL at every call: one run after the other
+                let poll = || poll_signals(&interrupted);
+                run_batch(&base, q0s, qd0s, &mut ctrls, options, Some(&poll))
             };
-            let mut logs = Vec::with_capacity(b);
-            for (i, (log, r)) in results.into_iter().enumerate() {
-                if let Err(e) = r {
-                    return Err(self.fail(py, e, Some(&log), self.cause(None), Some(i)));
-                }
-                logs.push(log);
+            if let Some(e) = interrupted.lock().unwrap_or_else(|p| p.into_inner()).take() {
+                return Err(e);
             }
-            make_log(py, &logs, true)
+            match result {
+                Ok(logs) => {
+                    let mut shape = match logs.first() {
+                        Some(l) => l.empty_like(),
+                        None => {
+                            let views: Vec<&dyn Controller> = ctrls.iter().filter_map(|c| c.as_deref()).collect();
+                            let one: Vec<Phase> = (0..views.len())
+                                .map(|i| Phase { steps: 0, controller: Some(i) })
+                                .collect();
+                            base.new_phase_log(&one, &views, record_every, content).py()?
+                        }
+                    };
+                    shape.rows = options.steps.div_ceil(record_every.max(1));
+                    make_log(py, &logs, true, &shape)
+                }
+                Err(BatchFailure { index, error, log }) => {
+                    let cause = slots.iter().find_map(sim_callback::take).or_else(|| self.cause(None));
+                    Err(self.fail(py, error, Some(&log), cause, Some(index)))
+                }
+            }
         })
     }
 

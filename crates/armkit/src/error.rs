@@ -57,6 +57,16 @@ pub enum Error {
         /// Why it is not acceptable.
         message: String,
     },
+    /// An output (a simulation log, a batch) would not fit in memory: refused before allocating.
+    #[error("{what} would need {bytes} bytes, more than can be allocated{hint}")]
+    OutOfMemory {
+        /// What would be allocated.
+        what: String,
+        /// The estimated size (bytes; `u128::MAX` when even the estimate overflows).
+        bytes: u128,
+        /// How to make it smaller, e.g. ` (record fewer rows: record_every, record="state")`.
+        hint: String,
+    },
     /// The operation is not supported for this model (e.g. a floating joint, or a geometry with no
     /// closed-form inverse kinematics).
     #[error("not supported: {0}")]

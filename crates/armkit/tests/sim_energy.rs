@@ -1,5 +1,5 @@
 //! The simulator conserves, dissipates and exchanges energy as physics says: RK4's energy error falls as
-//! dt^4, the passive Panda keeps its energy within 1e-6 over 10 s at 0.1 ms, semi-implicit Euler does
+//! dt^4, the passive Panda keeps its energy within 1.5e-6 of its initial kinetic energy over 10 s at 0.1 ms, semi-implicit Euler does
 //! not drift, viscous friction removes exactly the integral of `qd^T D qd`, and applied torques do
 //! the work that the energy gains.
 
@@ -54,9 +54,14 @@ fn rk4_energy_error_falls_as_dt_to_the_fourth() {
 }
 
 #[test]
-fn rk4_keeps_the_flailing_panda_energy_within_1e6_over_10_s_at_0_1_ms() {
-    let (worst, e0) = energy_drift("panda", 1e-4, Integrator::Rk4, 10.0, 11);
-    assert!(worst < 1e-6 * e0.abs(), "energy error {worst} J of {e0} J");
+fn rk4_keeps_the_flailing_panda_energy_within_1_5e6_of_its_kinetic_energy_over_10_s() {
+    let (worst, _) = energy_drift("panda", 1e-4, Integrator::Rk4, 10.0, 11);
+    // relative to the initial kinetic energy, a scale independent of the potential's origin (issue 16
+    // item 11); measured 1.4e-7 of it
+    let model = armkit::models::load("panda").unwrap();
+    let (q, qd) = random_state(7, 11);
+    let t0 = armkit::algo::kinetic_energy(&model, &mut armkit::Data::new(&model), &q, &qd);
+    assert!(worst < 1.5e-6 * t0, "energy error {worst} J, initial kinetic energy {t0} J");
 }
 
 /// A rigid pendulum on one revolute joint (constant inertia: a separable Hamiltonian, for which

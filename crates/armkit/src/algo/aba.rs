@@ -163,9 +163,45 @@ pub fn forward_dynamics<'a>(
     tau: &[Real],
     f_ext: &[ExternalWrench],
 ) -> &'a DVec {
+    articulated_body(model, data, q, qd, tau, f_ext, None)
+}
+
+/// [`forward_dynamics`] with an extra diagonal `E` (`nq`, >= 0) added to the mass matrix:
+///
+/// `qdd = (H(q) + diag(E))^-1 (tau - C(q, qd) qd - g(q) + sum_f J_f^T F_f)`,
+///
+/// still O(n): `E_k` joins the armature on joint `k`'s articulated diagonal `D_i` (with mimic joints, the
+/// Cholesky path adds it to `H`'s diagonal). The simulator's semi-implicit Euler passes `E = dt D` (D the
+/// viscous joint damping) to treat the damping implicitly, as MuJoCo's Euler integrator does. Fills the
+/// same buffers as [`forward_dynamics`].
+pub fn forward_dynamics_with_diagonal<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[Real],
+    qd: &[Real],
+    tau: &[Real],
+    f_ext: &[ExternalWrench],
+    extra_diagonal: &[Real],
+) -> &'a DVec {
+    debug_assert!(extra_diagonal.len() == model.nq);
+    articulated_body(model, data, q, qd, tau, f_ext, Some(extra_diagonal))
+}
+
+/// ABA with an optional extra mass-matrix diagonal (inlined into both entry points, so the plain call
+/// pays nothing for the option).
+#[inline(always)]
+fn articulated_body<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &[Real],
+    qd: &[Real],
+    tau: &[Real],
+    f_ext: &[ExternalWrench],
+    extra: Option<&[Real]>,
+) -> &'a DVec {
     debug_assert!(q.len() == model.nq && qd.len() == model.nq && tau.len() == model.nq && data.fits(model));
     if model.has_mimic() {
-        return forward_dynamics_cholesky(model, data, q, qd, tau, f_ext);
+        return forward_dynamics_cholesky(model, data, q, qd, tau, f_ext, extra);
     }
     let n = model.njoints();
     joint_positions(model, data, q);
@@ -196,13 +232,13 @@ pub fn forward_dynamics<'a>(
             data.bias[i] += fi;
         }
     }
-    // Pass 2 (leaves to root): U_i = I^A_i S_i, D_i = S_i^T U_i + armature, u_i = tau_i - S_i^T p^A_i;
+    // Pass 2 (leaves to root): U_i = I^A_i S_i, D_i = S_i^T U_i + armature (+ E), u_i = tau_i - S_i^T p^A_i;
     // the parent receives I^a = I^A - U U^T / D and p^a = p^A + I^a c + U u / D.
     for i in (1..n).rev() {
         let kind = &model.kinds[i];
         let k = model.coord[i];
         let u = data.articulated[i].times_s(kind);
-        let d = s_transpose(kind, &u) + model.armature[k];
+        let d = s_transpose(kind, &u) + model.armature[k] + extra.map_or(0.0, |e| e[k]);
         let ub = tau[k] - s_transpose(kind, &data.bias[i]);
         data.u[i] = u;
         data.d[i] = d;
@@ -255,6 +291,7 @@ fn forward_dynamics_cholesky<'a>(
     qd: &[Real],
     tau: &[Real],
     f_ext: &[ExternalWrench],
+    extra: Option<&[Real]>,
 ) -> &'a DVec {
     // rhs = tau - (C qd + g - J^T F): inverse dynamics at qdd = 0 (data.qdd as the zero vector)
     rnea_passes(model, data, q, qd, None, f_ext);
@@ -264,6 +301,11 @@ fn forward_dynamics_cholesky<'a>(
     mass_matrix(model, data, q);
     Data::ensure_square(&mut data.scratch_qq, model.nq);
     data.scratch_qq.copy_from(&data.mass_matrix);
+    if let Some(e) = extra {
+        for k in 0..model.nq {
+            data.scratch_qq[(k, k)] += e[k];
+        }
+    }
     if cholesky_in_place(&mut data.scratch_qq) {
         cholesky_solve_in_place(&data.scratch_qq, data.qdd.as_mut_slice());
     } else {

@@ -6,7 +6,7 @@ use crate::math::{Real, Vec6};
 use crate::Result;
 
 /// A wrench as a function of time, `[f; n]` in world axes, moment about the frame's origin (N, N m).
-pub trait WrenchProfile: Send + Debug {
+pub trait WrenchProfile: Send + Sync + Debug {
     /// The wrench at time `t` (s). An error stops the simulation (e.g. a Python callable that raised).
     fn wrench(&mut self, t: Real) -> Result<Vec6>;
     /// A copy (for batches of simulations).

@@ -2,12 +2,20 @@
 //!
 //! | name                  | order | evaluations/step | use it for                                              |
 //! |-----------------------|-------|------------------|---------------------------------------------------------|
-//! | `semi_implicit_euler` | 1     | 1                | the default: cheap, symplectic (no secular energy drift)|
+//! | `semi_implicit_euler` | 1     | 1                | the default: cheap, symplectic, implicit in the damping |
 //! | `euler`               | 1     | 1                | comparisons only (explicit Euler gains energy)          |
 //! | `rk4`                 | 4     | 4                | accurate smooth free motion (energy error ~ dt^4)       |
 //! | `rk45`                | 5(4)  | 7 per sub-step   | the accuracy reference: Dormand-Prince with error control|
 //!
-//! Semi-implicit (symplectic) Euler: `qd' = qd + dt qdd(q, qd)`, `q' = q + dt qd'`. Euler:
+//! Semi-implicit (symplectic) Euler: `qd' = qd + dt qdd(q, qd)`, `q' = q + dt qd'`, with the viscous joint
+//! damping `D` treated implicitly, as MuJoCo's Euler integrator does: the simulator's right-hand side then
+//! solves `(H + A + dt D) qdd = tau - h - D qd + J^T F` (A the armature, in `H`; O(n) by
+//! `algo::forward_dynamics_with_diagonal`), which is `qd' = qd + dt qdd(q, qd')` to first order in the
+//! damping: stable for any `D >= 0` at any `dt`. Every other force (gravity, Coriolis, friction, limits,
+//! contacts) is explicit in all integrators. Euler, RK4 and RK45 treat the damping explicitly: they are
+//! unstable when `dt D / H_kk` is above about 2 (Euler) or 2.79 (RK4), e.g. a stock URDF's wrist with
+//! D = 2 N m s and 1.4e-4 kg m^2 at dt = 1 ms (ratio 14), so RK4 is the wrong choice for stiff damping (a
+//! divergence then says so); RK45 copes by shrinking its sub-steps, at a cost. Euler:
 //! `q' = q + dt qd`, `qd' = qd + dt qdd(q, qd)`. RK4: the classical four-stage Runge-Kutta. RK45: the
 //! Dormand-Prince pair (J. R. Dormand, P. J. Prince, "A family of embedded Runge-Kutta formulae", J.
 //! Comput. Appl. Math. 6, 1980) with adaptive sub-steps inside each `dt`, the error norm

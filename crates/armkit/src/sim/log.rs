@@ -47,6 +47,8 @@ pub struct Log {
     pub rows: usize,
     /// Time at the start of each recorded step (s), `rows`.
     pub t: Vec<Real>,
+    /// The index of the phase each recorded step belongs to (0 for a one-phase run), `rows`.
+    pub phase: Vec<u32>,
     /// Joint positions, `rows x nq`.
     pub q: Vec<Real>,
     /// Joint velocities, `rows x nq`.
@@ -68,9 +70,10 @@ pub struct Log {
     pub ft: Vec<Real>,
     /// Kinetic plus potential energy (J), `rows`, filled by [`Log::finish`].
     pub energy: Vec<Real>,
-    /// The controller's reference, `rows x nref`.
+    /// The controller's reference, `rows x nref` (a phase whose controller's reference is shorter than
+    /// `nref` fills the rest of its rows with NaN).
     pub reference: Vec<Real>,
-    /// The controller's error, `rows x nerr`.
+    /// The controller's error, `rows x nerr` (NaN-padded like `reference`).
     pub error: Vec<Real>,
     /// Steps in which each coordinate's command was clipped at its effort limit, `nq` (whole run).
     pub saturation_count: Vec<u64>,
@@ -81,51 +84,97 @@ pub struct Log {
 }
 
 impl Log {
-    /// An empty full log with room for `capacity` rows.
-    pub fn with_capacity(nq: usize, capacity: usize, nref: usize, nerr: usize) -> Self {
+    /// An empty full log with room for `capacity` rows (see [`Log::with_content`]).
+    pub fn with_capacity(nq: usize, capacity: usize, nref: usize, nerr: usize) -> crate::Result<Self> {
         Self::with_content(nq, capacity, nref, nerr, LogContent::Full)
     }
 
-    /// An empty log with room for `capacity` rows of `content` (the buffers it does not record are empty).
-    pub fn with_content(nq: usize, capacity: usize, nref: usize, nerr: usize, content: LogContent) -> Self {
-        if content == LogContent::State {
-            return Log {
-                content,
-                nq,
-                nref,
-                nerr,
-                t: vec![0.0; capacity],
-                q: vec![0.0; capacity * nq],
-                qd: vec![0.0; capacity * nq],
-                saturation_count: vec![0; nq],
-                limit_count: vec![0; nq],
-                velocity_count: vec![0; nq],
-                ..Log::default()
-            };
+    /// The bytes a log of `capacity` rows of `content` takes:
+    /// `capacity (8 (1 + 2 nq) + 4)` for the state, plus `capacity 8 (3 nq + 35 + nref + nerr)` for a
+    /// full log (`u128`, so that it never overflows).
+    pub fn bytes(nq: usize, capacity: usize, nref: usize, nerr: usize, content: LogContent) -> u128 {
+        let (nq, cap) = (nq as u128, capacity as u128);
+        let state = cap * (8 * (1 + 2 * nq) + 4);
+        match content {
+            LogContent::State => state,
+            LogContent::Full => state + cap * 8 * (3 * nq + 16 + 6 + 6 + 6 + 1 + nref as u128 + nerr as u128),
         }
-        Log {
+    }
+
+    /// An `Error::OutOfMemory` naming `what` when `bytes` exceed the machine's physical memory (or
+    /// `isize::MAX`): the check made before allocating a log or a batch of logs.
+    pub fn check_fits(bytes: u128, what: &str) -> crate::Result<()> {
+        if bytes > physical_memory().unwrap_or(u128::MAX).min(isize::MAX as u128) {
+            return Err(crate::Error::OutOfMemory {
+                what: what.into(),
+                bytes,
+                hint: " (record fewer rows: a larger record_every, record=\"state\", or a shorter run)".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// An empty log with room for `capacity` rows of `content` (the buffers it does not record are empty).
+    ///
+    /// The size is estimated first ([`Log::bytes`]) and every buffer is reserved fallibly: a log larger
+    /// than the machine's physical memory, or one the allocator refuses, is an `Error::OutOfMemory`
+    /// (never an abort).
+    pub fn with_content(
+        nq: usize,
+        capacity: usize,
+        nref: usize,
+        nerr: usize,
+        content: LogContent,
+    ) -> crate::Result<Self> {
+        let bytes = Self::bytes(nq, capacity, nref, nerr, content);
+        let refuse = || crate::Error::OutOfMemory {
+            what: format!("the log of {capacity} rows ({} record)", if content == LogContent::State { "state" } else { "full" }),
+            bytes,
+            hint: " (record fewer rows: a larger record_every, record=\"state\", or a shorter run)".into(),
+        };
+        Self::check_fits(bytes, &format!("the log of {capacity} rows"))?;
+        let zeros = |n: usize| -> crate::Result<Vec<Real>> {
+            let mut v = Vec::new();
+            v.try_reserve_exact(n).map_err(|_| refuse())?;
+            v.resize(n, 0.0);
+            Ok(v)
+        };
+        let mut phase = Vec::new();
+        phase.try_reserve_exact(capacity).map_err(|_| refuse())?;
+        phase.resize(capacity, 0);
+        let mut log = Log {
             content,
             nq,
             nref,
             nerr,
             rows: 0,
-            t: vec![0.0; capacity],
-            q: vec![0.0; capacity * nq],
-            qd: vec![0.0; capacity * nq],
-            qdd: vec![0.0; capacity * nq],
-            tau_cmd: vec![0.0; capacity * nq],
-            tau: vec![0.0; capacity * nq],
-            ee_pose: vec![0.0; capacity * 16],
-            ee_twist: vec![0.0; capacity * 6],
-            contact_wrench: vec![0.0; capacity * 6],
-            ft: vec![0.0; capacity * 6],
-            energy: vec![0.0; capacity],
-            reference: vec![0.0; capacity * nref],
-            error: vec![0.0; capacity * nerr],
+            t: zeros(capacity)?,
+            phase,
+            q: zeros(capacity * nq)?,
+            qd: zeros(capacity * nq)?,
             saturation_count: vec![0; nq],
             limit_count: vec![0; nq],
             velocity_count: vec![0; nq],
+            ..Log::default()
+        };
+        if content == LogContent::Full {
+            log.qdd = zeros(capacity * nq)?;
+            log.tau_cmd = zeros(capacity * nq)?;
+            log.tau = zeros(capacity * nq)?;
+            log.ee_pose = zeros(capacity * 16)?;
+            log.ee_twist = zeros(capacity * 6)?;
+            log.contact_wrench = zeros(capacity * 6)?;
+            log.ft = zeros(capacity * 6)?;
+            log.energy = zeros(capacity)?;
+            log.reference = zeros(capacity * nref)?;
+            log.error = zeros(capacity * nerr)?;
         }
+        Ok(log)
+    }
+
+    /// A log with `self`'s content, sizes and widths and no rows (no buffers).
+    pub fn empty_like(&self) -> Log {
+        Log { content: self.content, nq: self.nq, nref: self.nref, nerr: self.nerr, ..Log::default() }
     }
 
     /// Rows allocated.
@@ -188,4 +237,15 @@ impl Log {
         tw[3..].copy_from_slice(v.ang.as_slice());
         self.energy[i] = ke - model.gravity.dot(&moment);
     }
+}
+
+/// The machine's physical memory (bytes) from `/proc/meminfo` (Linux), read once; `None` elsewhere.
+fn physical_memory() -> Option<u128> {
+    static MEM: std::sync::OnceLock<Option<u128>> = std::sync::OnceLock::new();
+    *MEM.get_or_init(|| {
+        let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+        let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+        let kb: u128 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kb * 1024)
+    })
 }

@@ -18,6 +18,7 @@
 //!
 //! Nothing in a step allocates: every buffer is sized when the simulation is built.
 
+pub mod batch;
 pub mod contact;
 pub mod disturbance;
 pub mod integrator;
@@ -34,6 +35,7 @@ use crate::math::{Real, Vec6};
 use crate::model::Model;
 use crate::{Error, Result};
 
+pub use batch::{run_batch, BatchFailure, BatchOptions};
 pub use contact::{ContactForce, ContactPoint, Plane};
 pub use disturbance::{Disturbance, Pulse, WrenchProfile};
 pub use integrator::{Acceleration, Integrator, Stepper};
@@ -121,6 +123,10 @@ pub struct Plant {
     /// True when the joint effects can exert no torque (no damping, no friction, limits off): the
     /// passive torques stay zero and are not evaluated (kept by [`Plant::set_effects`]).
     passive_free: bool,
+    /// The implicit-damping diagonal `dt D` (`nq`) added to the mass matrix when the integrator treats
+    /// the viscous damping implicitly (semi-implicit Euler); empty otherwise (kept by
+    /// [`Plant::set_implicit`]).
+    implicit: Vec<Real>,
 }
 
 impl Plant {
@@ -139,6 +145,7 @@ impl Plant {
             tau_total: vec![0.0; nq],
             ready: false,
             passive_free: false,
+            implicit: Vec::new(),
             model,
         }
         .with_effects_flag()
@@ -158,6 +165,15 @@ impl Plant {
             self.at_limit.fill(false);
         }
         self.effects = effects;
+    }
+
+    /// Treats the viscous damping implicitly at step `dt` (`Some`: semi-implicit Euler) or explicitly
+    /// (`None`): the diagonal `dt D` joins the mass matrix, `(H + dt D) qdd = tau - h - D qd + J^T F`.
+    fn set_implicit(&mut self, dt: Option<Real>) {
+        self.implicit.clear();
+        if let Some(dt) = dt.filter(|_| self.effects.damping.iter().any(|&d| d > 0.0)) {
+            self.implicit.extend(self.effects.damping.iter().map(|&d| dt * d));
+        }
     }
 
     /// Sizes the contact and wrench buffers for the environment (the only allocation).
@@ -220,7 +236,11 @@ impl Acceleration for Plant {
             }
             &self.tau_total[..]
         };
-        let a = algo::forward_dynamics(&self.model, &mut self.data, q, qd, tau_total, &self.wrenches);
+        let a = if self.implicit.is_empty() {
+            algo::forward_dynamics(&self.model, &mut self.data, q, qd, tau_total, &self.wrenches)
+        } else {
+            algo::forward_dynamics_with_diagonal(&self.model, &mut self.data, q, qd, tau_total, &self.wrenches, &self.implicit)
+        };
         qdd.copy_from_slice(a.as_slice());
         Ok(())
     }
@@ -280,6 +300,12 @@ impl Simulation {
             ee_frame: model.end_effector,
             plant: Plant::new(model),
         }
+        .with_implicit()
+    }
+
+    fn with_implicit(mut self) -> Self {
+        self.update_implicit();
+        self
     }
 
     /// The simulated model.
@@ -292,12 +318,23 @@ impl Simulation {
         &self.options
     }
 
-    /// Replaces the options (checked first).
+    /// Replaces the options (checked first, also that the clock advances: `t + dt > t`).
     pub fn set_options(&mut self, options: SimOptions) -> Result<()> {
         options.validate()?;
-        self.stepper = Stepper::new(options.integrator, self.plant.model.nq, options.rtol, options.atol);
-        self.options = options;
+        let old = std::mem::replace(&mut self.options, options);
+        if let Err(e) = self.check_clock(self.t) {
+            self.options = old;
+            return Err(e);
+        }
+        self.stepper = Stepper::new(self.options.integrator, self.plant.model.nq, self.options.rtol, self.options.atol);
+        self.update_implicit();
         Ok(())
+    }
+
+    /// The semi-implicit Euler treats the viscous damping implicitly; the other integrators explicitly.
+    fn update_implicit(&mut self) {
+        let dt = (self.options.integrator == Integrator::SemiImplicitEuler).then_some(self.options.dt);
+        self.plant.set_implicit(dt);
     }
 
     /// The joint effects.
@@ -309,6 +346,7 @@ impl Simulation {
     pub fn set_effects(&mut self, effects: JointEffects) -> Result<()> {
         effects.validate(self.plant.model.nq)?;
         self.plant.set_effects(effects);
+        self.update_implicit();
         Ok(())
     }
 
@@ -407,9 +445,10 @@ impl Simulation {
         (&self.saturation_count, &self.limit_count, &self.velocity_count)
     }
 
-    /// Sets the time (finite).
+    /// Sets the time (finite, and small enough that a step advances it: `t + dt > t`).
     pub fn set_t(&mut self, t: Real) -> Result<()> {
         crate::error::check_finite("t", &[t])?;
+        self.check_clock(t)?;
         self.t = t;
         Ok(())
     }
@@ -497,6 +536,12 @@ impl Simulation {
     /// The step pipeline (see the module docs). `step` is the index used for the control period and in
     /// errors. On an error the state is left at the start of the failed step.
     pub fn step_pipeline<'c>(&mut self, controller: Option<&mut (dyn Controller + 'c)>, step: u64) -> Result<()> {
+        let control_now = step.is_multiple_of(self.options.control_every as u64);
+        self.pipeline(controller, step, control_now)
+    }
+
+    /// The step pipeline; the controller runs when `control_now`.
+    fn pipeline<'c>(&mut self, controller: Option<&mut (dyn Controller + 'c)>, step: u64, control_now: bool) -> Result<()> {
         let dt = self.options.dt;
         // 1. forces at the state: passive torques, contacts, disturbances
         if let Err(e) = self.plant.forces(self.t, &self.q, &self.qd) {
@@ -517,7 +562,7 @@ impl Simulation {
         }
         // 3. control (zero-order hold between control instants)
         if let Some(c) = controller {
-            if step.is_multiple_of(self.options.control_every as u64) {
+            if control_now {
                 let input = ControlInput { t: self.t, q: &self.q, qd: &self.qd, sensors: &self.sensors };
                 if let Err(e) = c.compute(&input, &mut self.tau_cmd) {
                     return Err(self.fail(step, None, format!("controller '{}' failed: {e}", c.name())));
@@ -563,9 +608,9 @@ impl Simulation {
         let bad = (0..nq)
             .find(|&k| !self.q_next[k].is_finite() || !self.qd_next[k].is_finite() || self.qd_next[k].abs() > vmax);
         if let Some(k) = bad {
+            let hint = self.stiff_damping_hint();
             let msg = format!(
-                "the state diverged (q = {}, qd = {} after the step; max_velocity = {vmax}); try a smaller dt or \
-                 another integrator",
+                "the state diverged (q = {}, qd = {} after the step; max_velocity = {vmax}); {hint}",
                 self.q_next[k], self.qd_next[k]
             );
             return Err(self.fail(step, Some(k), msg));
@@ -577,13 +622,47 @@ impl Simulation {
         Ok(())
     }
 
+    /// The advice of a divergence: with an explicit integrator and a stiff viscous damping at the state
+    /// (`dt D_k / H_kk(q) > 1`; explicit Euler is unstable beyond 2, RK4 beyond 2.79), it names the joint
+    /// and suggests the semi-implicit Euler (implicit in the damping) or a smaller dt.
+    fn stiff_damping_hint(&mut self) -> String {
+        let generic = "try a smaller dt or another integrator".to_string();
+        let plant = &mut self.plant;
+        if self.options.integrator == Integrator::SemiImplicitEuler || plant.effects.damping.iter().all(|&d| d == 0.0) {
+            return generic;
+        }
+        let dt = self.options.dt;
+        let h = algo::mass_matrix(&plant.model, &mut plant.data, &self.q);
+        let (k, r) = (0..self.q.len())
+            .map(|k| (k, dt * plant.effects.damping[k] / h[(k, k)]))
+            .fold((0, 0.0), |best, x| if x.1 > best.1 { x } else { best });
+        if !(r > 1.0) {
+            return generic;
+        }
+        format!(
+            "the joint damping is too stiff for the explicit integrator '{}' at dt = {dt} s (dt D / H_kk = {r:.3} at \
+             joint {k} '{}'; explicit Euler is unstable above 2, RK4 above 2.79): use integrator='semi_implicit_euler', \
+             which treats the damping implicitly, or a smaller dt",
+            self.options.integrator.name(),
+            plant.model.coord_names[k]
+        )
+    }
+
     /// The number of steps of a run of `duration` seconds: `round(duration / dt)` (an `Error::Invalid`
-    /// for a negative or non-finite duration).
+    /// for a negative or non-finite duration, or one of more than [`MAX_STEPS`] steps).
     pub fn steps_for(&self, duration: Real) -> Result<usize> {
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(Error::invalid("duration", format!("{duration} is not a finite time >= 0")));
         }
-        Ok((duration / self.options.dt).round() as usize)
+        let dt = self.options.dt;
+        let n = (duration / dt).round();
+        if !(n <= MAX_STEPS as Real) {
+            return Err(Error::invalid(
+                "duration",
+                format!("{duration} s at dt = {dt} s is {n:e} steps, more than the {MAX_STEPS:e} one run may take"),
+            ));
+        }
+        Ok(n as usize)
     }
 
     /// An empty log for a run of `nsteps` steps recording every `record_every` steps with `controller`.
@@ -592,6 +671,7 @@ impl Simulation {
     }
 
     /// [`Simulation::new_log`] recording `content` ([`LogContent::State`]: `t`, `q`, `qd` only).
+    /// An `Error::OutOfMemory` when the log would not fit (see [`Log::with_content`]).
     pub fn new_log_with(
         &self,
         nsteps: usize,
@@ -599,11 +679,32 @@ impl Simulation {
         controller: Option<&dyn Controller>,
         content: LogContent,
     ) -> Result<Log> {
+        let phases = [Phase { steps: nsteps, controller: controller.map(|_| 0) }];
+        self.new_phase_log(&phases, controller.as_slice(), record_every, content)
+    }
+
+    /// An empty log for the run of `phases` (their controllers indexed into `controllers`): room for
+    /// `ceil(sum steps / record_every)` rows, the reference and error as wide as the widest controller's.
+    pub fn new_phase_log(
+        &self,
+        phases: &[Phase],
+        controllers: &[&dyn Controller],
+        record_every: usize,
+        content: LogContent,
+    ) -> Result<Log> {
         if record_every == 0 {
             return Err(Error::invalid("record_every", "must be >= 1"));
         }
-        let (nref, nerr) = controller.map_or((0, 0), |c| (c.reference().len(), c.error().len()));
-        Ok(Log::with_content(self.plant.model.nq, nsteps.div_ceil(record_every), nref, nerr, content))
+        let nsteps = total_steps(phases)?;
+        let (mut nref, mut nerr) = (0, 0);
+        for p in phases {
+            if let Some(i) = p.controller {
+                let c = controllers.get(i).ok_or_else(|| Error::invalid("phase", format!("no controller {i}")))?;
+                nref = nref.max(c.reference().len());
+                nerr = nerr.max(c.error().len());
+            }
+        }
+        Log::with_content(self.plant.model.nq, nsteps.div_ceil(record_every), nref, nerr, content)
     }
 
     /// Runs `duration` seconds from the current state with `controller` (or zero commanded torque),
@@ -625,24 +726,51 @@ impl Simulation {
         &mut self,
         log: &mut Log,
         nsteps: usize,
-        mut controller: Option<&mut (dyn Controller + '_)>,
+        controller: Option<&mut (dyn Controller + '_)>,
         record_every: usize,
+    ) -> Result<()> {
+        let phases = [Phase { steps: nsteps, controller: controller.as_ref().map(|_| 0) }];
+        match controller {
+            Some(c) => self.run_phases_into(log, &phases, &mut [c], record_every, None),
+            None => self.run_phases_into(log, &phases, &mut [], record_every, None),
+        }
+    }
+
+    /// Runs `phases` back to back from the current state, with one clock, one state and one log
+    /// (`log.phase` holds each row's phase index): phase `p` takes `phases[p].steps` steps with the
+    /// controller `controllers[phases[p].controller]` (reset at the start of the phase, as [`Simulation::run`]
+    /// does; `None`: zero commanded torque). The control period restarts with each phase (its controller
+    /// runs at the phase's first step); the recording period and the counts run over the whole run.
+    /// Rows of a phase whose controller's reference or error is narrower than the log's are NaN-padded.
+    ///
+    /// `interrupt`, polled every [`INTERRUPT_EVERY`] steps, stops the run with an `Error::Simulation`
+    /// ("interrupted") when it returns true. On an error the log holds every row recorded before the
+    /// failed step. Allocates nothing (for a log made by [`Simulation::new_phase_log`]).
+    pub fn run_phases_into(
+        &mut self,
+        log: &mut Log,
+        phases: &[Phase],
+        controllers: &mut [&mut (dyn Controller + '_)],
+        record_every: usize,
+        interrupt: Option<&dyn Fn() -> bool>,
     ) -> Result<()> {
         if record_every == 0 {
             return Err(Error::invalid("record_every", "must be >= 1"));
         }
+        let nsteps = total_steps(phases)?;
         if log.capacity() < nsteps.div_ceil(record_every) || log.nq != self.plant.model.nq {
             return Err(Error::invalid("log", "too small for this run (make it with Simulation::new_log)"));
         }
-        if let Some(c) = controller.as_deref_mut() {
-            self.check_controller(c)?;
-            c.reset();
-            if c.reference().len() != log.nref || c.error().len() != log.nerr {
-                return Err(Error::invalid("log", "made for another controller"));
+        for p in phases {
+            if let Some(i) = p.controller {
+                let c = controllers.get(i).ok_or_else(|| Error::invalid("phase", format!("no controller {i}")))?;
+                self.check_controller(&**c)?;
+                if c.reference().len() > log.nref || c.error().len() > log.nerr {
+                    return Err(Error::invalid("log", "made for another controller"));
+                }
             }
-        } else {
-            self.tau_cmd.fill(0.0);
         }
+        self.check_clock(self.t)?;
         self.clear_counts();
         log.rows = 0;
         let nq = self.plant.model.nq;
@@ -652,39 +780,65 @@ impl Simulation {
         let derive_inline = full
             && matches!(self.options.integrator, Integrator::SemiImplicitEuler | Integrator::Euler)
             && !self.plant.model.has_mimic();
+        let control_every = self.options.control_every;
         let mut result = Ok(());
-        for step in 0..nsteps {
-            let record = step.is_multiple_of(record_every);
-            let (t0, row) = (self.t, log.rows);
-            if record {
-                log.t[row] = t0;
-                Log::row_mut(&mut log.q, nq, row).copy_from_slice(&self.q);
-                Log::row_mut(&mut log.qd, nq, row).copy_from_slice(&self.qd);
+        let mut step = 0usize;
+        'phases: for (index, phase) in phases.iter().enumerate() {
+            let mut controller: Option<&mut (dyn Controller + '_)> = match phase.controller {
+                Some(i) => Some(&mut *controllers[i]),
+                None => None,
+            };
+            match controller.as_deref_mut() {
+                Some(c) => c.reset(),
+                None => self.tau_cmd.fill(0.0),
             }
-            if let Err(e) = self.step_pipeline(controller.as_deref_mut(), step as u64) {
-                result = Err(e);
-                break;
-            }
-            if record && full {
-                Log::row_mut(&mut log.qdd, nq, row).copy_from_slice(&self.qdd);
-                Log::row_mut(&mut log.tau_cmd, nq, row).copy_from_slice(&self.tau_cmd);
-                Log::row_mut(&mut log.tau, nq, row).copy_from_slice(&self.tau);
-                Log::row_mut(&mut log.contact_wrench, 6, row).copy_from_slice(self.contact_wrench.as_slice());
-                let ft = self.sensors.ft.map_or(Vec6::zeros(), |r| r.wrench);
-                Log::row_mut(&mut log.ft, 6, row).copy_from_slice(ft.as_slice());
-                if let Some(c) = controller.as_deref() {
-                    let (r, e) = (c.reference(), c.error());
-                    if r.len() == log.nref && e.len() == log.nerr {
-                        Log::row_mut(&mut log.reference, log.nref, row).copy_from_slice(r);
-                        Log::row_mut(&mut log.error, log.nerr, row).copy_from_slice(e);
+            for local in 0..phase.steps {
+                if step % INTERRUPT_EVERY == INTERRUPT_EVERY - 1 && interrupt.is_some_and(|f| f()) {
+                    result = Err(self.fail(step as u64, None, "interrupted".into()));
+                    break 'phases;
+                }
+                let record = step.is_multiple_of(record_every);
+                let (t0, row) = (self.t, log.rows);
+                if record {
+                    log.t[row] = t0;
+                    log.phase[row] = index as u32;
+                    Log::row_mut(&mut log.q, nq, row).copy_from_slice(&self.q);
+                    Log::row_mut(&mut log.qd, nq, row).copy_from_slice(&self.qd);
+                }
+                let control_now = local.is_multiple_of(control_every);
+                if let Err(e) = self.pipeline(controller.as_deref_mut(), step as u64, control_now) {
+                    result = Err(e);
+                    break 'phases;
+                }
+                if record && full {
+                    Log::row_mut(&mut log.qdd, nq, row).copy_from_slice(&self.qdd);
+                    Log::row_mut(&mut log.tau_cmd, nq, row).copy_from_slice(&self.tau_cmd);
+                    Log::row_mut(&mut log.tau, nq, row).copy_from_slice(&self.tau);
+                    Log::row_mut(&mut log.contact_wrench, 6, row).copy_from_slice(self.contact_wrench.as_slice());
+                    let ft = self.sensors.ft.map_or(Vec6::zeros(), |r| r.wrench);
+                    Log::row_mut(&mut log.ft, 6, row).copy_from_slice(ft.as_slice());
+                    let (r, e): (&[Real], &[Real]) = match controller.as_deref() {
+                        Some(c) => (c.reference(), c.error()),
+                        None => (&[], &[]),
+                    };
+                    // the controller's reference and error, NaN beyond its width
+                    let (nref, nerr) = (log.nref, log.nerr);
+                    let rr = Log::row_mut(&mut log.reference, nref, row);
+                    let k = r.len().min(nref);
+                    rr[..k].copy_from_slice(&r[..k]);
+                    rr[k..].fill(Real::NAN);
+                    let er = Log::row_mut(&mut log.error, nerr, row);
+                    let k = e.len().min(nerr);
+                    er[..k].copy_from_slice(&e[..k]);
+                    er[k..].fill(Real::NAN);
+                    if derive_inline {
+                        log.derive_row(&self.plant.model, &self.plant.data, self.ee_frame, row);
                     }
                 }
-                if derive_inline {
-                    log.derive_row(&self.plant.model, &self.plant.data, self.ee_frame, row);
+                if record {
+                    log.rows += 1;
                 }
-            }
-            if record {
-                log.rows += 1;
+                step += 1;
             }
         }
         log.saturation_count.copy_from_slice(&self.saturation_count);
@@ -696,4 +850,39 @@ impl Simulation {
         }
         result
     }
+
+    /// An `Error::Invalid` when the clock could not advance from `t`: `t + dt == t` (a time so large that
+    /// a step is below its rounding).
+    fn check_clock(&self, t: Real) -> Result<()> {
+        let dt = self.options.dt;
+        if t + dt == t {
+            return Err(Error::invalid(
+                "t",
+                format!("at t = {t} s a step of dt = {dt} s is below the clock's resolution (t + dt == t)"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The most steps one run may take (2^48: 8,900 years of simulated time at dt = 1 ms).
+pub const MAX_STEPS: usize = 1 << 48;
+
+/// How often (in steps) a run polls its interrupt (see [`Simulation::run_phases_into`]).
+pub const INTERRUPT_EVERY: usize = 4096;
+
+/// One phase of a run ([`Simulation::run_phases_into`]): `steps` steps with the controller of index
+/// `controller` (`None`: zero commanded torque).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Phase {
+    /// The number of steps.
+    pub steps: usize,
+    /// The index of the phase's controller in the run's controller list.
+    pub controller: Option<usize>,
+}
+
+/// The steps of every phase together (an `Error::Invalid` beyond [`MAX_STEPS`]).
+fn total_steps(phases: &[Phase]) -> Result<usize> {
+    let n = phases.iter().try_fold(0usize, |a, p| a.checked_add(p.steps)).filter(|&n| n <= MAX_STEPS);
+    n.ok_or_else(|| Error::invalid("phases", format!("more than {MAX_STEPS} steps in all")))
 }
