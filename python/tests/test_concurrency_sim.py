@@ -6,13 +6,9 @@ single-threaded run."""
 import threading
 
 import numpy as np
-import pytest
 
 import armkit
-
-if not hasattr(armkit, "Simulation"):
-    pytest.skip("armkit.Simulation is not in this build", allow_module_level=True)
-from armkit import control, trajectory  # noqa: E402
+from armkit import control, trajectory
 
 
 def _threads(target, n=8):

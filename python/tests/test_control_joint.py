@@ -155,8 +155,7 @@ def test_state_space_matches_pinocchio_aba_derivatives():
     robot, path, _ = load_erd("ur5")
     model = pin.buildModelFromUrdf(path)
     names = [model.names[i] for i in range(1, model.njoints)]
-    if names != list(robot.joint_names) or model.nq != robot.nq:
-        pytest.skip("joint order differs between armkit and Pinocchio for this file")
+    assert names == list(robot.joint_names) and model.nq == robot.nq, "joint order differs from Pinocchio's"
     data = model.createData()
     rng = np.random.default_rng(4)
     n = robot.nq
@@ -262,9 +261,8 @@ def test_pickle_and_deepcopy_keep_class_parameters_and_state(panda):
         ComputedTorque(panda, kp=25.0, kd=10.0, reference=q_ref),
         Decentralized(panda, omega_n=6.0, reference=q_ref, ki=1.0, feedforward="both"),
     ]
-    if hasattr(armkit.trajectory, "quintic"):
-        traj = armkit.trajectory.quintic(q_ref - 0.3, q_ref, 1.0)
-        ctrls.append(InverseDynamicsFeedForward(panda, kp=50.0, kd=5.0, reference=traj))
+    traj = armkit.trajectory.quintic(q_ref - 0.3, q_ref, 1.0)
+    ctrls.append(InverseDynamicsFeedForward(panda, kp=50.0, kd=5.0, reference=traj))
     for ctrl in ctrls:
         for t in (0.0, 0.01, 0.02):
             ctrl(t, q, qd)

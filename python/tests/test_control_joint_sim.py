@@ -28,9 +28,6 @@ from armkit.control import (
     pd_equilibrium,
 )
 
-if not hasattr(armkit, "Simulation"):
-    pytest.skip("armkit.Simulation has not landed in this build", allow_module_level=True)
-
 IDEAL = dict(integrator="rk4", damping=0.0, friction=0.0, limits=False, saturate=False)
 
 

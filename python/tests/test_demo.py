@@ -121,10 +121,6 @@ def test_rotation_angle_is_the_geodesic_distance():
     np.testing.assert_allclose(got, angles, atol=1e-7)
 
 
-needs_sim = pytest.mark.skipif(not hasattr(armkit, "Simulation"), reason="this build has no armkit.Simulation")
-
-
-@needs_sim
 def test_demo_end_to_end_writes_the_folder_and_meets_the_targets(tmp_path):
     require("matplotlib")
     out = tmp_path / "armkit-demo"

@@ -104,14 +104,6 @@ def test_ft_world_rotates_the_reading_into_world_axes(panda):
     np.testing.assert_array_equal(L.ft_world(None, pose), np.zeros(6))
 
 
-def _have_task_builtins():
-    from armkit import demo
-
-    return hasattr(armkit, "Simulation") and demo.have_builtin_laws()[1]
-
-
-@pytest.mark.skipif(not _have_task_builtins(), reason="this build lacks armkit.control's task-space classes "
-                    "or armkit.trajectory.line")
 @pytest.mark.parametrize("kind", ["osc", "ik-ct"])
 def test_python_and_builtin_task_laws_move_the_tool_the_same_way(panda, kind):
     """Two independent implementations of the same task-space law (the demo's numpy one and armkit.control's

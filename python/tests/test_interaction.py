@@ -14,8 +14,6 @@ from armkit.sim import ForceTorqueSensor, Plane, Pulse
 Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
 TCP = "panda_hand_tcp"
 
-pytestmark = pytest.mark.skipif(not hasattr(armkit, "Simulation"), reason="armkit.Simulation not built")
-
 
 @pytest.fixture(scope="module")
 def robot():

@@ -8,11 +8,7 @@ import numpy as np
 import pytest
 
 import armkit
-
-control = pytest.importorskip("armkit.control")
-if not hasattr(armkit, "Simulation"):
-    pytest.skip("armkit.Simulation is not in this build", allow_module_level=True)
-from armkit import trajectory  # noqa: E402
+from armkit import control, trajectory
 
 
 def _drive(ctrl, robot, steps, t0=0.0, seed=0):

@@ -8,7 +8,9 @@ import types
 import numpy as np
 import pytest
 
-matplotlib = pytest.importorskip("matplotlib")
+from conftest import require
+
+matplotlib = require("matplotlib")
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402

@@ -2,6 +2,7 @@
 interpreter), oversized documents are refused, and long runs of IK and batched RNEA keep the resident
 memory flat."""
 
+import functools
 import json
 import os
 import subprocess
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 import armkit
+from conftest import skip_or_fail
 
 LINK = 0.01
 
@@ -35,7 +37,15 @@ def rss_bytes():
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
-needs_proc = pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="needs Linux /proc")
+def needs_proc(test):
+    """Runs `test` only where /proc/self/statm exists (Linux): a skip elsewhere, a failure when CI is set."""
+
+    def wrapper(*args, **kwargs):
+        if not os.path.exists("/proc/self/statm"):
+            skip_or_fail("needs Linux /proc")
+        return test(*args, **kwargs)
+
+    return functools.wraps(test)(wrapper)
 
 PROBE = textwrap.dedent(
     """
@@ -143,7 +153,6 @@ def test_long_runs_keep_memory_flat():
 
 
 @needs_proc
-@pytest.mark.skipif(not hasattr(armkit, "Simulation"), reason="armkit.Simulation is not in this build")
 def test_a_million_simulation_steps_keep_memory_flat():
     from armkit import control
 

@@ -5,10 +5,9 @@ import importlib.metadata
 import os
 import re
 
-import pytest
-
 import armkit
 import armkit._core
+from conftest import skip_or_fail
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 
@@ -17,7 +16,7 @@ def test_one_version_everywhere():
     assert armkit.__version__ == armkit._core.__version__ == importlib.metadata.version("armkit")
     cargo = os.path.join(ROOT, "Cargo.toml")
     if not os.path.exists(cargo):
-        pytest.skip("not run from a source tree")
+        skip_or_fail("not run from a source tree")
     text = open(cargo).read()
     ws = re.search(r"\[workspace\.package\][^\[]*?\nversion\s*=\s*\"([^\"]+)\"", text)
     assert ws and ws.group(1) == armkit.__version__

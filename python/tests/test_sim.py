@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import armkit
+from conftest import require
 from armkit.sim import ContactPoint, ForceTorqueSensor, Log, Plane, Pulse, WrenchFunction
 
 
@@ -185,7 +186,6 @@ def test_batch_equals_single_runs(panda):
         np.testing.assert_array_equal(free.q[i], one.q)
 
 
-@pytest.mark.skipif(not hasattr(armkit.control, "PDGravity"), reason="no built-in controller on this branch")
 def test_a_built_in_controller_runs_in_rust_and_batches_equal_single_runs(panda):
     q_ref = panda.neutral()
     ctrl = armkit.control.PDGravity(panda, kp=50.0, kd=5.0, reference=q_ref)
@@ -312,8 +312,8 @@ def test_sensors_reach_a_python_controller(panda):
 
 
 def test_the_sim_benchmark_runs_in_quick_mode():
-    pytest.importorskip("mujoco")
-    pytest.importorskip("pinocchio")
+    require("mujoco")
+    require("pinocchio")
     import io
 
     from armkit import bench

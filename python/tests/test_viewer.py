@@ -15,8 +15,10 @@ import urllib.request
 import numpy as np
 import pytest
 
-pytest.importorskip("viser")
-trimesh = pytest.importorskip("trimesh")
+from conftest import require, require_erd, skip_or_fail  # noqa: E402
+
+require("viser")
+trimesh = require("trimesh")
 
 import armkit  # noqa: E402
 from armkit import viewer  # noqa: E402
@@ -228,8 +230,7 @@ def browser():
     exe = find_chromium()
     if exe is None:
         msg = "no Chromium: install Debian's `chromium` (apt-get install -y chromium) to run the browser test"
-        print(msg)
-        pytest.skip(msg)
+        skip_or_fail(msg)
     b = Browser(exe, 800, 600)
     yield b
     b.close()
@@ -369,12 +370,10 @@ def test_play_shows_the_sample_at_the_slider_time():
 
 def test_example_robot_data_panda_meshes_are_found_and_loaded():
     """package://example-robot-data/... resolves against the URDF's own folders; the DAE meshes load."""
-    pytest.importorskip("collada", reason="DAE meshes need pycollada (armkit[viewer])")
-    from conftest import ERD_ROBOTS
-
-    path = os.path.join(ERD_ROBOTS, "panda_description", "urdf", "panda.urdf")
+    require("collada")  # DAE meshes need pycollada (armkit[viewer])
+    path = os.path.join(require_erd(), "panda_description", "urdf", "panda.urdf")
     if not os.path.exists(path):
-        pytest.skip("example-robot-data not installed")
+        skip_or_fail(f"example-robot-data file missing: {path}")
     robot = armkit.Robot.from_urdf(path, tip="panda_hand_tcp")
     visuals, notes = viewer.robot_visuals(robot, urdf=path)
     assert notes == []
