@@ -9,6 +9,7 @@
 
 use crate::algo::aba::ArticulatedInertia;
 use crate::algo::crba::BodyFactors;
+use crate::algo::derivatives::DerivativeData;
 use crate::math::{DMat, DVec, Mat6, Mat6X, Real, Vec3};
 use crate::model::Model;
 use crate::spatial::{Force, Inertia, Motion, Se3};
@@ -114,6 +115,9 @@ pub struct Data {
     /// The `model.inertias` that `body_factors` were computed from (NaN until the first `mass_matrix`);
     /// a changed inertia is refactored on the next call.
     pub(crate) body_factors_of: Vec<Inertia>,
+    /// The buffers and results of the dynamics derivatives (`inverse_dynamics_derivatives`,
+    /// `forward_dynamics_derivatives`).
+    pub derivatives: DerivativeData,
 }
 
 /// The largest `nq` for which [`Data::new`] allocates the dense `nq x nq` matrices up front (64: at most
@@ -177,6 +181,7 @@ impl Data {
             scratch_qq: dense(nq),
             body_factors: vec![BodyFactors::default(); nj],
             body_factors_of: vec![Inertia { mass: Real::NAN, ..Inertia::zero() }; nj],
+            derivatives: DerivativeData::new(model),
         }
     }
 

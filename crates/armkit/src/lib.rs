@@ -26,6 +26,7 @@ pub mod io;
 pub mod math;
 pub mod model;
 pub mod models;
+pub mod optimize;
 pub mod sim;
 pub mod spatial;
 pub mod trajectory;

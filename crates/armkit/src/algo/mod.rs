@@ -3,6 +3,7 @@
 pub mod aba;
 pub mod coriolis;
 pub mod crba;
+pub mod derivatives;
 pub mod energy;
 pub mod jacobian;
 pub mod kinematics;
@@ -16,6 +17,7 @@ pub mod task_space;
 pub use aba::*;
 pub use coriolis::*;
 pub use crba::*;
+pub use derivatives::*;
 pub use energy::*;
 pub use jacobian::*;
 pub use kinematics::*;

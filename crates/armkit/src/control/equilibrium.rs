@@ -13,8 +13,8 @@ use crate::control::{Controller, Decentralized, Pid, Sensors};
 use crate::math::{DMat, DVec, Real};
 use crate::{Data, Error, Model, Result};
 
-/// The step of the central differences in [`state_space`], [`closed_loop_matrix`] and the gravity
-/// Jacobian of [`pd_equilibrium`] (rad or m, rad/s or m/s). Truncation error `O(h^2)` ~ 1e-12 and
+/// The step of the central differences of a controller's law in [`closed_loop_matrix`] (rad or m,
+/// rad/s or m/s). Truncation error `O(h^2)` ~ 1e-12 and
 /// round-off `O(eps / h)` ~ 1e-10 relative to the size of the accelerations.
 pub const FD_STEP: Real = 1e-6;
 
@@ -45,7 +45,7 @@ fn pd_residual(model: &Model, data: &mut Data, kp: &DMat, q_ref: &[Real], q: &[R
 
 /// The configuration where PD control `u = Kp (q_ref - q) - Kd qd` holds the robot still:
 /// the solution of `g(q) = Kp (q_ref - q)` by Newton's method on `r(q) = g(q) - Kp (q_ref - q)`,
-/// Jacobian `dr/dq = dg/dq + Kp` (`dg/dq` by central differences, step [`FD_STEP`]), with a
+/// Jacobian `dr/dq = dg/dq + Kp` (`dg/dq` analytical, [`algo::inverse_dynamics_derivatives`]), with a
 /// backtracking line search, from `q0` (`None`: `q_ref`). Stops when `max |r| <= tol` (N m) or after
 /// `max_iter` iterations. The steady-state error is `q_ref - q`.
 ///
@@ -75,22 +75,14 @@ pub fn pd_equilibrium(
     let mut r = DVec::zeros(nq);
     let mut r_try = DVec::zeros(nq);
     let mut q_try = q.clone();
+    let zero = vec![0.0; nq];
     pd_residual(model, &mut data, kp, q_ref, &q, &mut r);
     let mut iterations = 0;
     while r.amax() > tol && iterations < max_iter {
         iterations += 1;
-        // J = dg/dq + Kp, column k by central differences of g
-        let mut jac = kp.clone();
-        for k in 0..nq {
-            q_try.copy_from_slice(&q);
-            q_try[k] = q[k] + FD_STEP;
-            let gp = algo::gravity_torques(model, &mut data, &q_try).clone();
-            q_try[k] = q[k] - FD_STEP;
-            let gm = algo::gravity_torques(model, &mut data, &q_try);
-            for i in 0..nq {
-                jac[(i, k)] += (gp[i] - gm[i]) / (2.0 * FD_STEP);
-            }
-        }
+        // J = dg/dq + Kp, dg/dq = d tau/dq at (q, 0, 0) (algo::inverse_dynamics_derivatives)
+        let (dg, _) = algo::inverse_dynamics_derivatives(model, &mut data, &q, &zero, &zero, &[]);
+        let jac = kp + dg;
         let Some(dq) = jac.lu().solve(&(-&r)) else { break };
         // backtracking: halve the step until max |r| decreases
         let r0 = r.amax();
@@ -121,8 +113,8 @@ pub fn pd_equilibrium(
 ///
 /// `A = [[0, I], [d qdd/dq, d qdd/dqd]]` (`2nq x 2nq`), `B = [[0], [H(q)^-1]]` (`2nq x nq`),
 ///
-/// with `qdd = forward_dynamics(q, qd, tau)`; its derivatives by central differences of step
-/// [`FD_STEP`], `B` exactly (the dynamics are affine in `tau`). Joint damping and friction are not
+/// with `qdd = forward_dynamics(q, qd, tau)`, exact: the analytical derivatives of
+/// [`algo::forward_dynamics_derivatives`] (`B` is exact too: the dynamics are affine in `tau`). Joint damping and friction are not
 /// included (they belong to the simulator). `q`, `qd`, `tau` have `nq` entries. Errors: `Error::Shape`,
 /// `NonFinite`; a singular mass matrix gives non-finite entries.
 pub fn state_space(model: &Model, q: &[Real], qd: &[Real], tau: &[Real]) -> Result<(DMat, DMat)> {
@@ -136,29 +128,10 @@ pub fn state_space(model: &Model, q: &[Real], qd: &[Real], tau: &[Real]) -> Resu
     for k in 0..nq {
         a[(k, nq + k)] = 1.0;
     }
-    let mut x = q.to_vec();
-    let mut v = qd.to_vec();
-    for k in 0..nq {
-        // d qdd / d q_k
-        x[k] = q[k] + FD_STEP;
-        let p = algo::forward_dynamics(model, &mut data, &x, qd, tau, &[]).clone();
-        x[k] = q[k] - FD_STEP;
-        let m = algo::forward_dynamics(model, &mut data, &x, qd, tau, &[]);
-        for i in 0..nq {
-            a[(nq + i, k)] = (p[i] - m[i]) / (2.0 * FD_STEP);
-        }
-        x[k] = q[k];
-        // d qdd / d qd_k
-        v[k] = qd[k] + FD_STEP;
-        let p = algo::forward_dynamics(model, &mut data, q, &v, tau, &[]).clone();
-        v[k] = qd[k] - FD_STEP;
-        let m = algo::forward_dynamics(model, &mut data, q, &v, tau, &[]);
-        for i in 0..nq {
-            a[(nq + i, nq + k)] = (p[i] - m[i]) / (2.0 * FD_STEP);
-        }
-        v[k] = qd[k];
-    }
-    let hinv = algo::inverse_mass_matrix(model, &mut data, q);
+    // the analytical derivatives of forward dynamics (algo::forward_dynamics_derivatives)
+    let (dq, dqd, hinv) = algo::forward_dynamics_derivatives(model, &mut data, q, qd, tau, &[]);
+    a.view_mut((nq, 0), (nq, nq)).copy_from(dq);
+    a.view_mut((nq, nq), (nq, nq)).copy_from(dqd);
     b.view_mut((nq, 0), (nq, nq)).copy_from(hinv);
     Ok((a, b))
 }

@@ -29,12 +29,14 @@ pub mod decentralized;
 pub mod equilibrium;
 pub mod gains;
 pub mod joint;
+pub mod lqr;
 pub mod pd;
 pub mod pid;
 
 pub use computed_torque::{ComputedTorque, InverseDynamicsFeedForward};
 pub use decentralized::{Decentralized, JointGains};
 pub use equilibrium::{closed_loop_matrix, closed_loop_poles, pd_equilibrium, state_space, Equilibrium};
+pub use lqr::Lqr;
 pub use pd::{Pd, PdGravity};
 pub use pid::{AntiWindup, Pid, PidLaw, PidOptions};
 

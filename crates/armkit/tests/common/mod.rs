@@ -6,4 +6,6 @@ pub mod alloc;
 #[allow(dead_code)]
 pub mod pd;
 #[allow(dead_code)]
+pub mod random_model;
+#[allow(dead_code)]
 pub mod sim;
