@@ -21,6 +21,7 @@ pub mod algo;
 pub mod control;
 pub mod data;
 pub mod error;
+pub mod identification;
 pub mod ik;
 pub mod io;
 pub mod math;
