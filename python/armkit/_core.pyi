@@ -507,6 +507,28 @@ def _cartesian_via_poses(
     w_max: Optional[float] = None,
     dw_max: Optional[float] = None,
 ) -> CartesianTrajectory: ...
+def _state_to_state(
+    q0: ArrayLike,
+    q1: ArrayLike,
+    qd0: Optional[ArrayLike] = None,
+    qdd0: Optional[ArrayLike] = None,
+    qd1: Optional[ArrayLike] = None,
+    qdd1: Optional[ArrayLike] = None,
+    *,
+    v_max: Any,
+    a_max: Any,
+    j_max: Any,
+    synchronize: str = "time",
+    duration: Optional[float] = None,
+) -> JointTrajectory: ...
+def _retime(
+    path: JointTrajectory,
+    robot: Optional[Robot] = None,
+    v_max: Any = None,
+    a_max: Any = None,
+    tau_max: Any = None,
+    grid: Optional[int] = None,
+) -> JointTrajectory: ...
 @final
 class Simulation:
     """A simulated robot (see ``armkit.sim``). One thread at a time: a call while another thread runs it

@@ -686,6 +686,16 @@ SECTIONS["control"] = control_cases
 SECTIONS["sim"] = sim_cases
 
 
+def _trajectory_cases(ctx):
+    """Section ``trajectory`` (armkit.bench_trajgen): state_to_state vs Ruckig, retime vs TOPP-RA."""
+    from armkit.bench_trajgen import trajectory_cases
+
+    return trajectory_cases(ctx)
+
+
+SECTIONS["trajectory"] = _trajectory_cases
+
+
 def per_call_us(stmt, env, repeat, target_s=0.05, number=None):
     """The median per-call time (us) of `stmt` over `repeat` timed blocks of ~target_s each (of `number`
     calls each when given)."""

@@ -53,6 +53,8 @@ __all__ = [
     "line",
     "arc",
     "via_poses",
+    "state_to_state",
+    "retime",
 ]
 
 
@@ -295,3 +297,88 @@ def via_poses(poses, times=None, profile="quintic", *, v_max=None, a_max=None, j
     t = _core._cartesian_via_poses(poses, times, profile, v_max, a_max, j_max, w_max, dw_max)
     return _recorded(t, "via_poses", poses=poses, times=times, profile=profile, v_max=v_max, a_max=a_max,
                      j_max=j_max, w_max=w_max, dw_max=dw_max)
+
+
+def state_to_state(q0, q1, qd0=None, qdd0=None, qd1=None, qdd1=None, *, v_max, a_max, j_max, synchronize="time",
+                   duration=None):
+    """The time-optimal jerk-limited motion from ``(q0, qd0, qdd0)`` to ``(q1, qd1, qdd1)``.
+
+    Per coordinate the jerk is piecewise constant in ``{-j_max, 0, +j_max}`` with ``|qd| <= v_max`` and
+    ``|qdd| <= a_max`` throughout (exactly: the velocity and acceleration extremes are analytic). The profile
+    is a brake when the start state is beyond the limits (``|qdd0| > a_max``, or ``qd0 + qdd0 |qdd0| / (2
+    j_max)`` beyond ``+-v_max``: braking first, as Ruckig does), then the fastest change of ``(qd, qdd)`` to a
+    peak velocity ``vp`` at zero acceleration, a cruise at ``vp``, and the fastest change to ``(qd1, qdd1)``
+    (the seven-phase profiles of Berscheid & Kroeger, RSS 2021). Its duration is the minimum over ``vp``.
+
+    q0, q1: ``(dof,)`` start and target positions (rad or m); qd0, qdd0, qd1, qdd1: ``(dof,)`` or scalars
+    (default 0). v_max, a_max, j_max: scalars or ``(dof,)``, ``> 0`` (``v_max``, ``a_max`` may be ``inf``;
+    ``j_max`` finite). synchronize: ``"time"`` (every coordinate re-planned, not scaled, to end with the
+    slowest at the smallest common duration, skipping each one's blocked intervals of durations),
+    ``"phase"`` (as ``"time"``, but when every boundary velocity and acceleration is parallel to ``q1 - q0``
+    one profile scaled per coordinate: a straight line in joint space) or ``"none"`` (each coordinate on
+    its own minimum time, then holding its end acceleration). duration: a minimum duration (s).
+
+    Returns a `JointTrajectory`: ``traj.duration`` (s), ``traj.sample(ts) -> (Q, QD, QDD)``; at
+    ``t = duration`` it is in the target state, after it holds ``q1`` at rest.
+
+    Errors: ``ShapeError`` (lengths, NaN), ``ArmkitError`` (limits ``<= 0``, a target velocity or
+    acceleration beyond the limits, an unknown ``synchronize``).
+    """
+    t = _core._state_to_state(q0, q1, qd0, qdd0, qd1, qdd1, v_max=v_max, a_max=a_max, j_max=j_max,
+                              synchronize=synchronize, duration=duration)
+    return _recorded(t, "state_to_state", q0=q0, q1=q1, qd0=qd0, qdd0=qdd0, qd1=qd1, qdd1=qdd1, v_max=v_max,
+                     a_max=a_max, j_max=j_max, synchronize=synchronize, duration=duration)
+
+
+def _joint_path_of(path, robot, grid):
+    """A `JointTrajectory` for `path`: itself, or for a `CartesianTrajectory` the clamped cubic spline
+    through IK solutions of its poses at ``grid + 1`` evenly spaced times (each seeded with the last)."""
+    if isinstance(path, JointTrajectory):
+        return path
+    if not isinstance(path, CartesianTrajectory):
+        raise _core.ArmkitError("retime: path must be a JointTrajectory or a CartesianTrajectory")
+    if robot is None:
+        raise _core.ArmkitError("retime: a Cartesian path needs robot= (its IK gives the joint path)")
+    ts = np.linspace(0.0, path.duration, grid + 1)
+    poses, _, _ = path.sample(ts)
+    seed = None
+    qs = []
+    for T in poses:
+        r = robot.ik(T, seed=seed)
+        if not r.success:
+            raise _core.ArmkitError(f"retime: no IK solution for the pose at t = {ts[len(qs)]:.4g} s")
+        qs.append(r.q)
+        seed = r.q
+    return spline(ts, np.array(qs), "clamped")
+
+
+def retime(path, *, robot=None, v_max=None, a_max=None, tau_max=None, j_max=None, grid=None):
+    """The time-optimal timing of a path under joint velocity, acceleration and torque limits (TOPP-RA).
+
+    path: a `JointTrajectory`, its time read as the path parameter ``s`` (only its geometry ``q(s)`` is
+    kept), or a `CartesianTrajectory` (then ``robot`` is required: its poses at ``grid + 1`` times are
+    solved by ``robot.ik`` and joined by a clamped cubic spline). With ``x = sd^2`` and ``u = sdd`` the
+    limits are linear in ``(x, u)``: ``|q'(s)| sqrt(x) <= v_max``, ``|q' u + q'' x| <= a_max``,
+    ``|m(s) u + c(s) x + g(s)| <= tau_max`` with ``m = H q'``, ``c = H q'' + C(q, q') q'`` and ``g`` from
+    armkit's RNEA on ``robot``. Reachability analysis (Pham & Pham, IEEE T-RO 2018) on ``grid`` intervals of
+    ``s`` (default 100): a backward pass of controllable sets, then the greedy forward pass, from rest to
+    rest. The result is checked between grid points (8 times per interval, with the exact RNEA torque) and
+    the bounds backed off where a check exceeds a limit, so that no sample exceeds them.
+
+    v_max, a_max, tau_max: scalars or ``(dof,)`` (``inf`` = none); robot: an `armkit.Robot` (needed for
+    tau_max; ``v_max`` defaults to ``robot.velocity_limits`` when a robot is given and no limit is).
+    j_max: not supported yet (raises). Returns a `JointTrajectory` (``.duration``, ``.sample``).
+
+    Errors: ``ArmkitError`` (a statically infeasible path: gravity alone beyond ``tau_max`` somewhere; no
+    limit given; IK failure on a Cartesian path), ``ShapeError`` (limit lengths, NaN).
+    """
+    if j_max is not None:
+        raise _core.ArmkitError("retime: a jerk limit is not supported yet (use state_to_state for jerk limits)")
+    n_grid = 100 if grid is None else int(grid)
+    jpath = _joint_path_of(path, robot, n_grid)
+    if v_max is None and a_max is None and tau_max is None:
+        if robot is None:
+            raise _core.ArmkitError("retime: give at least one of v_max, a_max, tau_max")
+        v_max = np.asarray(robot.velocity_limits, dtype=float)
+    t = _core._retime(jpath, robot, v_max, a_max, tau_max, n_grid)
+    return _recorded(t, "retime", path=path, robot=robot, v_max=v_max, a_max=a_max, tau_max=tau_max, grid=grid)

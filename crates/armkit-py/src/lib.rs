@@ -26,6 +26,7 @@ pub mod sim_callback;
 pub mod spatial;
 pub mod threads;
 pub mod trajectory;
+pub mod trajgen;
 
 /// The extension module `armkit._core`.
 #[pymodule]
@@ -39,6 +40,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pickle::_robot_from_state, m)?)?;
     spatial::register(m)?;
     trajectory::register(m)?;
+    trajgen::register(m)?;
     control::register(m)?;
     m.add_function(wrap_pyfunction!(control_joint::pd_equilibrium, m)?)?;
     sim::register(m)?;

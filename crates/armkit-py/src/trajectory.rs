@@ -201,14 +201,14 @@ impl PyCartesianTrajectory {
 // ---------------------------------------------------------------------------------------------------------
 
 /// A 1-D vector (a scalar gives one entry), finite.
-fn vector(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Real>> {
+pub(crate) fn vector(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Real>> {
     let v = limits(obj, what)?;
     armkit::error::check_finite(what, &v).py()?;
     Ok(v)
 }
 
 /// A limit: a scalar or a 1-D vector; `+inf` allowed (no limit), NaN rejected.
-fn limits(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Real>> {
+pub(crate) fn limits(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Real>> {
     let a = convert::f64_array(obj, what)?;
     if a.ndim() > 1 {
         return Err(shape_err(format!("{what}: expected a scalar or shape (n,), got {:?}", a.shape())));
@@ -228,7 +228,7 @@ fn opt_limits(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Vec<Real>>
     }
 }
 
-fn opt_vector(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Vec<Real>>> {
+pub(crate) fn opt_vector(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Vec<Real>>> {
     match obj {
         Some(o) if !o.is_none() => Ok(Some(vector(o, what)?)),
         _ => Ok(None),
@@ -236,7 +236,7 @@ fn opt_vector(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Vec
 }
 
 /// A 2-D array `(rows, cols)` as row-major data, finite.
-fn matrix(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<Real>, usize, usize)> {
+pub(crate) fn matrix(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<Real>, usize, usize)> {
     let a = convert::f64_array(obj, what)?;
     let shape = a.shape().to_vec();
     let (r, c) = match shape.as_slice() {

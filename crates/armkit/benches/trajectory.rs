@@ -45,5 +45,26 @@ fn cartesian(c: &mut Criterion) {
     c.bench_function("eval_arc_quintic", |bch| bch.iter(|| arc.eval(black_box(0.7))));
 }
 
-criterion_group!(benches, joint, cartesian);
+/// Planning (not evaluating) one time-optimal jerk-limited 7-DoF state-to-state motion, synchronised in
+/// time, from a moving start state; and retiming a 7-DoF spline with velocity and acceleration limits.
+fn planning(c: &mut Criterion) {
+    use armkit::trajectory::{retime, JerkLimits, RetimeLimits, State, StateToState, Synchronize};
+    let q0 = [0.0, -0.3, 0.2, -2.0, 0.1, 1.6, 0.7];
+    let q1 = [0.8, 0.2, -0.4, -1.2, 0.6, 2.1, -0.1];
+    let start: Vec<State> = (0..7).map(|i| State { p: q0[i], v: 0.3 - 0.1 * i as f64, a: 0.5 }).collect();
+    let target: Vec<State> = (0..7).map(|i| State { p: q1[i], v: 0.0, a: 0.0 }).collect();
+    let lim: Vec<JerkLimits> =
+        (0..7).map(|i| JerkLimits { v_max: 1.5 + 0.1 * i as f64, a_max: 5.0, j_max: 30.0 + i as f64 }).collect();
+    c.bench_function("state_to_state_7dof", |b| {
+        b.iter(|| StateToState::new(black_box(&start), &target, &lim, Synchronize::Time, None).unwrap())
+    });
+    let times: Vec<f64> = (0..6).map(|k| 0.2 * k as f64).collect();
+    let way: Vec<f64> = (0..42).map(|i| (0.37 * i as f64).sin()).collect();
+    let path: std::sync::Arc<dyn JointTrajectory> =
+        std::sync::Arc::new(spline(&times, &way, &SplineKind::Clamped { qd0: vec![], qd1: vec![] }).unwrap());
+    let rl = RetimeLimits { v_max: vec![2.0; 7], a_max: vec![8.0; 7], tau_max: vec![] };
+    c.bench_function("retime_7dof_va_grid100", |b| b.iter(|| retime(black_box(path.clone()), None, &rl, 100).unwrap()));
+}
+
+criterion_group!(benches, joint, cartesian, planning);
 criterion_main!(benches);

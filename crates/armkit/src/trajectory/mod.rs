@@ -24,13 +24,17 @@ use crate::spatial::Se3;
 pub mod cartesian;
 pub mod piecewise;
 pub mod point_to_point;
+pub mod retime;
 pub mod spline;
+pub mod state_to_state;
 pub mod time_law;
 
 pub use cartesian::{CartesianLimits, PathTrajectory, PositionPath, Segment};
 pub use piecewise::{Pieces, PiecewisePolynomial};
 pub use point_to_point::{cubic_boundary, quintic_boundary, PointToPoint};
 pub use spline::{lspb_via, spline, SplineKind};
+pub use retime::{retime, RetimeLimits, Retimed};
+pub use state_to_state::{JerkLimits, State, StateToState, Synchronize};
 pub use time_law::{NormalisedLimits, TimeLaw};
 
 /// A trajectory in joint space: a configuration, its velocity and its acceleration at every time.
