@@ -12,6 +12,7 @@ float64 arrays with the same leading axis. Errors are `ArmkitError` (a ValueErro
 from armkit._core import (
     ArmkitError,
     ModelError,
+    NonFiniteError,
     Robot,
     ShapeError,
     SimulationError,
@@ -31,6 +32,7 @@ __all__ = [
     "UrdfError",
     "ModelError",
     "ShapeError",
+    "NonFiniteError",
     "SimulationError",
     "UnknownNameError",
     "models",

@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 __version__: str
 __all__ = [
-    "__version__", "ArmkitError", "UrdfError", "ModelError", "ShapeError", "UnknownNameError",
+    "__version__", "ArmkitError", "UrdfError", "ModelError", "ShapeError", "NonFiniteError", "UnknownNameError",
     "SimulationError", "Robot", "IkResult", "load_model", "model_names", "_robot_from_state",
     "rpy_to_matrix", "matrix_to_rpy", "zyz_to_matrix", "matrix_to_zyz", "axis_angle_to_matrix",
     "rotvec_to_matrix", "matrix_to_rotvec", "_matrix_to_axis_angle", "_quat_to_axis_angle",
@@ -47,7 +47,10 @@ class ModelError(ArmkitError):
     """A robot description (DH table, frame, model) is inconsistent, or above armkit's size limits."""
 
 class ShapeError(ArmkitError):
-    """An array has the wrong shape, or contains NaN or infinity."""
+    """An array has the wrong shape or cannot be read as float64 numbers."""
+
+class NonFiniteError(ArmkitError):
+    """An input contains NaN or infinity, or finite inputs gave a non-finite result (an overflow)."""
 
 class UnknownNameError(ArmkitError):
     """A frame, joint, link or robot name the model does not have."""
@@ -90,8 +93,10 @@ class Robot:
     """
 
     @staticmethod
-    def from_urdf(path_or_xml: Any, base: Optional[str] = None, tip: Optional[str] = None) -> Robot:
-        """A robot from URDF text or a path; ``base``/``tip`` extract a chain (the rest locked).
+    def from_urdf(path_or_xml: Any, base: Optional[str] = None, tip: Optional[str] = None, *,
+                  armature: Any = None, damping: Any = None, friction: Any = None) -> Robot:
+        """A robot from URDF text or a path; ``base``/``tip`` extract a chain (the rest locked);
+        ``armature``/``damping``/``friction``: a number, (nq,) or {joint: value}.
         Raises UrdfError/ModelError, FileNotFoundError. Documents above 16 MiB and models above 100,000
         links are refused."""
     @staticmethod
@@ -127,6 +132,27 @@ class Robot:
         """The default frame of ``fk``/``jacobian``; settable by frame name."""
     @end_effector.setter
     def end_effector(self, name: str) -> None: ...
+    @property
+    def armature(self) -> _Array:
+        """``(nq,)`` reflected rotor inertia G^2 J_m (kg m^2), in H; settable (number, (nq,), {joint: value})."""
+    @armature.setter
+    def armature(self, x: Any) -> None: ...
+    @property
+    def damping(self) -> _Array:
+        """``(nq,)`` viscous joint friction (N m s/rad); settable like ``armature``."""
+    @damping.setter
+    def damping(self, x: Any) -> None: ...
+    @property
+    def friction(self) -> _Array:
+        """``(nq,)`` Coulomb joint friction (N m); settable like ``armature``."""
+    @friction.setter
+    def friction(self, x: Any) -> None: ...
+    @property
+    def urdf_path(self) -> Optional[str]:
+        """The absolute path of the URDF file the robot came from (None for XML text and other sources)."""
+    @property
+    def package_roots(self) -> Dict[str, str]:
+        """``{package: folder}`` of the ROS packages the URDF's meshes name, as found at load time."""
     @property
     def gravity(self) -> _Array:
         """``(3,)`` gravity acceleration in the world frame (m/s^2); settable."""

@@ -133,7 +133,7 @@ def test_batch_errors(robot):
         robot.joint_torques_from_wrench(q[:2], v)
     bad = q.copy()
     bad[2, 0] = np.nan
-    with pytest.raises(armkit.ShapeError, match="non-finite"):
+    with pytest.raises(armkit.NonFiniteError, match="non-finite"):
         robot.manipulability(bad)
     with pytest.raises(armkit.ShapeError):
         robot.singular_values(q[:, :-1])

@@ -12,6 +12,7 @@ import pytest
 
 import armkit
 from armkit import bench, control
+import peers
 from conftest import require
 
 Q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
@@ -127,7 +128,7 @@ def test_operational_space_torque_matches_an_independent_pinocchio_implementatio
         c = control.OperationalSpace(robot, kp=64.0, kd=16.0, reference=target, posture=q0, posture_gain=10.0,
                                      posture_damping=3.0)
         ours = c.task_compute(0.0, q, qd)
-        peer = bench.osc_peer_step(pin, model, data, fid, q, qd, target, 64.0, 16.0, q0, 10.0, 3.0)
+        peer = peers.osc_step(pin, model, data, fid, q, qd, target, 64.0, 16.0, q0, 10.0, 3.0)
         np.testing.assert_allclose(ours, peer, rtol=1e-7, atol=1e-7 * np.abs(peer).max())
 
 
@@ -266,9 +267,12 @@ def test_bench_control_section_compares_like_with_like():
     target = np.asarray(arm.robot.fk(q0 + 0.2 * arm.qd[1]))
     c = control.OperationalSpace(arm.robot, kp=64.0, kd=16.0, reference=target, posture=q0, posture_gain=10.0,
                                  posture_damping=3.0)
-    peer = bench.osc_peer_step(__import__("pinocchio"), arm.pin_model, arm.pin_data, arm.pin_frame_id, q, qd,
-                               target, 64.0, 16.0, q0, 10.0, 3.0)
-    np.testing.assert_allclose(c.task_compute(0.0, q, qd), peer, rtol=1e-7, atol=1e-7 * np.abs(peer).max())
+    # the bench's timing peer computes the same torque as the controller and as the tests' own oracle
+    args = (__import__("pinocchio"), arm.pin_model, arm.pin_data, arm.pin_frame_id, q, qd, target, 64.0, 16.0, q0,
+            10.0, 3.0)
+    oracle = peers.osc_step(*args)
+    for torque in (bench.control.osc_peer_step(*args), c.task_compute(0.0, q, qd)):
+        np.testing.assert_allclose(torque, oracle, rtol=1e-7, atol=1e-7 * np.abs(oracle).max())
     out = io.StringIO()
     rows = bench.run(["control"], repeat=1, out=out, quick=True)
     whats = {r.get("what") for r in rows if r["section"] == "control"}

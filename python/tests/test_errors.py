@@ -14,11 +14,14 @@ def robot():
 
 
 def test_hierarchy():
-    for cls in (armkit.UrdfError, armkit.ModelError, armkit.ShapeError, armkit.UnknownNameError):
+    for cls in (armkit.UrdfError, armkit.ModelError, armkit.ShapeError, armkit.NonFiniteError,
+                armkit.UnknownNameError):
         assert issubclass(cls, armkit.ArmkitError)
         assert issubclass(cls, ValueError)
     assert issubclass(armkit.ArmkitError, ValueError)
     assert armkit.ShapeError.__module__ == "armkit"
+    assert armkit.NonFiniteError.__module__ == "armkit"
+    assert not issubclass(armkit.NonFiniteError, armkit.ShapeError)
 
 
 @pytest.mark.parametrize(
@@ -42,11 +45,11 @@ def test_non_finite(robot):
     for bad in (np.nan, np.inf, -np.inf):
         q = np.zeros((5, 3))
         q[3, 1] = bad
-        with pytest.raises(armkit.ShapeError, match=r"q contains a non-finite value .* at index \(3, 1\)"):
+        with pytest.raises(armkit.NonFiniteError, match=r"q contains a non-finite value .* at index \(3, 1\)"):
             robot.fk(q)
-        with pytest.raises(armkit.ShapeError, match=r"qd contains a non-finite value"):
+        with pytest.raises(armkit.NonFiniteError, match=r"qd contains a non-finite value"):
             robot.frame_velocity(np.zeros(3), q)
-        with pytest.raises(armkit.ShapeError, match=r"qdd contains"):
+        with pytest.raises(armkit.NonFiniteError, match=r"qdd contains"):
             robot.frame_acceleration(np.zeros(3), np.zeros(3), q)
 
 
@@ -204,7 +207,7 @@ def test_error_classes_of_robot_calls():
         (lambda: robot.jacobian(q[:3]), armkit.ShapeError, "q: expected shape (7,) or (n, 7), got (3,)"),
         (lambda: robot.diff_ik(q, np.zeros(5)), armkit.ShapeError, "v: expected shape (6,)"),
         (lambda: robot.joint_torques_from_wrench(q, np.zeros(5)), armkit.ShapeError, "wrench: expected shape (6,)"),
-        (lambda: robot.manipulability(np.full(7, np.nan)), armkit.ShapeError, "non-finite"),
+        (lambda: robot.manipulability(np.full(7, np.nan)), armkit.NonFiniteError, "non-finite"),
         (lambda: armkit.models.load("nope"), armkit.UnknownNameError, "unknown robot 'nope'"),
         (lambda: robot.add_frame("x", "nope", np.eye(4)), armkit.UnknownNameError, "unknown frame 'nope'"),
         (lambda: robot.add_frame("panda_hand", "panda_link0", np.eye(4)), armkit.ModelError,
@@ -232,5 +235,5 @@ def test_spatial_errors():
         spatial.adjoint(np.ones((4, 4)) * 0 + np.eye(4) + np.eye(4, k=-3))
     with pytest.raises(armkit.ArmkitError, match="zero length"):
         spatial.axis_angle_to_matrix([0, 0, 0], 1.0)
-    with pytest.raises(armkit.ShapeError, match="non-finite"):
+    with pytest.raises(armkit.NonFiniteError, match="non-finite"):
         spatial.exp_so3([0, np.nan, 0])

@@ -107,7 +107,7 @@ def test_ik_bad_input(panda):
         panda.ik(good, seed=q)
     bad = good.copy()
     bad[0, 3] = np.nan
-    with pytest.raises(armkit.ShapeError):
+    with pytest.raises(armkit.NonFiniteError):
         panda.ik(bad)
     with pytest.raises(armkit.UnknownNameError):
         panda.ik(good, frame="no_such_frame")

@@ -42,7 +42,9 @@ def _signature(robot):
         "jac": robot.jacobian(q, reference="local"),
         "tau": robot.inverse_dynamics(q, qd, qdd),
         "H": robot.mass_matrix(q),
-        "qdd": robot.forward_dynamics(q, qd, qdd),
+        # (a massless chain has a singular H: its forward dynamics raises NonFiniteError)
+        "qdd": robot.forward_dynamics(q, qd, qdd) if robot.total_mass > 0 else None,
+        "joint_properties": np.concatenate([robot.armature, robot.damping, robot.friction]),
     }
 
 

@@ -68,6 +68,9 @@ def single_calls(robot):
 @pytest.mark.parametrize("name", ["panda", "puma_like"])
 def test_single_calls_on_one_robot_from_many_threads(name, dense_switching):
     robot = armkit.models.load(name) if name == "panda" else dh_arms()[0]
+    if robot.total_mass == 0.0:
+        # a massless arm has a singular H: its forward dynamics is a NonFiniteError without armature
+        robot.armature = 0.05
     rng = np.random.default_rng(1)
     n = 120
     q = robot.random_configurations(n, seed=11)
@@ -170,9 +173,9 @@ def test_errors_in_threads_do_not_poison_the_robot():
 
     def worker(t):
         for _ in range(100):
-            with pytest.raises(armkit.ShapeError):
+            with pytest.raises(armkit.NonFiniteError):
                 robot.fk([np.nan, 0.0])
-            with pytest.raises(armkit.ShapeError, match="non-finite"):
+            with pytest.raises(armkit.NonFiniteError, match="non-finite"):
                 robot.jacobian(bad_batch)
             assert np.array_equal(robot.fk([0.1, 0.2]), good)
 

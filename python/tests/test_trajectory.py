@@ -137,7 +137,7 @@ def test_trapezoidal_hits_v_and_a():
 
 BAD = [
     (armkit.ShapeError, lambda: tr.cubic([0.0, 1.0], [1.0], 1.0)),
-    (armkit.ShapeError, lambda: tr.quintic([0.0, np.nan], [1.0, 1.0], 1.0)),
+    (armkit.NonFiniteError, lambda: tr.quintic([0.0, np.nan], [1.0, 1.0], 1.0)),
     (armkit.ArmkitError, lambda: tr.cubic([0.0], [1.0], 0.0)),
     (armkit.ArmkitError, lambda: tr.quintic([0.0], [1.0], -2.0)),
     (armkit.ArmkitError, lambda: tr.trapezoidal([0.0], [1.0], v_max=0.0, a_max=1.0)),
@@ -159,7 +159,7 @@ def test_bad_input_is_a_typed_error(exc, call):
 
 def test_bad_times_in_calls():
     traj = tr.cubic([0.0], [1.0], 1.0)
-    with pytest.raises(armkit.ShapeError):
+    with pytest.raises(armkit.NonFiniteError):
         traj(np.nan)
     with pytest.raises(armkit.ShapeError):
         traj.sample(np.zeros((2, 2)))

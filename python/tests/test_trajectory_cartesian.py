@@ -162,7 +162,7 @@ def test_via_poses():
 BAD = [
     (armkit.ArmkitError, lambda: tr.line(T0 * 1.1, T1, 1.0)),
     (armkit.ShapeError, lambda: tr.line(T0[:3, :3], T1, 1.0)),
-    (armkit.ShapeError, lambda: tr.line(np.full((4, 4), np.nan), T1, 1.0)),
+    (armkit.NonFiniteError, lambda: tr.line(np.full((4, 4), np.nan), T1, 1.0)),
     (armkit.ArmkitError, lambda: tr.line(T0, T1, 0.0)),
     (armkit.ArmkitError, lambda: tr.line(T0, T1)),
     (armkit.ArmkitError, lambda: tr.line(T0, T1, v_max=-1.0, a_max=1.0, profile="trapezoidal")),

@@ -148,7 +148,7 @@ BAD = [
     (armkit.ArmkitError, lambda: tr.spline([0.0], np.zeros((1, 2)))),
     (armkit.ArmkitError, lambda: tr.spline([-1.0, 1.0], np.zeros((2, 2)))),
     (armkit.ShapeError, lambda: tr.spline([0.0, 1.0, 2.0], np.zeros((2, 2)))),
-    (armkit.ShapeError, lambda: tr.spline([0.0, 1.0], [[0.0, np.nan], [1.0, 1.0]])),
+    (armkit.NonFiniteError, lambda: tr.spline([0.0, 1.0], [[0.0, np.nan], [1.0, 1.0]])),
     (armkit.ArmkitError, lambda: tr.spline([0.0, 1.0], np.zeros((2, 2)), "septic")),
     (armkit.ShapeError, lambda: tr.spline([0.0, 1.0], np.zeros((2, 2)), "clamped", qd0=[1.0])),
     (armkit.ArmkitError, lambda: tr.lspb_via([0.0, 1.0, 2.0], [[0.0], [5.0], [0.0]], 1.0)),

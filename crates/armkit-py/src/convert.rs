@@ -5,19 +5,26 @@
 //! place (no copy, no dynamic borrow tracking: these reads are on the hot path); anything else goes
 //! through `numpy.asarray(x, dtype=float64, order="C")` once. Every input is checked for shape (an item
 //! shape, optionally preceded by one batch axis) and for NaN/infinity, with a message naming the
-//! argument, the expected shape and the shape given.
+//! argument, the expected shape and the shape given (`armkit.ShapeError`), and for NaN/infinity
+//! (`armkit.NonFiniteError`); complex input is refused (`TypeError`), never truncated. [`single`] reads one
+//! item and refuses a batch.
 //!
-//! Outputs: one freshly allocated C-ordered float64 array per result, written in place.
+//! Outputs: one freshly allocated C-ordered float64 array per result ([`array`]: the one allocation-size
+//! check, `MemoryError` when it does not fit), written in place; [`write_matrix`] writes any matrix in
+//! numpy's row-major order.
 
-use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use nalgebra::{Dim, Matrix, RawStorage};
+use numpy::npyffi::{npy_intp, NPY_TYPES, PY_ARRAY_API};
+use numpy::{PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyMemoryError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::PyDict;
+use pyo3::types::{PyComplex, PyDict};
 
-use armkit::math::{Mat6X, Real};
+use armkit::math::Real;
 use armkit::spatial::{Motion, Se3};
 
-use crate::errors::shape_err;
+use crate::errors::{non_finite_err, shape_err};
 
 /// A float64 input with an item shape and an optional leading batch axis, read in place.
 ///
@@ -76,13 +83,27 @@ pub fn f64_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py
             return Ok(a.clone());
         }
     }
+    // complex input is refused (numpy would drop the imaginary part of an array with only a warning)
+    let is_complex = |x: &Bound<'py, PyAny>| match x.cast::<PyUntypedArray>() {
+        Ok(a) => a.dtype().kind() == b'c',
+        Err(_) => x.is_instance_of::<PyComplex>(),
+    };
+    let complex_err =
+        || PyTypeError::new_err(format!("{what}: complex values are not accepted (expected real numbers)"));
+    if is_complex(obj) {
+        return Err(complex_err());
+    }
     let py = obj.py();
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", "float64")?;
     kwargs.set_item("order", "C")?;
-    let converted = asarray(py)?
-        .call((obj,), Some(&kwargs))
-        .map_err(|e| shape_err(format!("{what}: cannot be read as a float64 array ({e})")))?;
+    let converted = asarray(py)?.call((obj,), Some(&kwargs)).map_err(|e| {
+        // (a sequence holding complex numbers: say so rather than "cannot be read")
+        match asarray(py).and_then(|f| f.call1((obj,))) {
+            Ok(a) if is_complex(&a) => complex_err(),
+            _ => shape_err(format!("{what}: cannot be read as a float64 array ({e})")),
+        }
+    })?;
     converted
         .cast_into::<PyArrayDyn<f64>>()
         .map_err(|_| shape_err(format!("{what}: cannot be read as a float64 array")))
@@ -105,8 +126,9 @@ fn item_shape_str(lead: Option<&str>, item: &[usize]) -> String {
 
 /// Reads `obj` as items of shape `item_shape`, with or without one leading batch axis, all finite.
 ///
-/// Errors (`armkit.ShapeError`): not convertible to float64, a wrong shape (the message gives the
-/// expected `(..)` or `(n, ..)` and the shape given), or a NaN/infinite entry (the message gives its index).
+/// Errors: `armkit.ShapeError` when not convertible to float64 or of a wrong shape (the message gives the
+/// expected `(..)` or `(n, ..)` and the shape given), `armkit.NonFiniteError` for a NaN/infinite entry
+/// (the message gives its index), `TypeError` for complex input.
 pub fn batch<'py>(obj: &Bound<'py, PyAny>, what: &str, item_shape: &[usize]) -> PyResult<Batch<'py>> {
     let array = f64_array(obj, what)?;
     let shape = array.shape();
@@ -130,10 +152,33 @@ pub fn batch<'py>(obj: &Bound<'py, PyAny>, what: &str, item_shape: &[usize]) -> 
     let slice = unsafe { array.as_slice() }.map_err(|_| shape_err(format!("{what}: array is not contiguous")))?;
     if let Some(bad) = slice.iter().position(|v| !v.is_finite()) {
         let idx = unravel(bad, shape);
-        return Err(shape_err(format!("{what} contains a non-finite value ({}) at index {idx}", slice[bad])));
+        return Err(non_finite_err(format!("{what} contains a non-finite value ({}) at index {idx}", slice[bad])));
     }
     let (ptr, len) = (slice.as_ptr(), slice.len());
     Ok(Batch { array, ptr, len, n, batched, item_len })
+}
+
+/// Reads `obj` as exactly one item of shape `item_shape` (finite): "read one item, reject a batch".
+pub fn single<'py>(obj: &Bound<'py, PyAny>, what: &str, item_shape: &[usize]) -> PyResult<Batch<'py>> {
+    let b = batch(obj, what, item_shape)?;
+    if b.batched {
+        return Err(shape_err(format!(
+            "{what}: expected shape {}, got a batch {}",
+            item_shape_str(None, item_shape),
+            item_shape_str(Some(&b.n.to_string()), item_shape)
+        )));
+    }
+    Ok(b)
+}
+
+/// [`single`] copied into a `Vec` (for values kept beyond the call).
+pub fn single_vec(obj: &Bound<'_, PyAny>, what: &str, item_shape: &[usize]) -> PyResult<Vec<Real>> {
+    Ok(single(obj, what, item_shape)?.as_slice().to_vec())
+}
+
+/// Reads one (4, 4) rigid transform `what` (finite, a rotation within 1e-6).
+pub fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Se3> {
+    read_se3(single(obj, what, &[4, 4])?.as_slice()).map_err(crate::errors::to_py)
 }
 
 /// A flat index as a numpy multi-index `(i, j, ..)`.
@@ -165,14 +210,50 @@ pub fn common_batch(inputs: &[(&Batch<'_>, &str)]) -> PyResult<(usize, bool)> {
     Ok(found.map(|(n, _)| (n, true)).unwrap_or((1, false)))
 }
 
-/// A zeroed C-ordered float64 array of shape `(lead?, item_shape..)`.
+/// A new C-ordered float64 array of shape `(lead?, item_shape..)`, zeroed when `zeroed`, else
+/// uninitialised (the caller writes every scalar before Python sees it; on an error it is dropped).
+///
+/// The one allocation-size check of the binding: a shape whose byte count overflows, or an allocation
+/// numpy cannot make, is a `MemoryError` (never an abort or a panic).
+pub fn array<'py>(
+    py: Python<'py>,
+    lead: Option<usize>,
+    item_shape: &[usize],
+    zeroed: bool,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let mut dims = [0 as npy_intp; 8];
+    let mut k = 0;
+    let mut bytes = Some(std::mem::size_of::<f64>());
+    for &d in lead.iter().chain(item_shape) {
+        bytes = bytes.and_then(|b| b.checked_mul(d));
+        dims[k] = npy_intp::try_from(d).unwrap_or(npy_intp::MAX);
+        k += 1;
+    }
+    if bytes.is_none_or(|b| b > isize::MAX as usize) {
+        let shape: Vec<String> = dims[..k].iter().map(|d| d.to_string()).collect();
+        return Err(PyMemoryError::new_err(format!("an output of shape {} does not fit in memory", shape_str(&shape))));
+    }
+    // SAFETY: numpy's C API (initialised by the import of rust-numpy); `PyArray_Zeros`/`PyArray_Empty`
+    // steal the descriptor reference and return a new reference or NULL with MemoryError set.
+    unsafe {
+        let descr = PY_ARRAY_API.PyArray_DescrFromType(py, NPY_TYPES::NPY_DOUBLE as std::ffi::c_int);
+        let ptr = if zeroed {
+            PY_ARRAY_API.PyArray_Zeros(py, k as std::ffi::c_int, dims.as_mut_ptr(), descr, 0)
+        } else {
+            PY_ARRAY_API.PyArray_Empty(py, k as std::ffi::c_int, dims.as_mut_ptr(), descr, 0)
+        };
+        Ok(Bound::from_owned_ptr_or_err(py, ptr)?.cast_into_unchecked())
+    }
+}
+
+/// A zeroed C-ordered float64 array of shape `(lead?, item_shape..)` for an output whose size is bounded
+/// by an input already in memory (batch outputs use the fallible [`array`]).
 pub fn output<'py>(py: Python<'py>, lead: Option<usize>, item_shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
     let (dims, k) = output_dims(lead, item_shape);
     PyArrayDyn::<f64>::zeros(py, &dims[..k], false)
 }
 
-/// An uninitialised C-ordered float64 array of shape `(lead?, item_shape..)`: the caller must write every
-/// scalar before the array reaches Python (the kinematics closures do; on an error the array is dropped).
+/// An uninitialised [`output`]: the caller writes every scalar before the array reaches Python.
 pub fn output_uninit<'py>(py: Python<'py>, lead: Option<usize>, item_shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
     let (dims, k) = output_dims(lead, item_shape);
     // SAFETY: float64 has no invalid bit patterns; every element is written before Python sees it.
@@ -190,7 +271,23 @@ fn output_dims(lead: Option<usize>, item_shape: &[usize]) -> ([usize; 8], usize)
     (dims, k)
 }
 
-/// The mutable buffer of an array made by [`output`].
+/// Checks a computed output: a non-finite value from finite inputs (an overflow, e.g. dynamics at
+/// `|q| >= 1e300`) is an `armkit.NonFiniteError` naming the item, never returned silently.
+pub fn check_finite_output(what: &str, out: &[f64], item_len: usize, batched: bool) -> PyResult<()> {
+    match out.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => {
+            let at = if batched { format!(" at batch item {}", i / item_len.max(1)) } else { String::new() };
+            Err(non_finite_err(format!(
+                "{what} is not finite{at} ({}) although every input is: an input too large for float64 \
+                 arithmetic, or a singular mass matrix (massless links without armature)",
+                out[i]
+            )))
+        }
+    }
+}
+
+/// The mutable buffer of an array made by [`array`] or [`output`].
 ///
 /// # Safety
 /// `array` must be C-contiguous and not aliased by any other live slice or Python view while the
@@ -215,16 +312,27 @@ pub fn write_se3(x: &Se3, out: &mut [f64]) {
     x.write_row_major(out);
 }
 
-/// Writes a `6 x nq` matrix row-major into `out[0..6 nq]` (numpy's `(6, nq)` C order).
+/// The one matrix writer: an `r x c` nalgebra matrix (column-major) into `out[0..r c]` in numpy's
+/// row-major C order, `out[i c + j] = m[(i, j)]`.
 #[inline]
-pub fn write_mat6x(m: &Mat6X, out: &mut [f64]) {
-    let nq = m.ncols();
-    for k in 0..nq {
-        let c = m.column(k);
-        for r in 0..6 {
-            out[r * nq + k] = c[r];
+pub fn write_matrix<R: Dim, C: Dim, S: RawStorage<Real, R, C>>(m: &Matrix<Real, R, C, S>, out: &mut [f64]) {
+    let cols = m.ncols();
+    for (j, col) in m.column_iter().enumerate() {
+        for (i, v) in col.iter().enumerate() {
+            out[i * cols + j] = *v;
         }
     }
+}
+
+/// A matrix as a new `(r, c)` numpy array (see [`write_matrix`]).
+pub fn matrix_to_py<'py, R: Dim, C: Dim, S: RawStorage<Real, R, C>>(
+    py: Python<'py>,
+    m: &Matrix<Real, R, C, S>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let out = array(py, None, &[m.nrows(), m.ncols()], false)?;
+    // SAFETY: fresh array.
+    write_matrix(m, unsafe { output_slice(&out) });
+    Ok(out)
 }
 
 /// Writes a twist (or any 6-vector `[lin; ang]`) into `out[0..6]`.

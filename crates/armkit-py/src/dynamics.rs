@@ -8,23 +8,14 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyString};
 
 use armkit::algo::{self, ExternalWrench, TaskSelection};
-use armkit::math::{DMat, Real, Vec3};
+use armkit::math::{Real, Vec3};
 use armkit::spatial::Force;
 use armkit::{Data, Model};
 
 use crate::batch;
-use crate::convert::{self, Batch};
+use crate::convert::{self, write_matrix, Batch};
 use crate::errors::value_err;
 use crate::robot::{reference_arg, Robot};
-
-/// Writes an `r x c` matrix row-major (numpy's C order) into `out[0..r c]`.
-fn write_matrix(m: &DMat, rows: usize, cols: usize, out: &mut [f64]) {
-    for r in 0..rows {
-        for c in 0..cols {
-            out[r * cols + c] = m[(r, c)];
-        }
-    }
-}
 
 /// A per-state dynamics algorithm `(model, data, q, qd, qdd or tau, f_ext) -> (nq,)`, e.g.
 /// `algo::inverse_dynamics` or `algo::forward_dynamics`.
@@ -192,7 +183,7 @@ impl Robot {
         let (n, _) = convert::common_batch(&[(q, "q"), (qd, "qd"), (qdd, "qdd")])?;
         let model: &Model = self.model();
         let nq = model.nq;
-        let out = convert::output_uninit(py, Some(n), &[nq]);
+        let out = convert::array(py, Some(n), &[nq], false)?;
         // SAFETY: `out` is fresh and not yet visible to Python.
         let tau = unsafe { convert::output_slice(&out) };
         let (q, qd, qdd) = (q.as_slice(), qd.as_slice(), qdd.as_slice());
@@ -218,6 +209,7 @@ impl Robot {
         };
         let result = if threads < 2 || n < batch::MODERATE { run() } else { py.detach(run) };
         result.map_err(|payload| crate::errors::panic_err(&*payload))?;
+        convert::check_finite_output("inverse_dynamics", tau, nq, true)?;
         Ok(out)
     }
 }
@@ -302,7 +294,7 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
         self.map(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
-            write_matrix(algo::mass_matrix(m, d, q), nq, nq, o);
+            write_matrix(algo::mass_matrix(m, d, q), o);
             Ok(())
         })
     }
@@ -323,7 +315,7 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
         self.map(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
-            write_matrix(algo::inverse_mass_matrix(m, d, q), nq, nq, o);
+            write_matrix(algo::inverse_mass_matrix(m, d, q), o);
             Ok(())
         })
     }
@@ -341,7 +333,7 @@ impl Robot {
         let (q, qd) = (self.joint_input(q, "q")?, self.joint_input(qd, "qd")?);
         let nq = self.model().nq;
         self.map(py, [(&q, "q"), (&qd, "qd")], &[nq, nq], batch::MODERATE, |m, d, [q, qd], o| {
-            write_matrix(algo::coriolis_matrix(m, d, q, qd), nq, nq, o);
+            write_matrix(algo::coriolis_matrix(m, d, q, qd), o);
             Ok(())
         })
     }
@@ -419,11 +411,7 @@ impl Robot {
         let nq = self.model().nq;
         self.map(py, [(&q, "q")], &[3, nq], batch::CHEAP, |m, d, [q], o| {
             algo::center_of_mass_jacobian(m, d, q);
-            for r in 0..3 {
-                for c in 0..nq {
-                    o[r * nq + c] = d.com_jacobian[(r, c)];
-                }
-            }
+            write_matrix(&d.com_jacobian, o);
             Ok(())
         })
     }
@@ -462,11 +450,7 @@ impl Robot {
         let m = sel.len();
         self.map(py, [(&q, "q")], &[m, m], batch::MODERATE, |model, d, [q], o| {
             algo::task_space_inertia(model, d, q, f, r, sel, damping);
-            for a in 0..m {
-                for b in 0..m {
-                    o[a * m + b] = d.task_inertia[(a, b)];
-                }
-            }
+            write_matrix(&d.task_inertia.view((0, 0), (m, m)), o);
             Ok(())
         })
     }
@@ -495,7 +479,7 @@ impl Robot {
         let (m, nq) = (sel.len(), self.model().nq);
         self.map(py, [(&q, "q")], &[nq, m], batch::MODERATE, |model, d, [q], o| {
             algo::task_space_inertia(model, d, q, f, r, sel, damping);
-            write_matrix(&d.jacobian_bar, nq, m, o);
+            write_matrix(&d.jacobian_bar.view((0, 0), (nq, m)), o);
             Ok(())
         })
     }
@@ -508,10 +492,7 @@ impl Robot {
 
     #[setter]
     fn set_gravity(slf: &Bound<'_, Self>, g: &Bound<'_, PyAny>) -> PyResult<()> {
-        let g = convert::batch(g, "gravity", &[3])?;
-        if g.batched {
-            return Err(crate::errors::shape_err("gravity: expected shape (3,), got a batch"));
-        }
+        let g = convert::single(g, "gravity", &[3])?;
         let x = g.as_slice();
         let g = Vec3::new(x[0], x[1], x[2]);
         Robot::update_model(slf, |m| {

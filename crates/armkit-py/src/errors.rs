@@ -6,7 +6,8 @@
 //! |-----------------------------------------|-----------------------------|
 //! | `Urdf`                                  | `armkit.UrdfError`          |
 //! | `Model`                                 | `armkit.ModelError`         |
-//! | `Shape`, `NonFinite`                    | `armkit.ShapeError`         |
+//! | `Shape`                                 | `armkit.ShapeError`         |
+//! | `NonFinite`                             | `armkit.NonFiniteError`     |
 //! | `UnknownName`                           | `armkit.UnknownNameError`   |
 //! | `Simulation`                            | `armkit.SimulationError`    |
 //! | `Invalid`, `Unsupported`, anything else | `armkit.ArmkitError`        |
@@ -25,7 +26,18 @@ pyo3::create_exception!(
     ArmkitError,
     "A robot description (DH table, frame, model) is inconsistent."
 );
-pyo3::create_exception!(armkit, ShapeError, ArmkitError, "An array has the wrong shape, or contains NaN or infinity.");
+pyo3::create_exception!(
+    armkit,
+    ShapeError,
+    ArmkitError,
+    "An array has the wrong shape or cannot be read as float64 numbers."
+);
+pyo3::create_exception!(
+    armkit,
+    NonFiniteError,
+    ArmkitError,
+    "An input contains NaN or infinity, or finite inputs gave a non-finite result (an overflow)."
+);
 pyo3::create_exception!(
     armkit,
     UnknownNameError,
@@ -56,7 +68,8 @@ fn exception(e: &armkit::Error, msg: String) -> PyErr {
     match e {
         armkit::Error::Urdf { .. } => UrdfError::new_err(msg),
         armkit::Error::Model { .. } => ModelError::new_err(msg),
-        armkit::Error::Shape { .. } | armkit::Error::NonFinite { .. } => ShapeError::new_err(msg),
+        armkit::Error::Shape { .. } => ShapeError::new_err(msg),
+        armkit::Error::NonFinite { .. } => NonFiniteError::new_err(msg),
         armkit::Error::UnknownName { .. } => UnknownNameError::new_err(msg),
         armkit::Error::Simulation { .. } => SimulationError::new_err(msg),
         _ => ArmkitError::new_err(msg),
@@ -79,6 +92,11 @@ impl<T> IntoPyResult<T> for armkit::Result<T> {
 /// A `ShapeError` with a message (for checks done in the binding itself).
 pub fn shape_err(msg: impl Into<String>) -> PyErr {
     ShapeError::new_err(msg.into())
+}
+
+/// A `NonFiniteError` with a message (the binding's one finiteness check, `convert`).
+pub fn non_finite_err(msg: impl Into<String>) -> PyErr {
+    NonFiniteError::new_err(msg.into())
 }
 
 /// An `ArmkitError` (a ValueError) with a message.
@@ -123,6 +141,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("UrdfError", py.get_type::<UrdfError>())?;
     m.add("ModelError", py.get_type::<ModelError>())?;
     m.add("ShapeError", py.get_type::<ShapeError>())?;
+    m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
     m.add("UnknownNameError", py.get_type::<UnknownNameError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     Ok(())

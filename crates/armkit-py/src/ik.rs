@@ -96,66 +96,6 @@ fn options(
     })
 }
 
-fn target_arg(target: &Bound<'_, PyAny>) -> PyResult<Se3> {
-    let t = convert::batch(target, "target", &[4, 4])?;
-    if t.batched {
-        return Err(shape_err("target: expected one (4, 4) transform (use ik_batch for a batch)"));
-    }
-    convert::read_se3(t.as_slice()).py()
-}
-
-fn matrix_to_py<'py>(py: Python<'py>, m: &DMat) -> Bound<'py, PyArrayDyn<f64>> {
-    let out = convert::output(py, None, &[m.nrows(), m.ncols()]);
-    // SAFETY: fresh array.
-    let buf = unsafe { convert::output_slice(&out) };
-    for r in 0..m.nrows() {
-        for c in 0..m.ncols() {
-            buf[r * m.ncols() + c] = m[(r, c)];
-        }
-    }
-    out
-}
-
-/// One row per distinct branch (wrapped to (-pi, pi]) that the joint limits admit: each joint at the
-/// in-limit `b + 2 pi m` nearest `b` (clamped onto a bound within rounding, as `AnalyticIk::solve` does).
-/// Branches that coincide within 1e-9 rad (at singular configurations) are kept once.
-fn distinct_in_limit_branches(model: &armkit::Model, branches: &[[Real; 6]]) -> Vec<Vec<Real>> {
-    let tau = std::f64::consts::TAU;
-    let mut out: Vec<Vec<Real>> = Vec::new();
-    'branch: for b in branches {
-        let mut row = Vec::with_capacity(6);
-        for (i, &bi) in b.iter().enumerate() {
-            let (lo, hi) = (model.lower[i], model.upper[i]);
-            if !(lo.is_finite() && hi.is_finite()) {
-                row.push(bi);
-                continue;
-            }
-            let best = (-3..=3)
-                .map(|m| bi + tau * m as Real)
-                .filter(|t| *t >= lo - 1e-12 && *t <= hi + 1e-12)
-                .min_by(|a, c| (a - bi).abs().total_cmp(&(c - bi).abs()));
-            match best {
-                Some(t) => row.push(t.clamp(lo, hi)),
-                None => continue 'branch,
-            }
-        }
-        if !out.iter().any(|r| r.iter().zip(&row).all(|(a, c)| (a - c).abs() < 1e-9)) {
-            out.push(row);
-        }
-    }
-    out
-}
-
-impl Robot {
-    fn single_q(&self, q: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
-        let b = self.joint_input(q, what)?;
-        if b.batched {
-            return Err(shape_err(format!("{what}: expected shape ({},)", self.model().nq)));
-        }
-        Ok(b.as_slice().to_vec())
-    }
-}
-
 #[pymethods]
 impl Robot {
     /// ik(target, frame=None, seed=None, *, mode="pose", position_tolerance=1e-6, rotation_tolerance=1e-6,
@@ -189,8 +129,8 @@ impl Robot {
         error_frame: &str,
     ) -> PyResult<PyIkResult> {
         let f = self.frame_arg(frame)?;
-        let x = target_arg(target)?;
-        let seed = seed.map(|s| self.single_q(s, "seed")).transpose()?;
+        let x = convert::pose(target, "target")?;
+        let seed = seed.map(|s| self.joint_vector(s, "seed")).transpose()?;
         let o = options(
             mode,
             position_tolerance,
@@ -326,7 +266,7 @@ impl Robot {
         rng_seed: u64,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
-        let x = target_arg(target)?;
+        let x = convert::pose(target, "target")?;
         let o = IkOptions {
             position_tolerance,
             rotation_tolerance,
@@ -342,7 +282,7 @@ impl Robot {
             })
             .py()?;
         let m = DMat::from_fn(sols.len(), model.nq, |r, c| sols[r][c]);
-        Ok(matrix_to_py(py, &m))
+        convert::matrix_to_py(py, &m)
     }
 
     /// ik_analytic(target, frame=None, *, aliases=False, copies=None) -> (k, 6)
@@ -368,19 +308,15 @@ impl Robot {
         copies: Option<bool>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
-        let x = target_arg(target)?;
+        let x = convert::pose(target, "target")?;
         let solver = AnalyticIk::new(self.model(), f).py()?;
         let sols: Vec<Vec<Real>> = match (aliases, copies) {
             (true, _) | (false, Some(true)) => solver.solve(&x).py()?,
             (false, Some(false)) => solver.branches(&x).iter().map(|b| b.to_vec()).collect(),
-            (false, None) => {
-                // validates the target like `solve` does, then one in-limit row per distinct branch
-                solver.solve(&x).py()?;
-                distinct_in_limit_branches(self.model(), &solver.branches(&x))
-            }
+            (false, None) => solver.solve_distinct(&x).py()?,
         };
         let m = DMat::from_fn(sols.len(), 6, |r, c| sols[r][c]);
-        Ok(matrix_to_py(py, &m))
+        convert::matrix_to_py(py, &m)
     }
 
     /// diff_ik(q, v, frame=None, reference="world", *, damping=0.0, weights=None, nullspace=None,
@@ -525,7 +461,8 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
         let (basis, k) = self.variable_columns(py, &q, nq, |m, d, q| singularity::null_space(m, d, q, f, tol))?;
-        let mats: Vec<_> = (0..q.n).map(|i| columns_to_py(py, &basis[i * nq * nq..], nq, k[i] as usize)).collect();
+        let mats: Vec<_> =
+            (0..q.n).map(|i| columns_to_py(py, &basis[i * nq * nq..], nq, k[i] as usize)).collect::<PyResult<_>>()?;
         if q.batched {
             Ok(pyo3::types::PyList::new(py, mats)?.into_any())
         } else {
@@ -642,11 +579,11 @@ impl Robot {
         )?;
         let pairs: Vec<_> = (0..n)
             .map(|i| {
-                let t = columns_to_py(py, &task[i * ts..], 6, counts[2 * i] as usize);
-                let j = columns_to_py(py, &joint[i * js..], nq, counts[2 * i + 1] as usize);
-                (t, j)
+                let t = columns_to_py(py, &task[i * ts..], 6, counts[2 * i] as usize)?;
+                let j = columns_to_py(py, &joint[i * js..], nq, counts[2 * i + 1] as usize)?;
+                Ok((t, j))
             })
-            .collect();
+            .collect::<PyResult<_>>()?;
         if q.batched {
             Ok(pyo3::types::PyList::new(py, pairs)?.into_any())
         } else {
@@ -722,8 +659,8 @@ fn write_columns(m: &DMat, out: &mut [f64]) {
 }
 
 /// The `rows x cols` matrix stored column-major at the start of `buf`, as a new (rows, cols) array.
-fn columns_to_py<'py>(py: Python<'py>, buf: &[f64], rows: usize, cols: usize) -> Bound<'py, PyArrayDyn<f64>> {
-    matrix_to_py(py, &DMat::from_column_slice(rows, cols, &buf[..rows * cols]))
+fn columns_to_py<'py>(py: Python<'py>, buf: &[f64], rows: usize, cols: usize) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    convert::matrix_to_py(py, &DMat::from_column_slice(rows, cols, &buf[..rows * cols]))
 }
 
 impl Robot {

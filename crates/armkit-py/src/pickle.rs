@@ -3,8 +3,8 @@
 //!
 //! A pickle holds the robot's source (URDF text with `base`/`tip`, DH rows with the convention and name,
 //! or an embedded model's name; see [`Source`] for why not a serialised model) and the mutations since:
-//! the frames added by `add_frame` (name, parent and the 16 floats given), the end effector's name and
-//! gravity. Unpickling rebuilds the model through the same code path (`from_urdf`, `from_dh`,
+//! the frames added by `add_frame` (name, parent and the 16 floats given), the end effector's name,
+//! gravity, and the per-joint armature, damping and friction (checked on the way in like their setters). Unpickling rebuilds the model through the same code path (`from_urdf`, `from_dh`,
 //! `load_model`) and replays the mutations, so every result is bit-identical. A robot without a known
 //! source (made by Rust code through `Robot::new`) raises `TypeError` when pickled.
 //!
@@ -18,7 +18,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use armkit::math::{Real, Vec3};
-use armkit::model::{DhConvention, DhRow};
+use armkit::model::{DhConvention, DhRow, JointProperty};
 
 use crate::convert;
 use crate::errors::{value_err, IntoPyResult};
@@ -28,19 +28,26 @@ use crate::robot::{Recipe, Robot, Source};
 const FORMAT: u32 = 1;
 
 /// A DH row as a plain tuple: `(a, alpha, d, theta, prismatic, limits|None, velocity, effort,
-/// (mass, com[3], inertia[9] row-major)|None)`.
+/// (mass, com[3], inertia[9] row-major)|None, armature, damping, friction)` (the last three are absent
+/// from format-1 pickles written before they existed, and default to 0).
 fn dh_row_state<'py>(py: Python<'py>, r: &DhRow) -> PyResult<Bound<'py, PyTuple>> {
     let inertial = r.inertial.as_ref().map(|(m, c, i)| {
         let inertia: Vec<Real> = (0..9).map(|k| i[(k / 3, k % 3)]).collect();
         (*m, vec![c.x, c.y, c.z], inertia)
     });
-    (r.a, r.alpha, r.d, r.theta, r.prismatic, r.limits, r.velocity, r.effort, inertial).into_pyobject(py)
+    let head = (r.a, r.alpha, r.d, r.theta, r.prismatic, r.limits, r.velocity, r.effort, inertial);
+    let t = head.into_pyobject(py)?;
+    let tail = (r.armature, r.damping, r.friction).into_pyobject(py)?;
+    PyTuple::new(py, t.iter().chain(tail.iter()).collect::<Vec<_>>())
 }
 
 type RowState = (Real, Real, Real, Real, bool, Option<(Real, Real)>, Real, Real, Option<(Real, Vec<Real>, Vec<Real>)>);
 
 fn dh_row_from_state(t: &Bound<'_, PyAny>) -> PyResult<DhRow> {
-    let (a, alpha, d, theta, prismatic, limits, velocity, effort, inertial): RowState = t.extract()?;
+    let t = t.cast::<PyTuple>()?;
+    let (a, alpha, d, theta, prismatic, limits, velocity, effort, inertial): RowState = t.get_slice(0, 9).extract()?;
+    let (armature, damping, friction): (Real, Real, Real) =
+        if t.len() >= 12 { t.get_slice(9, 12).extract()? } else { (0.0, 0.0, 0.0) };
     let inertial = match inertial {
         None => None,
         Some((m, c, i)) if c.len() == 3 && i.len() == 9 => {
@@ -48,13 +55,15 @@ fn dh_row_from_state(t: &Bound<'_, PyAny>) -> PyResult<DhRow> {
         }
         Some(_) => return Err(value_err("pickled DH row: com needs 3 numbers and inertia 9")),
     };
-    Ok(DhRow { a, alpha, d, theta, prismatic, limits, velocity, effort, inertial })
+    Ok(DhRow { a, alpha, d, theta, prismatic, limits, velocity, effort, inertial, armature, damping, friction })
 }
 
 /// Rebuilds the model of `source` exactly as the constructor that recorded it did.
 fn build(source: &Source) -> PyResult<armkit::Model> {
     match source {
-        Source::Urdf { xml, base, tip } => armkit::io::urdf::model_from_urdf(xml, base.as_deref(), tip.as_deref()).py(),
+        Source::Urdf { xml, base, tip, .. } => {
+            armkit::io::urdf::model_from_urdf(xml, base.as_deref(), tip.as_deref()).py()
+        }
         Source::Dh { rows, convention, name } => {
             armkit::model::dh::builder_from_dh(name, rows, *convention).and_then(|b| b.build()).py()
         }
@@ -79,7 +88,15 @@ pub fn _robot_from_state(state: &Bound<'_, PyDict>) -> PyResult<Robot> {
     let source = match kind.as_str() {
         "urdf" => {
             let xml: String = src.get_item(1)?.extract()?;
-            Source::Urdf { xml: xml.into(), base: src.get_item(2)?.extract()?, tip: src.get_item(3)?.extract()? }
+            // (path and package folders: absent from pickles written before they were kept)
+            let extra = |i: usize| src.get_item(i).ok().filter(|v| !v.is_none());
+            Source::Urdf {
+                xml: xml.into(),
+                base: src.get_item(2)?.extract()?,
+                tip: src.get_item(3)?.extract()?,
+                path: extra(4).map(|v| v.extract()).transpose()?,
+                packages: Arc::new(extra(5).map(|v| v.extract()).transpose()?.unwrap_or_default()),
+            }
         }
         "dh" => {
             let rows: Vec<DhRow> =
@@ -109,7 +126,15 @@ pub fn _robot_from_state(state: &Bound<'_, PyDict>) -> PyResult<Robot> {
     let ee: String = get("end_effector")?.extract()?;
     model.set_end_effector(&ee).py()?;
     let g: [f64; 3] = get("gravity")?.extract()?;
+    if !g.iter().all(|v| v.is_finite()) {
+        return Err(crate::errors::non_finite_err(format!("pickled Robot: gravity {g:?} is not finite")));
+    }
     model.gravity = Vec3::new(g[0], g[1], g[2]);
+    for property in [JointProperty::Armature, JointProperty::Damping, JointProperty::Friction] {
+        if let Some(v) = state.get_item(property.name())? {
+            model.set_joint_property(property, &v.extract::<Vec<Real>>()?).py()?;
+        }
+    }
     Ok(Robot::from_parts(Arc::new(model), Some(recipe)))
 }
 
@@ -130,7 +155,10 @@ impl Robot {
         let state = PyDict::new(py);
         state.set_item("format", FORMAT)?;
         let source: Bound<'py, PyTuple> = match &recipe.source {
-            Source::Urdf { xml, base, tip } => ("urdf", &**xml, base.as_deref(), tip.as_deref()).into_pyobject(py)?,
+            Source::Urdf { xml, base, tip, path, packages } => {
+                ("urdf", &**xml, base.as_deref(), tip.as_deref(), path.as_deref(), (**packages).clone())
+                    .into_pyobject(py)?
+            }
             Source::Dh { rows, convention, name } => {
                 let rows: Vec<Bound<'py, PyTuple>> =
                     rows.iter().map(|r| dh_row_state(py, r)).collect::<PyResult<_>>()?;
@@ -148,6 +176,9 @@ impl Robot {
         state.set_item("frames", frames)?;
         state.set_item("end_effector", m.frames[m.end_effector].name.as_str())?;
         state.set_item("gravity", [m.gravity.x, m.gravity.y, m.gravity.z])?;
+        for property in [JointProperty::Armature, JointProperty::Damping, JointProperty::Friction] {
+            state.set_item(property.name(), m.joint_property(property))?;
+        }
         let restore = py.import("armkit._core")?.getattr("_robot_from_state")?;
         Ok((restore, (state,)))
     }

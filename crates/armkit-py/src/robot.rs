@@ -2,17 +2,17 @@
 //! kinematics methods. Dynamics and inverse kinematics add their methods in their own `#[pymethods]`
 //! blocks (`dynamics.rs`, `ik.rs`) with the helpers of the `impl Robot` block below.
 
-use std::collections::HashMap;
 use std::sync::{Arc, Mutex, RwLock, TryLockError};
 
 use numpy::PyArrayDyn;
 use pyo3::exceptions::{PyFileNotFoundError, PyIndexError, PyTypeError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyFloat, PyInt, PyString};
 
 use armkit::algo::{self, Euler, Reference};
 use armkit::math::{Mat3, Real, Vec3};
-use armkit::model::{DhConvention, DhRow};
+use armkit::model::{DhConvention, DhRow, JointProperty};
 use armkit::{Data, Model};
 
 use crate::batch::{self, In, Out};
@@ -41,18 +41,15 @@ pub struct Robot {
     data: Mutex<Data>,
 }
 
-/// One version of a robot's model, with the name -> index map of its frames and the recipe that
-/// re-creates it (for pickling).
+/// One version of a robot's model with the recipe that re-creates it (for pickling).
 pub(crate) struct Snapshot {
     pub(crate) model: Arc<Model>,
-    frame_lookup: HashMap<String, usize>,
     pub(crate) recipe: Option<Recipe>,
 }
 
 impl Snapshot {
     fn new(model: Arc<Model>, recipe: Option<Recipe>) -> Arc<Self> {
-        let frame_lookup = model.frames.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
-        Arc::new(Snapshot { model, frame_lookup, recipe })
+        Arc::new(Snapshot { model, recipe })
     }
 }
 
@@ -65,8 +62,15 @@ impl Snapshot {
 /// a DH table, an embedded name). The cost is a re-parse on unpickling (a 20,000-link URDF: about 0.3 s).
 #[derive(Clone)]
 pub enum Source {
-    /// `Robot.from_urdf(xml, base, tip)` (the XML text, shared between versions).
-    Urdf { xml: Arc<str>, base: Option<String>, tip: Option<String> },
+    /// `Robot.from_urdf(xml, base, tip)` (the XML text, shared between versions), with the file it was
+    /// read from (`None` for XML text) and the ROS package folders its meshes name (`(name, folder)`).
+    Urdf {
+        xml: Arc<str>,
+        base: Option<String>,
+        tip: Option<String>,
+        path: Option<String>,
+        packages: Arc<Vec<(String, String)>>,
+    },
     /// `Robot.from_dh(rows, convention, name)` (the parsed rows).
     Dh { rows: Arc<Vec<DhRow>>, convention: DhConvention, name: String },
     /// `load_model(name)`.
@@ -74,7 +78,8 @@ pub enum Source {
 }
 
 /// A robot's source and the recorded mutations that are not visible in the model's own fields
-/// (`add_frame` calls, in order). The end effector and gravity are read from the model when pickling.
+/// (`add_frame` calls, in order). The end effector, gravity, armature, damping and friction are read
+/// from the model when pickling.
 #[derive(Clone)]
 pub(crate) struct Recipe {
     pub(crate) source: Source,
@@ -84,6 +89,12 @@ pub(crate) struct Recipe {
 
 /// Helpers for the `#[pymethods]` blocks of every binding file.
 impl Robot {
+    /// Sets a per-joint property from a Python argument (see [`Robot::joint_values`]), copy-on-write.
+    fn set_property(&self, property: JointProperty, x: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = self.joint_values(x, property.name(), self.model().joint_property(property))?;
+        self.update_model_shared(|m| m.set_joint_property(property, &v))
+    }
+
     /// A robot owning `model`, without a known source (such a robot cannot be pickled; see
     /// [`Robot::with_source`]).
     pub fn new(model: Model) -> Self {
@@ -192,36 +203,39 @@ impl Robot {
     }
 
     /// The frame index named by a Python `frame` argument: `None` (the end effector), a name, or an
-    /// index (negative counts from the end).
+    /// index (negative counts from the end). The one frame reader: an unknown name is an
+    /// `armkit.UnknownNameError`, an index out of range an `IndexError`, another type a `TypeError`.
     pub fn frame_arg(&self, frame: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
-        let snap = self.snapshot();
-        let Some(frame) = frame else { return Ok(snap.model.end_effector) };
-        if let Ok(s) = frame.cast::<PyString>() {
-            // (`to_cow`: `to_str` is not in the stable ABI before Python 3.10)
-            let name = s.to_cow()?;
-            return match snap.frame_lookup.get(&*name) {
-                Some(&i) => Ok(i),
-                // the core's lookup builds the error with its suggestions
-                None => snap.model.frame_index(&name).py(),
-            };
-        }
-        if let Ok(i) = frame.extract::<i64>() {
-            let n = snap.model.frames.len() as i64;
-            let k = if i < 0 { i + n } else { i };
-            if (0..n).contains(&k) {
-                return Ok(k as usize);
-            }
-            return Err(PyIndexError::new_err(format!("frame index {i} out of range for {n} frames")));
-        }
-        Err(PyTypeError::new_err(format!(
-            "frame must be a frame name (str), an index (int) or None, not {}",
-            frame.get_type().name()?
-        )))
+        frame_index_in(self.model(), frame)
     }
 
     /// Reads a joint-space input (`q`, `qd`, `qdd`, `tau`): shape `(nq,)` or `(n, nq)`, finite.
     pub fn joint_input<'py>(&self, x: &Bound<'py, PyAny>, what: &str) -> PyResult<Batch<'py>> {
         convert::batch(x, what, &[self.model().nq])
+    }
+
+    /// Reads one joint-space vector `(nq,)` (a batch is refused) into a `Vec`.
+    pub fn joint_vector(&self, x: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Real>> {
+        convert::single_vec(x, what, &[self.model().nq])
+    }
+
+    /// Reads a per-joint property argument: a number (every joint), an `(nq,)` array, or a dict
+    /// `{joint name: value}` (the joints not named keep `current`). Range checks are the core's.
+    fn joint_values(&self, x: &Bound<'_, PyAny>, what: &str, current: &[Real]) -> PyResult<Vec<Real>> {
+        let m = self.model();
+        if let Ok(d) = x.cast::<PyDict>() {
+            let mut v = current.to_vec();
+            for (k, val) in d.iter() {
+                let name: String =
+                    k.extract().map_err(|_| PyTypeError::new_err(format!("{what}: dict keys must be joint names")))?;
+                v[m.coord_index(&name).py()?] = convert::single(&val, what, &[])?.as_slice()[0];
+            }
+            return Ok(v);
+        }
+        if x.is_instance_of::<PyFloat>() || x.is_instance_of::<PyInt>() {
+            return Ok(vec![convert::single(x, what, &[])?.as_slice()[0]; m.nq]);
+        }
+        self.joint_vector(x, what)
     }
 
     /// Evaluates `f` over the items of joint-space inputs `xs` (see [`batch::run`]) into one new output
@@ -269,24 +283,62 @@ impl Robot {
         F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
     {
         let (n, batched) = convert::common_batch(&xs)?;
-        let lead = batched.then_some(n);
-        let out = if overwrite {
-            convert::output_uninit(py, lead, item_shape)
-        } else {
-            convert::output(py, lead, item_shape)
-        };
+        let out = convert::array(py, batched.then_some(n), item_shape, !overwrite)?;
         let stride: usize = item_shape.iter().product();
-        {
-            // SAFETY: `out` is fresh and not yet visible to Python.
-            let buf = unsafe { convert::output_slice(&out) };
-            let ins: [In<'_>; K] = std::array::from_fn(|k| In::of(xs[k].0));
-            batch::run(py, self, n, ins, [Out::of(buf, stride)], min_parallel, |m, d, x, [o]| f(m, d, x, o))?;
-        }
+        // SAFETY: `out` is fresh and not yet visible to Python.
+        let buf = unsafe { convert::output_slice(&out) };
+        let ins: [In<'_>; K] = std::array::from_fn(|k| In::of(xs[k].0));
+        batch::run(py, self, n, ins, [Out::of(buf, stride)], min_parallel, |m, d, x, [o]| f(m, d, x, o))?;
+        // the one place results are written: finite inputs must give finite outputs
+        convert::check_finite_output("the result", buf, stride, batched)?;
         Ok(out)
     }
 }
 
-/// A `reference=` argument: `"world"` (default), `"local"` or `"spatial"`.
+/// The frame named by `frame` in `model` (see [`Robot::frame_arg`]).
+pub fn frame_index_in(model: &Model, frame: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+    let Some(frame) = frame.filter(|f| !f.is_none()) else { return Ok(model.end_effector) };
+    if let Ok(s) = frame.cast::<PyString>() {
+        // (`to_cow`: `to_str` is not in the stable ABI before Python 3.10)
+        return model.frame_index(&s.to_cow()?).py();
+    }
+    if let Ok(i) = frame.extract::<i64>() {
+        let n = model.frames.len() as i64;
+        let k = if i < 0 { i + n } else { i };
+        if (0..n).contains(&k) {
+            return Ok(k as usize);
+        }
+        return Err(PyIndexError::new_err(format!("frame index {i} out of range for {n} frames")));
+    }
+    Err(PyTypeError::new_err(format!(
+        "frame must be a frame name (str), an index (int) or None, not {}",
+        frame.get_type().name()?
+    )))
+}
+
+/// A `reference=` argument: `"world"` (default), `"local"` or `"spatial"`, as a typed argument.
+///
+/// Extraction compares the string object with the interned `"world"`, `"local"`, `"spatial"` first (a
+/// literal in Python code is that same object), so the common case reads no text.
+pub struct RefArg(pub Reference);
+
+impl<'py> FromPyObject<'_, 'py> for RefArg {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'_, 'py, PyAny>) -> PyResult<Self> {
+        static NAMES: PyOnceLock<[Py<PyString>; 3]> = PyOnceLock::new();
+        let py = obj.py();
+        let names = NAMES.get_or_init(py, || ["world", "local", "spatial"].map(|n| PyString::intern(py, n).unbind()));
+        const KINDS: [Reference; 3] = [Reference::World, Reference::Local, Reference::Spatial];
+        if let Some(k) = names.iter().position(|n| n.as_ptr() == obj.as_ptr()) {
+            return Ok(RefArg(KINDS[k]));
+        }
+        let s = obj.cast::<PyString>().map_err(|_| PyTypeError::new_err("reference must be a str"))?;
+        Ok(RefArg(s.to_cow()?.parse::<Reference>().py()?))
+    }
+}
+
+/// A `reference=` argument given as text (for the methods that take a `&str`).
 pub fn reference_arg(s: &str) -> PyResult<Reference> {
     s.parse::<Reference>().py()
 }
@@ -300,40 +352,27 @@ pub fn euler_arg(s: &str) -> PyResult<Euler> {
     }
 }
 
-/// Reads a URDF argument: XML text (starts with `<` after whitespace) or a path (str or os.PathLike).
-fn urdf_text(arg: &Bound<'_, PyAny>) -> PyResult<String> {
+/// Reads a URDF argument: XML text (starts with `<` after whitespace) or a path (str or os.PathLike),
+/// returning the text and the file's absolute path (None for XML text). The read is bounded
+/// (`armkit::io::files::read_urdf_file`).
+fn urdf_text(arg: &Bound<'_, PyAny>) -> PyResult<(String, Option<std::path::PathBuf>)> {
     if let Ok(s) = arg.cast::<PyString>() {
         let s = s.to_cow()?;
         if s.trim_start().starts_with('<') {
-            return Ok(s.into_owned());
+            return Ok((s.into_owned(), None));
         }
     }
     let path: std::path::PathBuf = arg.extract().map_err(|_| {
         PyTypeError::new_err("from_urdf expects the URDF XML text or a path to a .urdf file (str or os.PathLike)")
     })?;
-    // refuse an oversized file before reading it (the parser would refuse its text anyway)
-    if let Ok(meta) = std::fs::metadata(&path) {
-        if meta.len() > armkit::io::urdf::MAX_URDF_BYTES as u64 {
-            return Err(to_py(armkit::Error::Urdf {
-                element: format!("file '{}'", path.display()),
-                message: format!(
-                    "is {:.1} MiB, more than armkit's limit of {} MiB",
-                    meta.len() as f64 / (1u64 << 20) as f64,
-                    armkit::io::urdf::MAX_URDF_BYTES >> 20
-                ),
-            }));
-        }
+    match armkit::io::files::read_urdf_file(&path) {
+        Ok(text) => Ok((text.py()?, Some(std::path::absolute(&path).unwrap_or(path)))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(PyFileNotFoundError::new_err(format!(
+            "URDF file not found: '{}' (from_urdf takes a path or the XML text itself)",
+            path.display()
+        ))),
+        Err(e) => Err(pyo3::exceptions::PyOSError::new_err(format!("cannot read URDF file '{}': {e}", path.display()))),
     }
-    std::fs::read_to_string(&path).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            PyFileNotFoundError::new_err(format!(
-                "URDF file not found: '{}' (from_urdf takes a path or the XML text itself)",
-                path.display()
-            ))
-        } else {
-            pyo3::exceptions::PyOSError::new_err(format!("cannot read URDF file '{}': {e}", path.display()))
-        }
-    })
 }
 
 /// One DH row from a Python sequence `(a, alpha, d, theta)` or a dict.
@@ -348,8 +387,10 @@ pub(crate) fn dh_row(row: &Bound<'_, PyAny>, index: usize) -> PyResult<DhRow> {
         }
         return Ok(DhRow::revolute(v[0], v[1], v[2], v[3]));
     };
-    const KEYS: [&str; 12] =
-        ["a", "alpha", "d", "theta", "type", "lower", "upper", "velocity", "effort", "mass", "com", "inertia"];
+    const KEYS: [&str; 15] = [
+        "a", "alpha", "d", "theta", "type", "lower", "upper", "velocity", "effort", "mass", "com", "inertia",
+        "armature", "damping", "friction",
+    ];
     for k in dict.keys() {
         let k: String = k.extract().map_err(|_| bad("keys must be strings".into()))?;
         if !KEYS.contains(&k.as_str()) {
@@ -378,6 +419,7 @@ pub(crate) fn dh_row(row: &Bound<'_, PyAny>, index: usize) -> PyResult<DhRow> {
     }
     r.velocity = num("velocity", Real::INFINITY)?;
     r.effort = num("effort", Real::INFINITY)?;
+    (r.armature, r.damping, r.friction) = (num("armature", 0.0)?, num("damping", 0.0)?, num("friction", 0.0)?);
     if let Some(m) = dict.get_item("mass")? {
         let mass: Real = m.extract().map_err(|_| bad("'mass' must be a number".into()))?;
         let com: Vec3 = match dict.get_item("com")? {
@@ -421,39 +463,117 @@ fn inertia_arg(i: &Bound<'_, PyAny>) -> Result<Mat3, String> {
     Ok(Mat3::new(v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5]))
 }
 
-/// splitmix64: a small, good, seedable generator for `random_configurations`.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in `[0, 1)`.
-    fn uniform(&mut self) -> Real {
-        (self.next_u64() >> 11) as Real * (1.0 / (1u64 << 53) as Real)
-    }
-}
-
 #[pymethods]
 impl Robot {
-    /// Robot.from_urdf(path_or_xml, base=None, tip=None)
+    /// Robot.from_urdf(path_or_xml, base=None, tip=None, *, armature=None, damping=None, friction=None)
     ///
     /// Builds a robot from a URDF: `path_or_xml` is the XML text (a string starting with `<` after
-    /// whitespace) or a path (str or os.PathLike).
+    /// whitespace) or a path (str or os.PathLike; at most 16 MiB are read).
     /// `base`/`tip` (link names) extract the chain between them; every joint off that chain is locked at
-    /// its neutral position. Raises UrdfError/ModelError (ValueError) on a bad document, FileNotFoundError
-    /// for a missing file.
+    /// its neutral position. `armature` (kg m^2, reflected `G^2 J_m`), `damping` (viscous, N m s/rad,
+    /// replaces `<dynamics damping>`) and `friction` (Coulomb, N m, replaces `<dynamics friction>`) are
+    /// each a number (every joint), an `(nq,)` array, or a dict `{joint name: value}`. Raises
+    /// UrdfError/ModelError (ValueError) on a bad document, FileNotFoundError for a missing file.
     #[staticmethod]
-    #[pyo3(signature = (path_or_xml, base=None, tip=None))]
-    fn from_urdf(path_or_xml: &Bound<'_, PyAny>, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
-        let xml = urdf_text(path_or_xml)?;
+    #[pyo3(signature = (path_or_xml, base=None, tip=None, *, armature=None, damping=None, friction=None))]
+    fn from_urdf(
+        path_or_xml: &Bound<'_, PyAny>,
+        base: Option<&str>,
+        tip: Option<&str>,
+        armature: Option<&Bound<'_, PyAny>>,
+        damping: Option<&Bound<'_, PyAny>>,
+        friction: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let (xml, path) = urdf_text(path_or_xml)?;
         let model = armkit::io::urdf::model_from_urdf(&xml, base, tip).py()?;
-        let source = Source::Urdf { xml: xml.into(), base: base.map(str::to_string), tip: tip.map(str::to_string) };
-        Ok(Robot::with_source(model, source))
+        let packages = match &path {
+            None => Vec::new(),
+            Some(p) => {
+                let search: Vec<std::path::PathBuf> = std::env::var_os("ROS_PACKAGE_PATH")
+                    .map(|v| std::env::split_paths(&v).collect())
+                    .unwrap_or_default();
+                let meshes = model.frames.iter().flat_map(|f| f.meshes.iter().map(String::as_str));
+                let dir = p.parent().unwrap_or(std::path::Path::new("."));
+                armkit::io::files::package_roots(dir, meshes, &search)
+                    .into_iter()
+                    .map(|(k, d)| (k, d.to_string_lossy().into_owned()))
+                    .collect()
+            }
+        };
+        let path = path.map(|p| p.to_string_lossy().into_owned());
+        let (base, tip) = (base.map(str::to_string), tip.map(str::to_string));
+        let robot =
+            Robot::with_source(model, Source::Urdf { xml: xml.into(), base, tip, path, packages: Arc::new(packages) });
+        for (property, arg) in [
+            (JointProperty::Armature, armature),
+            (JointProperty::Damping, damping),
+            (JointProperty::Friction, friction),
+        ] {
+            if let Some(x) = arg.filter(|x| !x.is_none()) {
+                robot.set_property(property, x)?;
+            }
+        }
+        Ok(robot)
+    }
+
+    /// The absolute path of the URDF file the robot was read from (None for XML text, DH tables and
+    /// embedded robots): viewers load its meshes relative to it.
+    #[getter]
+    fn urdf_path(&self) -> Option<String> {
+        match &self.snapshot().recipe.as_ref()?.source {
+            Source::Urdf { path, .. } => path.clone(),
+            _ => None,
+        }
+    }
+
+    /// `{package: folder}` for every ROS package a `package://` mesh of the URDF names that was found
+    /// (beside the URDF file's folders or on `ROS_PACKAGE_PATH`, when the robot was loaded).
+    #[getter]
+    fn package_roots<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        if let Some(Recipe { source: Source::Urdf { packages, .. }, .. }) = &self.snapshot().recipe {
+            for (k, v) in packages.iter() {
+                d.set_item(k, v)?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// Reflected rotor inertia per joint `(nq,)` (kg m^2: `G^2 J_m` for gear ratio G and motor inertia
+    /// J_m), added to the diagonal of the mass matrix in every algorithm that uses it. Settable: a number,
+    /// an `(nq,)` array, or a dict `{joint name: value}` (copy-on-write, kept by pickling).
+    #[getter]
+    fn get_armature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        convert::vector_to_py(py, self.model().joint_property(JointProperty::Armature))
+    }
+
+    #[setter]
+    fn set_armature(&self, x: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.set_property(JointProperty::Armature, x)
+    }
+
+    /// Viscous joint friction `(nq,)` (N m s/rad, `tau_f = -D qd`), used by the simulator. Settable like
+    /// `armature`.
+    #[getter]
+    fn get_damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        convert::vector_to_py(py, self.model().joint_property(JointProperty::Damping))
+    }
+
+    #[setter]
+    fn set_damping(&self, x: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.set_property(JointProperty::Damping, x)
+    }
+
+    /// Coulomb joint friction `(nq,)` (N m, `tau_f = -F_c sign(qd)`), used by the simulator. Settable
+    /// like `armature`.
+    #[getter]
+    fn get_friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        convert::vector_to_py(py, self.model().joint_property(JointProperty::Friction))
+    }
+
+    #[setter]
+    fn set_friction(&self, x: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.set_property(JointProperty::Friction, x)
     }
 
     /// Robot.from_dh(rows, convention="standard", name="dh_robot")
@@ -542,11 +662,7 @@ impl Robot {
 
     /// The index of the frame called `name` (raises UnknownNameError).
     fn frame_index(&self, name: &str) -> PyResult<usize> {
-        let snap = self.snapshot();
-        match snap.frame_lookup.get(name) {
-            Some(&i) => Ok(i),
-            None => snap.model.frame_index(name).py(),
-        }
+        self.model().frame_index(name).py()
     }
 
     /// The neutral configuration `(nq,)`: 0 where the limits allow it, else the mid-limit.
@@ -559,47 +675,49 @@ impl Robot {
     /// Uniform samples within the joint limits (an unbounded joint in [-pi, pi]; a joint bounded on one
     /// side only in a 2 pi window from its bound). Deterministic for a given seed.
     #[pyo3(signature = (n, seed=0))]
-    fn random_configurations<'py>(&self, py: Python<'py>, n: usize, seed: u64) -> Bound<'py, PyArrayDyn<f64>> {
+    fn random_configurations<'py>(
+        &self,
+        py: Python<'py>,
+        n: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let m = self.model();
-        let out = convert::output(py, Some(n), &[m.nq]);
+        let out = convert::array(py, Some(n), &[m.nq], false)?;
         // SAFETY: fresh array.
-        let buf = unsafe { convert::output_slice(&out) };
-        let mut rng = SplitMix(seed ^ 0x6A09_E667_F3BC_C908);
-        let tau = 2.0 * std::f64::consts::PI;
-        for row in buf.chunks_exact_mut(m.nq.max(1)).take(n) {
-            for (k, x) in row.iter_mut().enumerate() {
-                let (lo, hi) = match (m.lower[k].is_finite(), m.upper[k].is_finite()) {
-                    (true, true) => (m.lower[k], m.upper[k]),
-                    (true, false) => (m.lower[k], m.lower[k] + tau),
-                    (false, true) => (m.upper[k] - tau, m.upper[k]),
-                    (false, false) => (-std::f64::consts::PI, std::f64::consts::PI),
-                };
-                *x = lo + (hi - lo) * rng.uniform();
-            }
-        }
-        out
+        armkit::model::sampling::random_configurations(m, seed, unsafe { convert::output_slice(&out) });
+        Ok(out)
     }
 
     /// add_frame(name, parent, transform) -> int
     ///
     /// Attaches a new frame `name` rigidly to the existing frame `parent`; `transform` (4x4 homogeneous) is
     /// `parent_from_frame`. Returns the new frame's index.
+    ///
+    /// O(1): when no call is using the robot and no simulator or controller shares its model, the frame
+    /// is appended in place; otherwise the model is copied (copy-on-write).
     fn add_frame(slf: &Bound<'_, Self>, name: &str, parent: &str, transform: &Bound<'_, PyAny>) -> PyResult<usize> {
-        let t = convert::batch(transform, "transform", &[4, 4])?;
-        if t.batched {
-            return Err(crate::errors::shape_err("transform: expected shape (4, 4), got a batch"));
-        }
+        let t = convert::single(transform, "transform", &[4, 4])?;
         let x = convert::read_se3(t.as_slice()).py()?;
         let mut raw = [0.0; 16];
         raw.copy_from_slice(&t.as_slice()[..16]);
-        let me = Robot::collect(slf)?;
-        me.update(|m, recipe| {
+        let add = |m: &mut Model, recipe: &mut Option<Recipe>| {
             let index = m.add_frame(name, parent, x)?;
             if let Some(r) = recipe {
                 r.frames.push((name.to_string(), parent.to_string(), raw));
             }
             Ok(index)
-        })
+        };
+        // in place when nothing else can see the model: no borrow of the robot, no other handle
+        if let Ok(mut me) = slf.try_borrow_mut() {
+            me.retired.get_mut().unwrap_or_else(|e| e.into_inner()).clear();
+            let current = me.current.get_mut().unwrap_or_else(|e| e.into_inner());
+            if let Some(snap) = Arc::get_mut(current) {
+                if let Some(model) = Arc::get_mut(&mut snap.model) {
+                    return add(model, &mut snap.recipe).py();
+                }
+            }
+        }
+        Robot::collect(slf)?.update(add)
     }
 
     fn __repr__(&self) -> String {
@@ -653,20 +771,21 @@ impl Robot {
     /// The frame Jacobian, rows `[linear; angular]`. reference: 'world' (origin velocity and angular
     /// velocity in world axes, Pinocchio's LOCAL_WORLD_ALIGNED), 'local' (the body twist in the frame's
     /// axes, LOCAL) or 'spatial' (the Plücker twist in world axes, WORLD).
-    #[pyo3(signature = (q, frame=None, reference="world"))]
+    #[pyo3(signature = (q, frame=None, reference=RefArg(Reference::World)),
+        text_signature = "(self, /, q, frame=None, reference='world')")]
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: Option<&Bound<'py, PyAny>>,
-        reference: &str,
+        reference: RefArg,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
-        let r = reference_arg(reference)?;
+        let r = reference.0;
         let q = self.joint_input(q, "q")?;
         self.map_overwrite(py, [(&q, "q")], &[6, self.model().nq], batch::CHEAP, |m, d, [q], o| {
             algo::frame_jacobian(m, d, q, f, r);
-            convert::write_mat6x(&d.jacobian, o);
+            convert::write_matrix(&d.jacobian, o);
             Ok(())
         })
     }
@@ -689,7 +808,7 @@ impl Robot {
         let qd = self.joint_input(qd, "qd")?;
         self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[6, self.model().nq], batch::CHEAP, |m, d, [q, qd], o| {
             algo::frame_jacobian_dot(m, d, q, qd, f, r);
-            convert::write_mat6x(&d.jacobian_dot, o);
+            convert::write_matrix(&d.jacobian_dot, o);
             Ok(())
         })
     }
@@ -759,7 +878,7 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         self.map_overwrite(py, [(&q, "q")], &[6, self.model().nq], batch::CHEAP, |m, d, [q], o| {
             algo::analytic_jacobian(m, d, q, f, e)?;
-            convert::write_mat6x(&d.jacobian, o);
+            convert::write_matrix(&d.jacobian, o);
             Ok(())
         })
     }

@@ -216,7 +216,7 @@ fn limits(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Real>> {
     // SAFETY: a C-contiguous float64 array, read while alive.
     let x = unsafe { a.as_slice() }.map_err(|_| shape_err(format!("{what}: not contiguous")))?.to_vec();
     if let Some(k) = x.iter().position(|v| v.is_nan()) {
-        return Err(shape_err(format!("{what} contains NaN at index {k}")));
+        return Err(crate::errors::non_finite_err(format!("{what} contains NaN at index {k}")));
     }
     Ok(x)
 }

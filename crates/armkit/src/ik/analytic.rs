@@ -365,6 +365,42 @@ impl AnalyticIk {
     }
 }
 
+impl AnalyticIk {
+    /// One solution per distinct branch that the joint limits admit: each joint of a branch (wrapped to
+    /// `(-pi, pi]`) at its in-limit `b + 2 pi m` nearest `b`, clamped onto a bound within rounding as in
+    /// [`AnalyticIk::solve`]. Branches that coincide within 1e-9 rad (at singular configurations) are kept
+    /// once; a branch with a joint that has no in-limit alias is dropped. Each row has 6 entries.
+    ///
+    /// Errors: a target that is not a finite rigid transform (as [`AnalyticIk::solve`]).
+    pub fn solve_distinct(&self, target: &Se3) -> Result<Vec<Vec<Real>>> {
+        super::numerical::check_target(target)?;
+        let mut out: Vec<Vec<Real>> = Vec::new();
+        'branch: for b in self.branches(target) {
+            let mut row = Vec::with_capacity(6);
+            for (i, &bi) in b.iter().enumerate() {
+                let (lo, hi) = (self.lower[i], self.upper[i]);
+                if !(lo.is_finite() && hi.is_finite()) {
+                    row.push(bi);
+                    continue;
+                }
+                // the alias b + 2 pi m within [lo, hi] (up to rounding) nearest b
+                let best = (-3..=3)
+                    .map(|m| bi + TAU * m as Real)
+                    .filter(|t| *t >= lo - 1e-12 && *t <= hi + 1e-12)
+                    .min_by(|a, c| (a - bi).abs().total_cmp(&(c - bi).abs()));
+                match best {
+                    Some(t) => row.push(t.clamp(lo, hi)),
+                    None => continue 'branch,
+                }
+            }
+            if !out.iter().any(|r| r.iter().zip(&row).all(|(a, c)| (a - c).abs() < 1e-9)) {
+                out.push(row);
+            }
+        }
+        Ok(out)
+    }
+}
+
 /// Convenience: [`AnalyticIk::new`] then [`AnalyticIk::solve`].
 pub fn solve(model: &Model, target: &Se3, frame: usize) -> Result<Vec<Vec<Real>>> {
     AnalyticIk::new(model, frame)?.solve(target)

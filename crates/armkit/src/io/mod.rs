@@ -1,3 +1,4 @@
 //! Robot description formats: text in, [`crate::model::ModelBuilder`] out.
 
+pub mod files;
 pub mod urdf;

@@ -372,6 +372,7 @@ impl ModelBuilder {
             frames: Vec::new(),
             gravity: Vec3::new(0.0, 0.0, -9.81),
             end_effector: 0,
+            frame_lookup: Default::default(),
         };
         // model joint index of each spec joint (moving ones), link -> (model joint, joint_from_link)
         let mut model_joint_of: Vec<Option<usize>> = vec![None; self.joints.len()];
@@ -493,6 +494,7 @@ impl ModelBuilder {
                 best
             }
         };
+        model.index_frames();
         Ok(model)
     }
 

@@ -5,6 +5,9 @@
 //! Modified DH (Craig): `F_{i-1}_from_F_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)`, the joint
 //! acting about/along `z_i`. The joint variable adds to the row's `theta` (or `d`), which acts as an offset.
 //!
+//! A row may carry the joint's armature, viscous damping and Coulomb friction (as in a Robotics Toolbox
+//! `RevoluteDH(Jm=.., G=.., B=.., Tc=..)` link: armature `G^2 Jm`, damping `G^2 B`, friction `|G Tc|`).
+//!
 //! The built model has links `base` (`F_0`) and `link1 .. linkN` (`F_i`, the DH frames), joints
 //! `joint1 .. jointN`, and the default end effector `linkN`.
 
@@ -44,6 +47,12 @@ pub struct DhRow {
     pub effort: Real,
     /// `(mass, com in F_i, inertia about the com in F_i's axes)`.
     pub inertial: Option<(Real, Vec3, Mat3)>,
+    /// Reflected motor inertia `G^2 J_m` on the joint (kg m^2; kg for a prismatic joint), default 0.
+    pub armature: Real,
+    /// Viscous friction `D` (`tau_f = -D qd`, N m s/rad), default 0.
+    pub damping: Real,
+    /// Coulomb friction `F_c` (`tau_f = -F_c sign(qd)`, N m), default 0.
+    pub friction: Real,
 }
 
 impl DhRow {
@@ -59,6 +68,9 @@ impl DhRow {
             velocity: Real::INFINITY,
             effort: Real::INFINITY,
             inertial: None,
+            armature: 0.0,
+            damping: 0.0,
+            friction: 0.0,
         }
     }
 }
@@ -114,6 +126,12 @@ pub fn builder_from_dh(name: &str, rows: &[DhRow], convention: DhConvention) -> 
         }
         j.velocity = r.velocity;
         j.effort = r.effort;
+        for (what, v) in [("armature", r.armature), ("damping", r.damping), ("friction", r.friction)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::Model { element: el, message: format!("{what} {v} must be finite and >= 0") });
+            }
+        }
+        (j.armature, j.damping, j.friction) = (r.armature, r.damping, r.friction);
         b.add_joint(j);
         let inertial =
             r.inertial.map(|(mass, com, inertia)| InertialSpec { mass, origin: Se3::from_translation(com), inertia });

@@ -7,10 +7,13 @@
 pub mod builder;
 pub mod dh;
 pub mod joint;
+pub mod sampling;
 
 pub use builder::{InertialSpec, JointSpec, JointType, LinkSpec, ModelBuilder};
 pub use dh::{DhConvention, DhRow};
 pub use joint::JointKind;
+
+use std::collections::HashMap;
 
 use crate::math::{Real, Vec3};
 use crate::spatial::{Inertia, Se3};
@@ -82,6 +85,31 @@ pub struct Model {
     pub gravity: Vec3,
     /// The default frame for end-effector queries.
     pub end_effector: usize,
+    /// Frame name -> index, kept by the builder and [`Model::add_frame`] (a lookup is O(1); an entry that
+    /// disagrees with `frames`, after a direct edit of that public field, falls back to a scan).
+    pub(crate) frame_lookup: HashMap<String, usize>,
+}
+
+/// A per-coordinate joint property settable after construction (see [`Model::set_joint_property`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointProperty {
+    /// Reflected rotor inertia `G^2 J_m` added to the diagonal of `H` (kg m^2, or kg for a prismatic joint).
+    Armature,
+    /// Viscous friction coefficient `D` in `tau_f = -D qd` (N m s/rad).
+    Damping,
+    /// Coulomb friction level `F_c` in `tau_f = -F_c sign(qd)` (N m).
+    Friction,
+}
+
+impl JointProperty {
+    /// The property's name as the Python API spells it (`"armature"`, `"damping"`, `"friction"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            JointProperty::Armature => "armature",
+            JointProperty::Damping => "damping",
+            JointProperty::Friction => "friction",
+        }
+    }
 }
 
 impl Model {
@@ -96,13 +124,59 @@ impl Model {
         self.njoints() - 1 != self.nq
     }
 
-    /// The index of the frame called `name`.
+    /// The index of the frame called `name` (O(1) through the name index).
     pub fn frame_index(&self, name: &str) -> Result<usize> {
-        self.frames.iter().position(|f| f.name == name).ok_or_else(|| Error::UnknownName {
+        self.find_frame(name).ok_or_else(|| Error::UnknownName {
             kind: "frame",
             name: name.into(),
             hint: suggest(name, self.frames.iter().map(|f| f.name.as_str())),
         })
+    }
+
+    /// The frame called `name`, if any: the name index, checked against `frames` (a scan when they disagree).
+    fn find_frame(&self, name: &str) -> Option<usize> {
+        match self.frame_lookup.get(name) {
+            Some(&i) if self.frames.get(i).is_some_and(|f| f.name == name) => Some(i),
+            None if self.frame_lookup.len() == self.frames.len() => None,
+            _ => self.frames.iter().position(|f| f.name == name),
+        }
+    }
+
+    /// Rebuilds the frame name index from `frames` (the builder calls it once).
+    pub(crate) fn index_frames(&mut self) {
+        self.frame_lookup = self.frames.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
+    }
+
+    /// Sets a per-coordinate joint property (`values` has `nq` entries, each finite and `>= 0`).
+    ///
+    /// The armature enters every algorithm that uses `H` (CRBA, ABA, the task-space inertia, the
+    /// controllers' models); damping and friction are the simulator's joint effects.
+    pub fn set_joint_property(&mut self, property: JointProperty, values: &[Real]) -> Result<()> {
+        if values.len() != self.nq {
+            return Err(Error::length(property.name(), self.nq, values.len()));
+        }
+        if let Some(k) = values.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(Error::invalid(
+                property.name(),
+                format!("joint '{}': {} must be finite and >= 0", self.coord_names[k], values[k]),
+            ));
+        }
+        let target = match property {
+            JointProperty::Armature => &mut self.armature,
+            JointProperty::Damping => &mut self.damping,
+            JointProperty::Friction => &mut self.friction,
+        };
+        target.copy_from_slice(values);
+        Ok(())
+    }
+
+    /// The values of a per-coordinate joint property, `nq` entries.
+    pub fn joint_property(&self, property: JointProperty) -> &[Real] {
+        match property {
+            JointProperty::Armature => &self.armature,
+            JointProperty::Damping => &self.damping,
+            JointProperty::Friction => &self.friction,
+        }
     }
 
     /// The index of the coordinate driven by the joint called `name`.
@@ -133,7 +207,7 @@ impl Model {
     /// Adds a frame called `name` rigidly attached to the existing frame `parent` at `parent_from_frame`.
     /// Returns the new frame's index. Fails when the name is taken or the parent is unknown.
     pub fn add_frame(&mut self, name: &str, parent: &str, parent_from_frame: Se3) -> Result<usize> {
-        if self.frames.iter().any(|f| f.name == name) {
+        if self.find_frame(name).is_some() {
             return Err(Error::Model {
                 element: format!("frame '{name}'"),
                 message: "a frame of that name exists".into(),
@@ -147,6 +221,7 @@ impl Model {
             meshes: Vec::new(),
         };
         self.frames.push(frame);
+        self.frame_lookup.insert(name.into(), self.frames.len() - 1);
         Ok(self.frames.len() - 1)
     }
 
