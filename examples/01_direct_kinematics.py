@@ -18,6 +18,7 @@ import armkit
 
 FAST = os.environ.get("ARMKIT_FAST") == "1"
 OUT = sys.argv[1] if len(sys.argv) > 1 else os.environ.get("ARMKIT_EXAMPLES_OUT") or tempfile.mkdtemp(prefix="armkit-ex-")
+os.makedirs(OUT, exist_ok=True)  # a folder given on the command line may not exist yet
 
 # Franka's modified DH rows (a_{i-1} [m], d_i [m], alpha_{i-1} [rad]); the flange is d = 0.107 m further,
 # the TCP 0.1034 m beyond it, rotated -45 deg about z (Franka Control Interface documentation).

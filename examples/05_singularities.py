@@ -19,6 +19,7 @@ import armkit
 
 FAST = os.environ.get("ARMKIT_FAST") == "1"
 OUT = sys.argv[1] if len(sys.argv) > 1 else os.environ.get("ARMKIT_EXAMPLES_OUT") or tempfile.mkdtemp(prefix="armkit-ex-")
+os.makedirs(OUT, exist_ok=True)  # a folder given on the command line may not exist yet
 
 ur5 = armkit.models.load("ur5")
 base = np.array([0.2, -1.3, 1.5, -0.8, 0.0, 0.3])

@@ -24,6 +24,7 @@ from armkit import control, trajectory
 
 FAST = os.environ.get("ARMKIT_FAST") == "1"
 OUT = sys.argv[1] if len(sys.argv) > 1 else os.environ.get("ARMKIT_EXAMPLES_OUT") or tempfile.mkdtemp(prefix="armkit-ex-")
+os.makedirs(OUT, exist_ok=True)  # a folder given on the command line may not exist yet
 
 robot = armkit.models.load("panda")
 q0 = np.array([-0.8, -0.4, 0.3, -2.2, -0.3, 1.6, 0.2])

@@ -23,6 +23,7 @@ from armkit import control
 
 FAST = os.environ.get("ARMKIT_FAST") == "1"
 OUT = sys.argv[1] if len(sys.argv) > 1 else os.environ.get("ARMKIT_EXAMPLES_OUT") or tempfile.mkdtemp(prefix="armkit-ex-")
+os.makedirs(OUT, exist_ok=True)  # a folder given on the command line may not exist yet
 
 robot = armkit.models.load("panda")
 q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])

@@ -20,6 +20,7 @@ from armkit.demo import plan_scene
 
 FAST = os.environ.get("ARMKIT_FAST") == "1"
 OUT = sys.argv[1] if len(sys.argv) > 1 else os.environ.get("ARMKIT_EXAMPLES_OUT") or tempfile.mkdtemp(prefix="armkit-ex-")
+os.makedirs(OUT, exist_ok=True)  # a folder given on the command line may not exist yet
 
 robot = armkit.models.load("ur5")
 scene = plan_scene(robot)  # a table in front of the UR5, the tool pointing down

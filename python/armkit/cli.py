@@ -1,7 +1,8 @@
 """The ``armkit`` command.
 
     armkit info NAME_OR_URDF [--tip FRAME]
-    armkit demo [--robot NAME|URDF] [--tip FRAME] [--out DIR] [--controller osc|jt-pd|ik-ct] [--quiet] [--json] [--view]
+    armkit demo [--robot NAME|URDF] [--tip FRAME] [--out DIR] [--controller osc|jt-pd|ik-ct] [--dt S]
+                [--integrator NAME] [--quiet] [--json] [--view]
 
 `info` prints a robot's summary (coordinates with limits, frames, end effector), the end-effector pose at the
 neutral configuration and the rank of its Jacobian there. NAME_OR_URDF is an embedded robot name
@@ -61,6 +62,8 @@ def info(robot, out=None):
 
 
 def main(argv=None):
+    """The ``armkit`` command: ``info`` or ``demo``; argv: the arguments (default ``sys.argv[1:]``). Returns the
+    exit code (2 for a robot that does not load)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] == "demo":
         from armkit import demo

@@ -3,8 +3,9 @@
 Every function returns the matplotlib ``Figure`` it drew and saves it when given ``save=PATH`` (any
 format matplotlib knows from the suffix: ``.png``, ``.pdf``, ``.svg``). None of them calls ``plt.show()``.
 
-- `plot_log(log)`: joint positions against their reference, tracking errors, torques against their
-  limits, the contact wrench and the energy of a simulation run, one subplot each, against time.
+- `plot_log(log)`: joint positions against their joint reference (or the tool position against a
+  task-space reference), tracking errors, torques against their limits, the contact force (when there is
+  contact) and the energy of a simulation run, one subplot each, against time.
 - `plot_path(log)`: the tool path in 3-D with the environment's planes.
 - `plot_ellipsoids(robot, q)`: the translational velocity and force manipulability ellipsoids at the tool.
 - `plot_workspace(robot)`: sampled reachable tool positions coloured by manipulability.
@@ -51,18 +52,39 @@ def _joint_labels(robot, nq):
     return [f"q{k + 1}" for k in range(nq)]
 
 
-def plot_log(log, robot=None, reference=None, save=None, title=None):
+def _task_reference(ref, log, kind):
+    """Whether ``ref (n, k)`` is a task-space pose reference ``[x, y, z, qw, qx, qy, qz]`` (a task-space
+    controller's ``log.reference``) rather than a joint reference: ``kind`` "pose" or "joint" says so; "auto"
+    decides from the data (7 columns whose last four are unit quaternions on every row, and a log with
+    ``ee_pose``)."""
+    if kind == "pose":
+        return True
+    if kind == "joint" or ref is None or ref.ndim != 2 or ref.shape[1] != 7 or _arr(log, "ee_pose") is None:
+        return False
+    return bool(np.all(np.abs(np.linalg.norm(ref[:, 3:], axis=1) - 1.0) < 1e-6))
+
+
+def plot_log(log, robot=None, reference=None, save=None, title=None, reference_kind="auto"):
     """One figure with a subplot per recorded quantity of a simulation log, against time ``t`` [s].
 
     Subplots, each present only when the log has the data:
     1. joint positions ``q (n, nq)`` [rad] (solid) and, dashed, the joint reference: ``reference`` (an
-       ``(n, nq)`` array given here) or ``log.reference`` when it has ``nq`` columns;
-    2. tracking errors ``log.error (n, m)``: with ``m == 6`` (a pose error ``[linear; angular]``) the norms of
+       ``(n, nq)`` array given here) or ``log.reference`` when it has ``nq`` columns and is not a pose;
+    2. with a task-space (pose) reference ``[x, y, z, qw, qx, qy, qz]`` (a task-space controller's
+       ``log.reference``): the tool position ``log.ee_pose[:, :3, 3]`` [m] (solid) against the reference
+       position (dashed), x, y, z;
+    3. tracking errors ``log.error (n, m)``: with ``m == 6`` (a pose error ``[linear; angular]``) the norms of
        the position [m] and orientation [rad] parts, otherwise one line per column;
-    3. joint torques ``log.tau (n, nq)`` [N m] (or ``tau_cmd``), with the effort limits ``robot.effort_limits``
-       as dotted lines when ``robot`` is given and they are finite;
-    4. contact force ``log.contact_wrench[:, :3]`` (or ``log.ft``) [N]: x, y, z and the norm;
-    5. energy ``log.energy (n,)`` [J].
+    4. joint torques ``log.tau (n, nq)`` [N m] (or ``tau_cmd``); with ``robot`` given, its finite effort limits
+       as dotted lines, the axis range covering them;
+    5. contact force ``log.contact_wrench[:, :3]`` (or ``log.ft``) [N]: x, y, z and the norm, only when some
+       force is nonzero (no empty panel without contact);
+    6. energy ``log.energy (n,)`` [J].
+
+    log: the `armkit.sim.Log` (or any object with those attributes); robot: the `armkit.Robot` (joint names,
+    effort limits); reference: an ``(n, nq)`` joint reference overriding ``log.reference``; save: a path to
+    save the figure; title: the figure's title; reference_kind: "auto", "joint" or "pose" (how to read
+    ``log.reference``, see `_task_reference`).
 
     Returns the Figure (its axes in that order, each with a ``[unit]`` in its labels). Raises ValueError when
     the log has no ``t`` or nothing to plot.
@@ -73,16 +95,21 @@ def plot_log(log, robot=None, reference=None, save=None, title=None):
         raise ValueError("plot_log: the log has no time array `t`")
     q = _arr(log, "q")
     ref = np.asarray(reference, dtype=float) if reference is not None else _arr(log, "reference")
+    pose_ref = None
+    if reference is None and _task_reference(ref, log, reference_kind):
+        pose_ref, ref = ref, None
     err = _arr(log, "error")
     tau = _arr(log, "tau")
     if tau is None:
         tau = _arr(log, "tau_cmd")
     wrench = _arr(log, "contact_wrench")
-    if wrench is None:
-        wrench = _arr(log, "ft")
+    if wrench is None or not np.any(wrench[:, :3]):
+        ft = _arr(log, "ft")
+        wrench = ft if ft is not None and np.any(ft[:, :3]) else None
     energy = _arr(log, "energy")
-    panels = [p for p, v in (("q", q), ("error", err), ("tau", tau), ("force", wrench), ("energy", energy))
-              if v is not None]
+    ee = _arr(log, "ee_pose")
+    panels = [p for p, v in (("q", q), ("pose", pose_ref), ("error", err), ("tau", tau), ("force", wrench),
+                             ("energy", energy)) if v is not None]
     if not panels:
         raise ValueError("plot_log: the log has none of q, error, tau, contact_wrench, energy")
     fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.3 * len(panels) + 0.6), sharex=True, squeeze=False)
@@ -101,6 +128,14 @@ def plot_log(log, robot=None, reference=None, save=None, title=None):
                 ax.set_title("joint positions", fontsize=9)
             ax.set_ylabel("q [rad]")
             ax.legend(fontsize=6, ncol=min(q.shape[1], 7), loc="upper right")
+        elif panel == "pose":
+            for k, name in enumerate("xyz"):
+                if ee is not None:
+                    ax.plot(t, ee[:, k, 3], color=colors[k], label=name)
+                ax.plot(t, pose_ref[:, k], "--", color=colors[k], linewidth=0.9)
+            ax.set_ylabel("tool position [m]")
+            ax.set_title("tool position (dashed: task reference)", fontsize=9)
+            ax.legend(fontsize=6, ncol=3, loc="upper right")
         elif panel == "error":
             err2 = err.reshape(len(err), -1)
             if err2.shape[1] == 6:
@@ -120,19 +155,18 @@ def plot_log(log, robot=None, reference=None, save=None, title=None):
             labels = _joint_labels(robot, tau.shape[1])
             for k in range(tau.shape[1]):
                 ax.plot(t, tau[:, k], color=colors[k % len(colors)], label=labels[k])
-            if robot is not None:
-                lim = np.asarray(robot.effort_limits, dtype=float)
-                if lim.shape == (tau.shape[1],):
-                    for k in np.flatnonzero(np.isfinite(lim)):
-                        for sign in (1.0, -1.0):
-                            ax.axhline(sign * lim[k], color=colors[k % len(colors)], linestyle=":", linewidth=0.8)
-                    # Keep the torques readable: the limits set the frame only when they are near.
-                    finite = lim[np.isfinite(lim)]
-                    if finite.size:
-                        peak = max(np.max(np.abs(tau)), 1e-9)
-                        ax.set_ylim(-1.1 * min(finite.max(), 3 * peak), 1.1 * min(finite.max(), 3 * peak))
+            lim = np.asarray(robot.effort_limits, dtype=float) if robot is not None else np.array([])
+            if lim.shape == (tau.shape[1],) and np.any(np.isfinite(lim)):
+                for k in np.flatnonzero(np.isfinite(lim)):
+                    for sign in (1.0, -1.0):
+                        ax.axhline(sign * lim[k], color=colors[k % len(colors)], linestyle=":", linewidth=0.8)
+                # The range covers every finite limit and every torque, so that each dotted line is visible.
+                top = 1.08 * max(np.max(lim[np.isfinite(lim)]), np.max(np.abs(tau)))
+                ax.set_ylim(-top, top)
+                ax.set_title("joint torques (dotted: effort limits)", fontsize=9)
+            else:
+                ax.set_title("joint torques", fontsize=9)
             ax.set_ylabel("tau [N m]")
-            ax.set_title("joint torques (dotted: effort limits)", fontsize=9)
         elif panel == "force":
             for k, name in enumerate("xyz"):
                 ax.plot(t, wrench[:, k], label=f"f{name}")
@@ -197,7 +231,7 @@ def plot_path(log, planes=None, reference=None, robot=None, q=None, save=None, t
     pairs or dicts; default ``log.planes`` / ``log.contacts`` when present. Each is drawn as a translucent
     square centred under the path. ``reference``: an optional ``(n, 3)`` desired path (dashed).
     ``robot``/``q``: also draw the robot's frame chain at ``q`` (default: the log's first ``q``).
-    Start and end are marked. Returns the Figure (one 3-D axes); ``fig.armkit_path`` holds ``{"path" (n, 3),
+    Start and end are marked; ``title`` the figure's title, ``save`` a path to save it. Returns the Figure (one 3-D axes); ``fig.armkit_path`` holds ``{"path" (n, 3),
     "planes": [corners (4, 3) of each drawn square]}``.
     """
     plt = _plt()
@@ -279,7 +313,8 @@ def plot_ellipsoids(robot, q, frame=None, scale=None, save=None, title=None):
     finite semi-axis in the force ellipsoid (said in the title). The course's singularity section: near a
     singularity one velocity axis shrinks and the matching force axis grows.
 
-    The semi-axes are those of `ellipsoid_axes`. Returns the Figure (two 3-D axes); ``fig.armkit_ellipsoids``
+    The semi-axes are those of `ellipsoid_axes`; ``save`` a path to save the figure. Returns the Figure (two 3-D
+    axes); ``fig.armkit_ellipsoids``
     holds ``{"axes", "sigma", "center", "scale"}``.
     """
     plt = _plt()
@@ -334,7 +369,7 @@ def plot_workspace(robot, n=4000, seed=0, frame=None, save=None, title=None):
     within the joint limits (``robot.random_configurations(n, seed)``), their tool positions (world, m) as a
     3-D scatter coloured by the manipulability ``sqrt(det(J J^T))`` (`manipulability_batch`) with a colour bar.
 
-    Returns the Figure; ``fig.armkit_workspace`` holds ``{"q", "positions", "manipulability"}``.
+    ``title``: the figure's title; ``save``: a path to save it. Returns the Figure; ``fig.armkit_workspace`` holds ``{"q", "positions", "manipulability"}``.
     """
     plt = _plt()
     qs = np.asarray(robot.random_configurations(int(n), seed=seed), dtype=float)

@@ -8,7 +8,9 @@ Every constructor returns a `JointTrajectory` or a `CartesianTrajectory`:
 - ``traj.sample(ts)``: the same at every time of ``ts`` (``(n,)``), stacked on a leading axis;
 - ``traj.duration`` (s) and, for joint trajectories, ``traj.dof``.
 
-A trajectory is held outside ``[0, duration]``: the start before 0, the end after ``duration``, both with
+On the closed interval ``[0, duration]`` a trajectory is its motion: ``traj(duration)`` is the end position,
+velocity and acceleration of the profile (``quintic(1, 2, 10, qd1=1)(10)[1] == 1``, a trapezoid ends with
+``qdd = -a``). Outside it the trajectory is held: the start before 0, the end after ``duration``, both with
 zero velocity and acceleration. Trajectories are evaluated in the Rust core, so a controller given one
 (``armkit.control.PD(robot, reference=traj)``, ...) follows it inside the simulation loop without Python.
 They pickle (the constructor call is replayed).
@@ -109,8 +111,9 @@ def cubic(q0, q1, duration=None, qd0=None, qd1=None, *, v_max=None, a_max=None, 
     ``qd(T) = qd1`` (zeros by default). The acceleration is linear in t and jumps at the ends.
 
     q0, q1, qd0, qd1: ``(dof,)``; duration ``T`` (s). Without a duration (rest to rest only) the shortest
-    cubic within the limits: ``T = max(1.5 |h_j| / v_max_j, sqrt(6 |h_j| / a_max_j))`` over j.
-    After ``T`` it holds ``q1`` at rest (also when ``qd1 != 0``).
+    cubic within the limits v_max, a_max (scalars or ``(dof,)``; robot: supplies ``v_max =
+    robot.velocity_limits``): ``T = max(1.5 |h_j| / v_max_j, sqrt(6 |h_j| / a_max_j))`` over j.
+    At ``T`` it returns ``(q1, qd1, qdd(T))``; after ``T`` it holds ``q1`` at rest (also when ``qd1 != 0``).
     """
     if _nonzero(qd0) or _nonzero(qd1):
         if duration is None:
@@ -132,7 +135,8 @@ def quintic(q0, q1, duration=None, qd0=None, qd1=None, qdd0=None, qdd1=None, *, 
     ``a4 = (-30 h + (14 qd1 + 16 qd0) T + (3 qdd0 - 2 qdd1) T^2) / (2 T^4)``,
     ``a5 = (12 h - 6 (qd1 + qd0) T + (qdd1 - qdd0) T^2) / (2 T^5)``.
     Rest to rest (the default) it is ``q0 + h (10 tau^3 - 15 tau^4 + 6 tau^5)``, ``tau = t / T``; then,
-    without a duration, the shortest one within the limits:
+    without a duration, the shortest one within the limits v_max, a_max (robot: supplies ``v_max =
+    robot.velocity_limits``):
     ``T = max(1.875 |h_j| / v_max_j, sqrt(5.774 |h_j| / a_max_j))``.
 
     All vectors ``(dof,)``; duration ``T`` (s). After ``T`` it holds ``q1`` at rest.
@@ -152,7 +156,7 @@ def minimum_jerk(q0, q1, duration=None, *, v_max=None, a_max=None, robot=None):
 
     ``tau = t / T``. Among motions from rest to rest in time ``T`` it minimises ``int |dddq|^2 dt``
     (Flash & Hogan 1985), and equals the rest-to-rest quintic. q0, q1: ``(dof,)``; duration ``T`` (s) or
-    None with limits (see `quintic`).
+    None with the limits v_max, a_max or robot (see `quintic`).
     """
     t = _core._joint_profile(q0, q1, "minimum_jerk", duration, _limits(robot, v_max), a_max, None)
     return _recorded(t, "minimum_jerk", q0=q0, q1=q1, duration=duration, v_max=_limits(robot, v_max),
@@ -253,7 +257,7 @@ def line(T0, T1, duration=None, profile="quintic", *, v_max=None, a_max=None, j_
     ("cubic", "quintic", "minimum_jerk", "trapezoidal", "double_s"). Twist (world axes)
     ``[v; w] = [(p1 - p0) sd; R0 log(R0^T R1) sd]``, acceleration the same with ``sdd``.
 
-    """ + _LIMIT_DOC + """
+    {limits}
 
     Returns a `CartesianTrajectory`. Errors: ``ArmkitError`` (a non-rigid transform, a bad duration or
     limit), ``ShapeError`` (not ``(4, 4)``, NaN).
@@ -273,7 +277,7 @@ def arc(T0, T1, duration=None, *, centre=None, via=None, axis=None, profile="qui
     ``p1`` in that order. ``p(s) = c + Rot(n, s phi) (p0 - c)``; ``v = phi sd n x r``,
     ``a = phi sdd n x r + (phi sd)^2 n x (n x r)``, ``r = p - c``; ``w = R0 log(R0^T R1) sd``.
 
-    """ + _LIMIT_DOC + """ ``a_max`` bounds the tangential acceleration.
+    profile: the time law along the arc (as in `line`). {limits} ``a_max`` bounds the tangential acceleration.
 
     Errors: ``ArmkitError`` (unequal radii, collinear points, neither or both of centre and via, ...).
     """
@@ -288,10 +292,16 @@ def via_poses(poses, times=None, profile="quintic", *, v_max=None, a_max=None, j
 
     With ``times`` (``(n,)``, ``t_0 >= 0``, strictly increasing) segment ``k`` runs on
     ``[t_k, t_{k+1}]``; without, each segment takes the shortest time within the limits, one after the
-    other from ``t = 0``. """ + _LIMIT_DOC + """
+    other from ``t = 0``; profile: each segment's time law (as in `line`). {limits}
 
     Errors: ``ArmkitError`` (fewer than 2 poses, bad times, a non-rigid pose), ``ShapeError``.
     """
     t = _core._cartesian_via_poses(poses, times, profile, v_max, a_max, j_max, w_max, dw_max)
     return _recorded(t, "via_poses", poses=poses, times=times, profile=profile, v_max=v_max, a_max=a_max,
                      j_max=j_max, w_max=w_max, dw_max=dw_max)
+
+
+# The Cartesian constructors share the paragraph on limits (a docstring cannot be an expression).
+for _f in (line, arc, via_poses):
+    _f.__doc__ = _f.__doc__.replace("{limits}", _LIMIT_DOC)
+del _f

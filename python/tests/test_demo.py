@@ -24,7 +24,11 @@ def run_cli(*args, cwd=None):
     (["--robot", "/no/such/arm.urdf"], "no such URDF file"),
     (["--controller", "pid"], "unknown controller 'pid'"),
     (["--out", "/no/such/parent/out"], "the output folder's parent does not exist"),
+    (["--out", "/proc/armkit-demo"], "cannot write the output folder /proc/armkit-demo"),
     (["--robot", "planar2r"], "needs 6 or more"),
+    (["--integrator", "leapfrog"], "unknown integrator 'leapfrog'"),
+    (["--dt", "0.5"], "--dt 0.5 s is outside"),
+    (["--dt", "fast"], "argument --dt: invalid float value"),
     (["--frobnicate"], "unrecognized arguments"),
 ])
 def test_bad_arguments_give_one_line_and_exit_code_2(args, message, tmp_path):
@@ -52,21 +56,53 @@ def test_a_urdf_whose_tip_cannot_reach_the_table(tmp_path):
     res = run_cli("--robot", str(path), "--out", str(tmp_path / "out"))
     assert res.returncode == 2
     (line,) = res.stderr.strip().splitlines()
-    assert "cannot reach a table" in line
+    assert "reaches no table" in line and "--tip" in line
 
 
 @pytest.mark.parametrize("name", ["panda", "ur5", "iiwa14"])
 def test_the_planned_task_is_reachable_within_limits(name):
     robot = armkit.models.load(name)
     scene = demo.plan_scene(robot)
-    # The pre-contact configuration puts the tool at the pre-contact pose (independent check: FK).
-    np.testing.assert_allclose(robot.fk(scene.q_pre), scene.pose(scene.pre), atol=1e-5)
-    assert np.all(scene.q_pre >= robot.lower) and np.all(scene.q_pre <= robot.upper)
-    # The tool points down, the slide lies on the table, 15 cm long.
-    np.testing.assert_allclose(scene.pose(scene.pre)[:3, 2], [0, 0, -1], atol=1e-12)
-    assert scene.slide_start[2] == pytest.approx(scene.table_z) and scene.slide_end[2] == pytest.approx(scene.table_z)
+    # Every IK solution of the task puts the tool at its pose (independent check: FK), within the limits.
+    assert len(scene.q_task) == 6
+    for q, point in zip(scene.q_task, scene.points()):
+        np.testing.assert_allclose(robot.fk(q), scene.pose(point), atol=1e-5)
+        assert np.all(q >= robot.lower + demo.scene.LIMIT_MARGIN) and np.all(q <= robot.upper - demo.scene.LIMIT_MARGIN)
+    # The tool points into the table, the slide lies on the table, 15 cm long, the pre-contact pose 12 cm above.
+    np.testing.assert_allclose(scene.rotation[:, 2], -scene.normal, atol=1e-12)
+    np.testing.assert_allclose(scene.rotation.T @ scene.rotation, np.eye(3), atol=1e-12)
+    for p in (scene.slide_start, scene.slide_end):
+        assert np.dot(p - scene.contact, scene.normal) == pytest.approx(0.0, abs=1e-12)
     assert np.linalg.norm(scene.slide_end - scene.slide_start) == pytest.approx(demo.SLIDE_M)
-    assert scene.pre[2] - scene.table_z == pytest.approx(demo.PRE_HEIGHT)
+    assert np.dot(scene.pre - scene.contact, scene.normal) == pytest.approx(demo.PRE_HEIGHT)
+
+
+def test_the_tool_frame_of_a_urdf_is_the_arms_end_not_a_finger():
+    """choose_tip on hand-made trees: a TCP after the hand beats the hand and the fingers (prismatic, named
+    finger); a gripper's drive (the master of a mimic) and what hangs below it are not the arm; two arms
+    are refused with --tip."""
+    def urdf(joints):
+        links = {c for _, p, c, _ in joints} | {p for _, p, c, _ in joints}
+        body = "".join(f'<link name="{n}"/>' for n in sorted(links))
+        for kind, p, c, extra in joints:
+            body += (f'<joint name="{c}_joint" type="{kind}"><parent link="{p}"/><child link="{c}"/>'
+                     f'<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>{extra}</joint>')
+        return f'<robot name="t">{body}</robot>'
+
+    arm = [("revolute", f"l{k}", f"l{k + 1}", "") for k in range(6)]
+    hand = arm + [("fixed", "l6", "hand", ""), ("fixed", "hand", "hand_tcp", ""),
+                  ("prismatic", "hand", "left_finger", ""), ("prismatic", "hand", "right_finger", "")]
+    choice = demo.choose_tip(urdf(hand))
+    assert (choice.tip, choice.joints) == ("hand_tcp", 6) and "TCP" in choice.reason
+    gripper = arm + [("fixed", "l6", "gripper_base", ""), ("revolute", "gripper_base", "drive", ""),
+                     ("revolute", "gripper_base", "inner", '<mimic joint="drive_joint"/>'),
+                     ("fixed", "inner", "tip_link", "")]
+    assert demo.choose_tip(urdf(gripper)).tip == "gripper_base"
+    two = [(k, "torso", f"{side}{1}", "") for k, side in (("revolute", "a"), ("revolute", "b"))]
+    two += [("revolute", f"{side}{k}", f"{side}{k + 1}", "") for side in "ab" for k in range(1, 6)]
+    two += [("fixed", "a6", "left_tool", ""), ("fixed", "b6", "right_tool", "")]
+    with pytest.raises(demo.DemoError, match="several arm ends .*--tip left_tool"):
+        demo.choose_tip(urdf(two))
 
 
 def test_phase_metrics_follow_their_definitions():
@@ -88,7 +124,7 @@ def test_phase_metrics_follow_their_definitions():
     force = 10.0 + 0.2 * np.sin(20 * np.pi * t)
     window = t >= 0.5
     row = demo.phase_metrics("p", "law", t, q, qd, tau, ee, force, p_ref, r_ref, effort, 3, wall=0.5,
-                             force_window=window)
+                             kind="contact", force_window=window)
     assert row["pos_max_m"] == pytest.approx(0.003, rel=1e-4)
     assert row["pos_rms_m"] == pytest.approx(0.003 / np.sqrt(2), rel=1e-3)
     assert row["ori_max_rad"] == pytest.approx(0.01, rel=1e-6)
@@ -98,17 +134,30 @@ def test_phase_metrics_follow_their_definitions():
     assert row["force_std_N"] == pytest.approx(0.2 / np.sqrt(2), rel=2e-2)
     assert row["force_error_pct"] == pytest.approx(100 * abs(np.mean(force[window]) - 10) / 10)
     assert row["saturations"] == 3
+    assert row["force_peak_N"] == pytest.approx(np.max(force))
+    # The verdict: the force is within 1 % of 10 N, but 3 saturated steps fail the phase.
+    assert row["pass"] is False and row["failed"] == ["3 saturated steps"]
     # Work: |tau . qd| integrated: 0.5 (|40 sin| + 2) over 1 s = 0.5 (80 / pi + 2).
     assert row["work_J"] == pytest.approx(0.5 * (80 / np.pi + 2), rel=2e-3)
     assert row["realtime_factor"] == pytest.approx(2.0)
-    # Tangential errors only: a z offset does not count when the axes are x and y.
+    # Tangential errors only: an offset along the normal does not count.
     ee2 = ee.copy()
     ee2[:, 2, 3] = -0.001
     row2 = demo.phase_metrics("p", "law", t, q, qd, tau, ee2, force, p_ref, r_ref, effort, 0, wall=1.0,
-                              position_axes=(0, 1))
+                              normal=[0, 0, 1])
     assert row2["pos_max_m"] == pytest.approx(0.003, rel=1e-4) and row2["force_mean_N"] is None
-    table = demo.format_table([row, row2])
-    assert table.count("\n") == 3 and "50.0 %" in table and "(xy)" in table
+    # A motion phase: 3 mm > 2 mm fails, 10 mrad <= 20 mrad passes.
+    assert row2["pass"] is False and row2["failed"] == ["position max 3.00 mm > 2 mm"]
+    ee3 = ee.copy()
+    ee3[:, 0, 3] *= 0.5
+    row3 = demo.phase_metrics("p", "law", t, q, qd, tau, ee3, force, p_ref, r_ref, effort, 0, wall=1.0)
+    assert row3["pass"] is True
+    table = demo.format_table([row, row2, row3], legend=False)
+    lines = table.splitlines()
+    assert len(lines) == 2 + 3 + 2 and "50.0 %" in table and "(t)" in lines[3]
+    assert [ln.split()[-1] for ln in lines[2:5]] == ["FAIL", "FAIL", "PASS"]
+    assert lines[5].startswith("FAIL p: 3 saturated steps")
+    assert "peak F" in demo.format_table([row]) and "spec: PASS or FAIL" in demo.format_table([row])
 
 
 def test_rotation_angle_is_the_geodesic_distance():
@@ -127,39 +176,79 @@ def test_demo_end_to_end_writes_the_folder_and_meets_the_targets(tmp_path):
     res = run_cli("--json", "--out", str(out), cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     table = json.loads(res.stdout)
+    assert table["passed"] is True and all(p["pass"] for p in table["phases"])
     assert "simulating" in res.stderr and "100%" in res.stderr  # the progress bar, on standard error
-    assert [p["duration_s"] for p in table["phases"]] == [d for _, d in demo.PHASES]
-    assert [p["phase"] for p in table["phases"]] == [name for name, _ in demo.PHASES]
-    for name in ("joints.png", "errors.png", "path.png", "force.png", "torques.png", "manipulability.png"):
+    assert "tool frame panda_hand_tcp" in res.stderr
+    assert [p["phase"] for p in table["phases"]] == [p[0] for p in demo.PHASES]
+    assert [p["duration_s"] for p in table["phases"][1:]] == [p[2] for p in demo.PHASES[1:]]
+    for name in demo.report.PLOTS:
         png = (out / name).read_bytes()
         assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000, name
     html = (out / "report.html").read_text()
     assert all(f'src="{n}"' in html for n in ("joints.png", "path.png", "force.png")) and html.count("<tr>") == 6
+    assert html.count(">PASS</td>") == 5 and all(p[0] in html for p in demo.PHASES)
+    assert all(demo.phases.EXPLAIN[p[0]] in html for p in demo.PHASES)  # what each phase does, what to look at
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["phases"] == table["phases"]
+    assert summary["phases"] == table["phases"] and summary["passed"] is True
+    for row in summary["phases"]:
+        assert {"pos_max_m", "ori_max_rad", "force_mean_N", "saturations", "force_peak_N", "pass"} <= set(row)
     # Independent checks on the raw arrays of log.npz (not on the table).
     log = np.load(out / "log.npz")
-    t, f, ee, bounds = log["t"], log["force_z"], log["ee_pose"], log["phase_bounds"]
+    t, f, ee, bounds = log["t"], log["force_n"], log["ee_pose"], log["phase_bounds"]
     assert np.all(np.diff(t) > 0), "time runs forward across the phases"
+    np.testing.assert_array_equal(np.bincount(log["phase"]), np.diff(bounds))
     robot = armkit.models.load("panda")
     scene = demo.plan_scene(robot)
+    n = scene.normal
+    np.testing.assert_allclose(summary["table_point_m"], scene.contact)
     # Phase 1 ends at the pre-contact pose (FK of the simulated q).
     end1 = bounds[1] - 1
     np.testing.assert_allclose(robot.fk(log["q"][end1])[:3, 3], scene.pre, atol=2e-3)
     # Contact holds 10 N within 1 %: the mean normal force of the hold windows, from the contact wrench.
-    for k, (a, b) in ((2, (1.5, 2.0)), (3, (0.3, 3.0))):
+    for k in (2, 3):
+        a, b = demo.PHASES[k][3]
         lo, hi = bounds[k], bounds[k + 1]
         t_local = t[lo:hi] - t[lo]
         window = (t_local >= a) & (t_local <= b)
-        mean = f[lo:hi][window].mean()
+        wrench_n = log["contact_wrench"][lo:hi][window][:, :3] @ n
+        mean = wrench_n.mean()
         assert abs(mean - demo.FORCE_N) < 0.01 * demo.FORCE_N, (k, mean)
         assert table["phases"][k]["force_mean_N"] == pytest.approx(mean, rel=1e-4)  # window edges may round
-        assert np.all(log["contact_wrench"][lo:hi][window][:, 2] > 0), "the tool stays in contact"
-    # The slide moves the tool 15 cm along the table; the retract lifts it off (no force at the end).
+        assert np.all(wrench_n > 0), "the tool stays in contact"
+        # Where the tool presses: into the table by the spring's compression F / k (Hunt-Crossley at rest),
+        # 0.5 mm at 10 N, to 2 % (the hold window still has a small normal velocity).
+        depth = -(ee[lo:hi][window][:, :3, 3] - scene.contact) @ n
+        np.testing.assert_allclose(depth, f[lo:hi][window] / demo.phases.TABLE_STIFFNESS, rtol=0.02)
+    # The contact (3a) holds the tool at the start of the slide; the slide (3b) ends at its end: tangential
+    # positions to 0.1 mm (the README states 0.01 mm), the slide 15 cm long to 0.1 mm.
+    def tangential(p):
+        d = p - scene.contact
+        return d - np.dot(d, n) * n
+    lo, hi = bounds[2], bounds[3]
+    np.testing.assert_allclose(tangential(ee[hi - 1, :3, 3]), tangential(scene.slide_start), atol=1e-4)
     lo, hi = bounds[3], bounds[4]
-    assert np.linalg.norm(ee[hi - 1, :2, 3] - ee[lo, :2, 3]) == pytest.approx(demo.SLIDE_M, abs=3e-3)
-    assert f[-1] == 0.0 and ee[-1, 2, 3] > scene.table_z + 0.05
-    # Tracking targets in free motion: a few millimetres and milliradians at most.
-    for row in table["phases"][:2] + table["phases"][4:]:
-        assert row["pos_max_m"] < 5e-3 and row["ori_max_rad"] < 2e-2, row
-    assert all(row["peak_torque_ratio"] <= 1.0 for row in table["phases"])
+    np.testing.assert_allclose(tangential(ee[hi - 1, :3, 3]), tangential(scene.slide_end), atol=1e-4)
+    length = np.linalg.norm(tangential(ee[hi - 1, :3, 3]) - tangential(ee[lo, :3, 3]))
+    assert length == pytest.approx(demo.SLIDE_M, abs=1e-4)
+    # The retract lifts it off (no force at the end).
+    assert f[-1] == 0.0 and np.dot(ee[-1, :3, 3] - scene.contact, n) > 0.05
+    # Motion phases within their spec, no saturation anywhere, torques within the limits.
+    for row in table["phases"]:
+        if row["kind"] == "motion":
+            assert row["pos_max_m"] <= demo.SPEC["pos_max_m"] and row["ori_max_rad"] <= demo.SPEC["ori_max_rad"], row
+        assert row["saturations"] == 0 and row["peak_torque_ratio"] <= 1.0
+
+
+def test_a_failing_phase_exits_1_and_says_why(tmp_path, monkeypatch, capsys):
+    """With a position spec no controller meets (1 nm), every motion phase is marked FAIL with its reason, the
+    summary says so, and the command exits 1."""
+    require("matplotlib")
+    monkeypatch.setitem(demo.metrics.SPEC, "pos_max_m", 1e-9)
+    code = demo.main(["--out", str(tmp_path / "o"), "--dt", "0.002", "--integrator", "rk4"])
+    out = capsys.readouterr().out
+    assert code == 1
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["passed"] is False and "dt 0.002 s, integrator rk4" in summary["options"]
+    verdicts = {r["phase"]: r["pass"] for r in summary["phases"]}
+    assert [k for k, ok in verdicts.items() if not ok] == [p[0] for p in demo.PHASES if p[1] == "motion"]
+    assert "FAIL 1 joint space: position max" in out and "out of spec (exit code 1)" in out

@@ -106,20 +106,22 @@ def test_ft_world_rotates_the_reading_into_world_axes(panda):
 
 @pytest.mark.parametrize("kind", ["osc", "ik-ct"])
 def test_python_and_builtin_task_laws_move_the_tool_the_same_way(panda, kind):
-    """Two independent implementations of the same task-space law (the demo's numpy one and armkit.control's
-    Rust one) drive the simulated tool along the same path; their null-space postures differ, which the
-    task never feels."""
+    """Two independent implementations of the same task-space law (the numpy one here and armkit.control's
+    Rust one that the demo runs) drive the simulated tool along the same path; their null-space postures
+    differ, which the task never feels."""
     from armkit import demo
 
     scene = demo.plan_scene(panda)
-    py_phases = demo.build_laws(panda, scene, kind, builtin=(False, False))
-    rs_phases = demo.build_laws(panda, scene, kind, builtin=(False, True))
+    gains = demo.design_gains(panda, scene, 1e-3)
+    rs_law = demo.build_phases(panda, scene, kind, gains)[1][3]  # the straight descent
+    _, _, duration, _, _, _, _ = demo.build_phases(panda, scene, kind, gains)[1]
+    down = L.PoseLine(scene.pose(scene.pre), scene.pose(scene.approach), duration)
+    py_law = L.TaskLaw(panda, kind, gains.task_kp, gains.task_kd, down, scene.q_pre)
     paths = []
-    for phases in (py_phases, rs_phases):
-        _, duration, law, _, _, _ = phases[1]  # the straight descent
+    for law in (py_law, rs_law):
         sim = armkit.Simulation(panda, dt=1e-3)
         log = sim.run(duration, controller=law, q0=scene.q_pre, qd0=np.zeros(panda.nq))
         paths.append(log.ee_pose)
-    assert "(py)" in py_phases[1][2].name and "(py)" not in rs_phases[1][2].name
+    assert "(py)" in py_law.name and "(py)" not in rs_law.name
     np.testing.assert_allclose(paths[0][:, :3, 3], paths[1][:, :3, 3], atol=2e-5)
     np.testing.assert_allclose(paths[0][:, :3, :3], paths[1][:, :3, :3], atol=2e-4)

@@ -20,14 +20,15 @@ HAVE_MPL = importlib.util.find_spec("matplotlib") is not None
 def test_example_runs(path, tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("ARMKIT_FAST", "1")
     monkeypatch.setenv("MPLBACKEND", "Agg")
-    monkeypatch.setattr(sys, "argv", [str(path), str(tmp_path)])
+    out_dir = tmp_path / "not" / "yet"  # an example creates the folder it is given (issue 14 item 5)
+    monkeypatch.setattr(sys, "argv", [str(path), str(out_dir)])
     before = set(p for p in ROOT.rglob("*.png") if ".venv" not in p.parts and "target" not in p.parts)
     runpy.run_path(str(path), run_name="__main__")
     out = capsys.readouterr().out
     if path.name[:2].isdigit():
         assert "claim" in out, "a course example prints the claim it demonstrates"
         if HAVE_MPL:
-            assert list(tmp_path.glob("*.png")), "a course example saves its plot into the folder it is given"
+            assert list(out_dir.glob("*.png")), "a course example saves its plot into the folder it is given"
     after = set(p for p in ROOT.rglob("*.png") if ".venv" not in p.parts and "target" not in p.parts)
     assert after == before, f"an example wrote into the repository: {sorted(after - before)}"
 

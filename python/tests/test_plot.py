@@ -72,12 +72,44 @@ def test_plot_log_panels_lines_labels_and_data(tmp_path):
     assert len(tau_lines) == 7 + 2 * 7
     limit_levels = sorted({abs(ln.get_ydata()[0]) for ln in tau_lines[7:]})
     assert limit_levels == sorted(set(robot.effort_limits.tolist()))
+    # The dotted limits are on the axis range (issue 14 item 5: they were drawn off the visible range).
+    lo, hi = ax_tau.get_ylim()
+    assert lo <= -max(robot.effort_limits) and hi >= max(robot.effort_limits)
     # Force: x, y, z and the norm.
     f_lines = ax_f.get_lines()
     assert len(f_lines) == 4
     np.testing.assert_allclose(f_lines[3].get_ydata(), np.abs(log.contact_wrench[:, 2]))
     assert ax_f.get_ylim()[1] >= log.contact_wrench[:, 2].max()
     np.testing.assert_array_equal(ax_en.get_lines()[0].get_ydata(), log.energy)
+
+
+def test_plot_log_draws_a_pose_reference_as_a_task_reference_and_no_empty_contact_panel():
+    """A task-space controller's log.reference is the pose [x, y, z, qw, qx, qy, qz] (7 columns, as many as the
+    Panda's joints): it is drawn against the tool position, not as dashed joint references; a log without
+    contact has no force panel."""
+    robot = armkit.models.load("panda")
+    log = fake_log(robot, contact=False)
+    pos = log.ee_pose[:, :3, 3] + 0.01
+    quat = np.tile([1.0, 0.0, 0.0, 0.0], (len(log.t), 1))
+    log.reference = np.hstack([pos, quat])
+    fig = plot.plot_log(log, robot=robot)
+    labels = [ax.get_ylabel() for ax in fig.axes if ax.get_ylabel() != "orientation [rad]"]
+    assert labels == ["q [rad]", "tool position [m]", "position [m]", "tau [N m]", "energy [J]"]
+    ax_q, ax_pose = fig.axes[0], fig.axes[1]
+    assert len(ax_q.get_lines()) == 7 and all(ln.get_linestyle() == "-" for ln in ax_q.get_lines())
+    lines = ax_pose.get_lines()
+    assert len(lines) == 6
+    for k in range(3):
+        np.testing.assert_array_equal(lines[2 * k].get_ydata(), log.ee_pose[:, k, 3])
+        np.testing.assert_array_equal(lines[2 * k + 1].get_ydata(), pos[:, k])
+        assert lines[2 * k + 1].get_linestyle() == "--"
+    # Forced the other way, the same array is a joint reference again.
+    fig = plot.plot_log(log, robot=robot, reference_kind="joint")
+    assert len(fig.axes[0].get_lines()) == 14
+    # A joint reference of 7 columns stays a joint reference under "auto" (its rows are not unit quaternions).
+    log.reference = log.q + 0.01
+    fig = plot.plot_log(log, robot=robot)
+    assert len(fig.axes[0].get_lines()) == 14 and "tool position [m]" not in [a.get_ylabel() for a in fig.axes]
 
 
 def test_plot_log_leaves_out_what_the_log_lacks():
@@ -108,7 +140,8 @@ def test_plot_path_draws_the_path_and_the_planes(tmp_path):
     planes = [c for c in ax.collections if isinstance(c, Poly3DCollection)]
     assert len(planes) == 1
     # The square lies in the table plane: every corner at z = 0.1.
-    (corners,) = fig.armkit_path["planes"]
+    # The square's corners, read from the drawn collection (its 3-D faces).
+    (corners,) = getattr(planes[0], "_faces", None)
     np.testing.assert_allclose(corners[:, 2], 0.1, atol=1e-12)
     # ... centred under the path, and wider than it.
     np.testing.assert_allclose(corners[:, :2].mean(axis=0), log.ee_pose[:, :2, 3].mean(axis=0), atol=1e-12)

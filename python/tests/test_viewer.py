@@ -15,7 +15,7 @@ import urllib.request
 import numpy as np
 import pytest
 
-from conftest import require, require_erd, skip_or_fail  # noqa: E402
+from conftest import ERD_ROBOTS, require, require_erd, skip_or_fail  # noqa: E402
 
 require("viser")
 trimesh = require("trimesh")
@@ -410,3 +410,93 @@ def test_ellipsoid_triangles_face_outward_even_for_a_reflected_frame():
         np.testing.assert_allclose(np.sum((local / [0.3, 0.2, 0.1]) ** 2, axis=1), 1.0, rtol=1e-5)
     finally:
         v.close()
+
+
+def _diff_mask(a, b, threshold=40):
+    """Pixels that differ between two screenshots (any channel by more than ``threshold``)."""
+    d = np.abs(a - b).max(axis=2) > threshold
+    for x0, x1, y0, y1 in COVERED:
+        d[y0:y1, x0:x1] = False
+    return d
+
+
+def test_ur10_meshes_are_drawn_where_the_projection_says_in_chromium(browser):
+    """Issue 14 item 3: example-robot-data's UR10 (DAE meshes, plain materials) was invisible in the browser
+    (only the frame axes were drawn). Its meshes, at two configurations, change the pixels where the pinhole
+    projection of its links says, and nowhere far from them; the viewer drew meshes (not capsules)."""
+    require("collada")
+    path = os.path.join(require_erd(), "ur_description", "urdf", "ur10_robot.urdf")
+    robot = armkit.Robot.from_urdf(path)
+    width, height = 800, 600
+    q1 = np.array([0.0, -1.2, 1.4, -0.2, 1.57, 0.0])
+    q2 = np.array([1.3, -0.5, 0.6, -1.5, 1.57, 0.0])
+    eye, look, fov = np.array([2.4, -2.4, 1.4]), np.array([0.0, 0.2, 0.5]), np.radians(50)
+    v = viewer.Viewer(robot, urdf=path, port=free_port(), show_frames=False, geometry="meshes")
+    try:
+        assert v.geometry == "meshes" and v.notes == []
+        v.set_camera(eye, look, fov)
+        v.set_q(q1)
+        browser.open(v.url)
+        pix1 = uncovered(project(sample_points(robot, q1), eye, look, fov, width, height))
+        pix2 = uncovered(project(sample_points(robot, q2), eye, look, fov, width, height))
+        assert len(pix1) >= 8 and len(pix2) >= 8
+        img1 = None
+        deadline = time.monotonic() + 60
+        while True:  # the scene streams in: wait until the first picture is stable
+            time.sleep(1.0)
+            img = browser.screenshot()
+            if img1 is not None and np.abs(img - img1).max() < 5 or time.monotonic() > deadline:
+                img1 = img
+                break
+            img1 = img
+        v.set_q(q2)
+        deadline = time.monotonic() + 60
+        while True:
+            time.sleep(0.5)
+            img2 = browser.screenshot()
+            diff = _diff_mask(img1, img2)
+            if hits(diff, pix2, radius=8) > 0.8 or time.monotonic() > deadline:
+                break
+        save_debug(img1, "ur10_q1")
+        save_debug(img2, "ur10_q2")
+        assert diff.sum() > 3000, "the meshes did not show: moving the arm changed no pixels"
+        # Where the links are at q1 or at q2, the picture changed (the mesh left or arrived) ...
+        assert hits(diff, pix1, radius=8) > 0.8 and hits(diff, pix2, radius=8) > 0.8
+        # ... and the changed pixels lie near the links (within the mesh radius on screen).
+        ys, xs = np.nonzero(diff)
+        both = np.vstack([pix1, pix2])
+        lo, hi = both.min(axis=0) - 70, both.max(axis=0) + 70
+        inside = (xs >= lo[0]) & (xs <= hi[0]) & (ys >= lo[1]) & (ys <= hi[1])
+        assert inside.mean() > 0.97
+    finally:
+        v.close()
+
+
+def test_geometry_option_and_the_robots_own_urdf():
+    robot = armkit.models.load("planar2r")
+    with pytest.raises(ValueError, match="does not come from a URDF"):
+        viewer.Viewer(robot, port=free_port(), geometry="meshes")
+    with pytest.raises(ValueError, match="geometry 'wire'"):
+        viewer.show(robot, port=free_port(), geometry="wire", block=False)
+    v = viewer.Viewer(robot, port=free_port())
+    try:
+        assert v.geometry == "capsules"
+    finally:
+        v.close()
+
+
+def test_a_textured_visual_without_an_image_is_drawn_in_its_material_colour():
+    """The cause of the invisible UR10: trimesh reads its DAE meshes as a texture visual with no image, and
+    the browser drew nothing for it; the viewer hands over vertex colours of the material's colour."""
+    require("collada")
+    path = os.path.join(ERD_ROBOTS, "ur_description", "meshes", "ur10", "visual", "upperarm.dae")
+    if not os.path.exists(path):
+        require_erd()
+        skip_or_fail(f"example-robot-data lacks {path}")
+    mesh = trimesh.load(path, force="mesh")
+    assert mesh.visual.kind == "texture"
+    shown = viewer._displayable(mesh)
+    assert shown.visual.kind == "vertex"
+    colors = np.asarray(shown.visual.vertex_colors)
+    np.testing.assert_array_equal(colors[0], mesh.visual.material.main_color)
+    assert np.all(colors == colors[0]) and len(colors) == len(mesh.vertices)

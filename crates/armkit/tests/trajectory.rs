@@ -2,7 +2,10 @@
 //! differences of the law's own position (velocity) and velocity (acceleration), limits, and the closed
 //! forms of the peaks.
 
-use armkit::trajectory::{cubic_boundary, quintic_boundary, JointTrajectory, NormalisedLimits, PointToPoint, TimeLaw};
+use armkit::trajectory::{
+    cubic_boundary, lspb_via, quintic_boundary, spline, JointTrajectory, NormalisedLimits, PointToPoint, SplineKind,
+    TimeLaw,
+};
 use armkit::Error;
 
 /// Central differences of `f` (value, derivative) at `t`: max error of sd and sdd.
@@ -43,7 +46,7 @@ fn laws_start_and_end_at_rest_exactly() {
     for (name, law) in laws() {
         let t = law.duration();
         assert_eq!(law.eval(0.0)[..2], [0.0, 0.0], "{name}");
-        assert_eq!(law.eval(t), [1.0, 0.0, 0.0], "{name}");
+        assert_eq!(law.eval(t)[..2], [1.0, 0.0], "{name}");
         assert_eq!(law.eval(-1.0), [0.0, 0.0, 0.0], "{name}");
         assert_eq!(law.eval(t + 3.0), [1.0, 0.0, 0.0], "{name}");
         // Approaching the ends from inside: continuous position and velocity.
@@ -327,4 +330,77 @@ mod properties {
             prop_assert_eq!(q, q1);
         }
     }
+}
+
+/// The acceleration each law ends with, from its closed form (issue 14 item 4): the cubic
+/// `s = 3 x^2 - 2 x^3` has `sdd(T) = -6 / T^2`; the trapezoid decelerates at `A = V / ta` up to `T`;
+/// the quintic and the double-S end with zero acceleration.
+fn end_acceleration(law: &TimeLaw) -> f64 {
+    match *law {
+        TimeLaw::Cubic { duration } => -6.0 / (duration * duration),
+        TimeLaw::Trapezoidal { duration, blend } => -1.0 / ((duration - blend) * blend),
+        _ => 0.0,
+    }
+}
+
+#[test]
+fn laws_return_their_end_state_at_t_equals_duration_then_hold() {
+    for (name, law) in laws() {
+        let t = law.duration();
+        let [s, sd, sdd] = law.eval(t);
+        let want = end_acceleration(&law);
+        assert_eq!([s, sd], [1.0, 0.0], "{name}");
+        assert!((sdd - want).abs() <= 1e-9 * want.abs().max(1.0), "{name}: sdd(T) = {sdd}, closed form {want}");
+        // The left limit agrees (the end belongs to the motion), the hold after T is a rest.
+        let [_, _, left] = law.eval(t * (1.0 - 1e-12));
+        assert!((left - sdd).abs() < 1e-6 * sdd.abs().max(1.0), "{name}: left limit {left} vs {sdd}");
+        assert_eq!(law.eval(t * (1.0 + 1e-12)), [1.0, 0.0, 0.0], "{name}");
+    }
+    // The trapezoid's qdd(T) = -a exactly as designed: V = 0.5, A = 1 (ta = 0.5, T = 2.5).
+    let law = TimeLaw::trapezoidal(None, &NormalisedLimits { v: 0.5, a: 1.0, j: f64::INFINITY }).unwrap();
+    assert_eq!(law.eval(2.5), [1.0, 0.0, -1.0]);
+}
+
+#[test]
+fn joint_trajectories_end_in_their_end_state() {
+    // quintic(1, 2, 10, qd0 = -1, qd1 = 1): qd(10) = 1, q(10) = 2, qdd(10) = qdd1 (issue 14's example).
+    let p = quintic_boundary(&[1.0], &[2.0], 10.0, (Some(&[-1.0]), Some(&[1.0])), (None, Some(&[0.25]))).unwrap();
+    let (q, qd, qdd) = sample_joint(&p, 10.0);
+    assert!((q[0] - 2.0).abs() < 1e-12 && (qd[0] - 1.0).abs() < 1e-12 && (qdd[0] - 0.25).abs() < 1e-12);
+    assert_eq!(sample_joint(&p, 10.0 + 1e-9), (vec![q[0]], vec![0.0], vec![0.0]), "the hold after T is at rest");
+    let (_, qd0, _) = sample_joint(&p, 0.0);
+    assert!((qd0[0] + 1.0).abs() < 1e-15);
+    // cubic with qd1 = 0.5: qd(T) = qd1 and qdd(T) = -6 h / T^2 + (2 qd0 + 4 qd1) / T (q'' of the cubic at T).
+    let c = cubic_boundary(&[0.0], &[1.0], 2.0, Some(&[0.0]), Some(&[0.5])).unwrap();
+    let (q, qd, qdd) = sample_joint(&c, 2.0);
+    assert!((q[0] - 1.0).abs() < 1e-12 && (qd[0] - 0.5).abs() < 1e-12);
+    assert!((qdd[0] - (-6.0 / 4.0 + 2.0 / 2.0)).abs() < 1e-12, "cubic qdd(T) = {}", qdd[0]);
+    // A synchronised trapezoid of h = (0.6, -0.3): qdd(T) = -A h, the end exactly q1.
+    let lim = NormalisedLimits { v: 0.5, a: 1.0, j: f64::INFINITY };
+    let t = PointToPoint::new(&[0.1, 0.2], &[0.7, -0.1], TimeLaw::trapezoidal(None, &lim).unwrap()).unwrap();
+    let (q, qd, qdd) = sample_joint(&t, t.duration());
+    assert_eq!(q, vec![0.7, -0.1]);
+    assert_eq!(qd, vec![0.0, 0.0]);
+    assert!((qdd[0] + 0.6).abs() < 1e-12 && (qdd[1] - 0.3).abs() < 1e-12, "{qdd:?}");
+    // Splines: the clamped spline ends with qd1, the natural one with qdd = 0 and its own end slope; the
+    // value at T is the left limit of the last piece.
+    let times = [0.0, 1.0, 2.5, 3.0];
+    let way = [0.0, 1.0, 0.5, 2.0];
+    for kind in [SplineKind::Natural, SplineKind::Clamped { qd0: vec![0.3], qd1: vec![-0.7] }] {
+        let sp = spline(&times, &way, &kind).unwrap();
+        let end = sample_joint(&sp, 3.0);
+        let left = sample_joint(&sp, 3.0 - 1e-9);
+        assert!((end.0[0] - 2.0).abs() < 1e-12, "{kind:?}");
+        assert!((end.1[0] - left.1[0]).abs() < 1e-6 && (end.2[0] - left.2[0]).abs() < 1e-6, "{kind:?}");
+        match kind {
+            SplineKind::Natural => assert!(end.2[0].abs() < 1e-12 && end.1[0].abs() > 0.5, "{end:?}"),
+            _ => assert!((end.1[0] + 0.7).abs() < 1e-12, "{end:?}"),
+        }
+        assert_eq!(sample_joint(&sp, 3.0 + 1e-9).1, vec![0.0]);
+    }
+    // LSPB through via points ends at rest decelerating at a_max: the last segment rises (2.0 > 0.5), so
+    // qdd(T) = -a_max.
+    let l = lspb_via(&times, &way, &[20.0]).unwrap();
+    let (q, qd, qdd) = sample_joint(&l, 3.0);
+    assert!((q[0] - 2.0).abs() < 1e-12 && qd[0].abs() < 1e-12 && (qdd[0] + 20.0).abs() < 1e-12, "{q:?} {qd:?} {qdd:?}");
 }

@@ -107,3 +107,37 @@ fn bad_inputs() {
         Err(Error::Shape { .. })
     ));
 }
+
+/// At `t = duration` a Cartesian trajectory returns the end pose exactly with the profile's end rates
+/// (issue 14 item 4): a trapezoidal line ends with zero twist and the deceleration `-A (p1 - p0)`, an
+/// arc with the tangential deceleration `-A phi n x r1`; just after the end the hold is at rest.
+#[test]
+fn cartesian_trajectories_end_in_their_end_state() {
+    let (a, b) = poses();
+    let lim = CartesianLimits { v_max: 0.4, a_max: 0.8, ..CartesianLimits::default() };
+    let line = PathTrajectory::line(&a, &b, "trapezoidal", None, &lim).unwrap();
+    let arc = PathTrajectory::arc_through(&a, Vec3::new(0.5, 0.3, 0.2), &b, "trapezoidal", None, &lim).unwrap();
+    let via = PathTrajectory::via_poses(&[b, a, b], None, "trapezoidal", &lim).unwrap();
+    for (name, t) in [("line", &line), ("arc", &arc), ("via", &via)] {
+        let big_t = t.duration();
+        let end = t.eval(big_t);
+        // The end pose (exactly for the line; the arc's end point is recomputed on its circle).
+        assert!((end.pose.trans - b.trans).amax() < 1e-12, "{name}: end point {}", end.pose.trans);
+        assert!((end.pose.rot - b.rot).amax() < 1e-12, "{name}: end rotation");
+        assert!(end.twist.amax() < 1e-12, "{name}: twist {}", end.twist);
+        // The left limit of the acceleration, and its magnitude: the linear deceleration is A = a_max
+        // along the path (the trapezoid uses the full a_max when the linear limits set the duration).
+        let left = t.eval(big_t - 1e-10);
+        assert!((left.acc - end.acc).amax() < 1e-6, "{name}: {} vs {}", left.acc, end.acc);
+        let lin = Vec3::new(end.acc[0], end.acc[1], end.acc[2]);
+        let speed_dir = Vec3::new(left.twist[0], left.twist[1], left.twist[2]);
+        assert!(lin.dot(&speed_dir) < 0.0, "{name}: decelerating at the end");
+        let hold = t.eval(big_t + 1e-9);
+        assert_eq!((hold.pose, hold.twist, hold.acc), (end.pose, Vec6::zeros(), Vec6::zeros()), "{name}: the hold");
+    }
+    assert_eq!(line.eval(line.duration()).pose, b, "line: the end pose, exactly");
+    let d = b.trans - a.trans;
+    let end = line.eval(line.duration()).acc;
+    let want = -d * (lim.a_max / d.norm());
+    assert!((Vec3::new(end[0], end[1], end[2]) - want).amax() < 1e-9, "line: {end} vs {want}");
+}

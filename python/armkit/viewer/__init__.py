@@ -6,9 +6,12 @@
 
 Each starts a viser server on ``host:port`` (default ``127.0.0.1:8080``) and, with ``block=True`` (the default),
 serves until Ctrl-C; with ``block=False`` it returns the `Viewer` (or `IkSession`) at once, and
-``viewer.close()`` stops it. Geometry: the URDF's meshes when ``urdf=`` (its path) is given and the files are
-found (STL, OBJ, DAE through trimesh; ``package://`` resolved against the URDF's folders and
-``ROS_PACKAGE_PATH``), otherwise capsules from the link geometry (`armkit.viewer.geometry`). The world is
+``viewer.close()`` stops it. Geometry (``geometry="auto"``, the default): the meshes of the URDF the robot was
+read from (``robot.urdf_path``, or ``urdf=`` given here), STL, OBJ and DAE through trimesh with the URDF's
+origins, scales and colours (``package://`` resolved against the URDF's folders, ``robot.package_roots`` and
+``ROS_PACKAGE_PATH``; a mesh that is missing falls back to a capsule, with a note printed and kept in
+``viewer.notes``); capsules from the link geometry for a robot without a URDF (`armkit.viewer.geometry`);
+``geometry="meshes"`` or ``"capsules"`` forces one. The world is
 z-up, in metres; the robot's frames are drawn as small axes (x red, y green, z blue).
 """
 
@@ -63,6 +66,40 @@ def _quat_matrix(wxyz):
     ])
 
 
+GEOMETRIES = ("auto", "meshes", "capsules")
+
+
+def _geometry_source(robot, urdf, geometry):
+    """``(urdf or None, "meshes" | "capsules")``: what the viewer draws. ``urdf`` defaults to the file the
+    robot was read from (``robot.urdf_path``); "auto" draws its meshes when there is one, capsules otherwise;
+    "meshes" needs a URDF (ValueError without); "capsules" ignores it."""
+    if geometry not in GEOMETRIES:
+        raise ValueError(f"geometry '{geometry}': expected one of {', '.join(GEOMETRIES)}")
+    if urdf is None:
+        urdf = getattr(robot, "urdf_path", None)
+    if geometry == "capsules":
+        return None, "capsules"
+    if urdf is None:
+        if geometry == "meshes":
+            raise ValueError(f"geometry='meshes': robot {robot.name} does not come from a URDF file (give urdf=PATH)")
+        return None, "capsules"
+    return urdf, "meshes"
+
+
+def _displayable(mesh):
+    """The mesh as the browser can shade it: a textured visual without an image (a DAE's plain material,
+    as the UR meshes of example-robot-data have) becomes per-vertex colours of its material's colour.
+    Exported to glTF as a texture without image, such a mesh was invisible in the browser."""
+    visual = getattr(mesh, "visual", None)
+    if getattr(visual, "kind", None) == "texture":
+        material = getattr(visual, "material", None)
+        image = getattr(material, "image", None) or getattr(material, "baseColorTexture", None)
+        if image is None or getattr(visual, "uv", None) is None:
+            mesh = mesh.copy()
+            mesh.visual = visual.to_color()
+    return mesh
+
+
 def _plane_of(plane):
     if isinstance(plane, dict):
         return np.asarray(plane["point"], float), np.asarray(plane["normal"], float)
@@ -74,15 +111,23 @@ def _plane_of(plane):
 class Viewer:
     """A viser scene with one robot: frames updated by `set_q`, planes, paths and ellipsoids.
 
-    ``Viewer(robot, urdf=None, *, host="127.0.0.1", port=8080, planes=(), color=ROBOT_COLOR, show_frames=True)``.
-    ``planes``: environment planes (``armkit.sim.Plane``-like objects with ``point``/``normal``, or pairs).
+    ``Viewer(robot, urdf=None, *, host="127.0.0.1", port=8080, planes=(), color=ROBOT_COLOR, show_frames=True,
+    package_path=None, verbose=False, geometry="auto")``. ``robot``: the `armkit.Robot`; ``urdf``: the URDF
+    whose visuals to draw (default ``robot.urdf_path``); ``host``, ``port``: where viser serves; ``planes``:
+    environment planes (``armkit.sim.Plane``-like objects with ``point``/``normal``, or pairs); ``color``: the
+    capsules' colour; ``show_frames``: draw each frame's axes; ``package_path``: folders for ``package://``
+    (default ``robot.package_roots``, then ``ROS_PACKAGE_PATH``); ``verbose``: viser's log; ``geometry``:
+    "auto" (meshes when there is a URDF, else capsules), "meshes" or "capsules".
     Attributes: ``server`` (the ``viser.ViserServer``), ``url``, ``q`` (the configuration drawn), ``notes``
     (geometry fallbacks, e.g. a mesh file not found).
     """
 
     def __init__(self, robot, urdf=None, *, host="127.0.0.1", port=8080, planes=(), color=ROBOT_COLOR,
-                 show_frames=True, package_path=None, verbose=False):
+                 show_frames=True, package_path=None, verbose=False, geometry="auto"):
         viser = _viser()
+        urdf, self.geometry = _geometry_source(robot, urdf, geometry)
+        if package_path is None:
+            package_path = list(getattr(robot, "package_roots", None) or []) or None
         self.robot = robot
         self.host, self.port = host, port
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
@@ -90,6 +135,8 @@ class Viewer:
         self.server.gui.configure_theme(show_logo=False, show_share_button=False)
         self.frame_names = list(robot.frame_names)
         visuals, self.notes = robot_visuals(robot, urdf, package_path, None if urdf is not None else color)
+        for note in self.notes:
+            print(f"armkit viewer: {note}", flush=True)
         q0 = robot.neutral()
         pos0 = np.asarray(robot.fk_all(q0), dtype=float)[:, :3, 3]
         self.extent = float(max(np.ptp(pos0, axis=0).max(), np.linalg.norm(pos0[-1] - pos0[0]), 0.2))
@@ -102,7 +149,7 @@ class Viewer:
         for k, vis in enumerate(visuals):
             name = f"/robot/f{index[vis.frame]}/visual{k}"
             pos, wxyz = vis.frame_from_visual[:3, 3], _quat(vis.frame_from_visual[:3, :3])
-            mesh = vis.mesh
+            mesh = _displayable(vis.mesh)
             kind = getattr(getattr(mesh, "visual", None), "kind", None)
             if vis.color is None and kind in ("texture", "vertex", "face"):
                 self.server.scene.add_mesh_trimesh(name, mesh, position=pos, wxyz=wxyz)
@@ -139,7 +186,8 @@ class Viewer:
 
     def add_plane(self, plane, name="/env/plane", size=None, thickness=0.004):
         """Draws an environment plane (``point``, ``normal``) as a thin square slab of side ``size`` (default
-        the arm's extent) centred on the projection of the robot's base, its top face on the plane."""
+        the arm's extent) and ``thickness`` (m) centred on the projection of the robot's base, its top face on
+        the plane, as the scene node ``name``."""
         point, normal = _plane_of(plane)
         n = normal / np.linalg.norm(normal)
         size = size or 1.5 * self.extent
@@ -153,7 +201,8 @@ class Viewer:
                                          position=center, wxyz=_quat(rot), opacity=0.7)
 
     def add_path(self, points, name="/env/path", color=(30, 90, 200), thickness=0.004):
-        """Draws a polyline through ``points (n, 3)`` (world, m)."""
+        """Draws a polyline through ``points (n, 3)`` (world, m) as the scene node ``name``, in ``color`` (RGB
+        0-255), ``thickness`` (m)."""
         pts = np.asarray(points, dtype=float)
         if len(pts) < 2:
             return None
@@ -162,7 +211,8 @@ class Viewer:
 
     def add_ellipsoid(self, center, axes, lengths, name="/env/ellipsoid", color=(60, 160, 255), opacity=0.35):
         """Draws the ellipsoid ``{center + axes @ diag(lengths) u : |u| <= 1}`` (world, m); ``axes (3, 3)`` unit
-        columns. Lengths below 1 mm are drawn as 1 mm (a flat ellipsoid stays visible)."""
+        columns. Lengths below 1 mm are drawn as 1 mm (a flat ellipsoid stays visible). ``name``: the scene
+        node; ``color``: RGB 0-255; ``opacity``: 0-1."""
         import trimesh
 
         sphere = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
@@ -207,10 +257,15 @@ class Viewer:
         self.server.stop()
 
 
-def show(robot, q=None, *, urdf=None, planes=(), host="127.0.0.1", port=8080, block=True, **kwargs):
-    """Shows ``robot`` at ``q (nq,)`` (default neutral) in the browser at ``http://host:port``. Returns the
-    `Viewer` (after Ctrl-C when ``block``)."""
-    viewer = Viewer(robot, urdf, host=host, port=port, planes=planes, **kwargs)
+def show(robot, q=None, *, urdf=None, planes=(), host="127.0.0.1", port=8080, block=True, geometry="auto", **kwargs):
+    """Shows ``robot`` at ``q (nq,)`` (default neutral) in the browser at ``http://host:port``.
+
+    robot: the `armkit.Robot`; q: its configuration; urdf: the URDF whose visuals to draw (default
+    ``robot.urdf_path``, the file it was read from); planes: environment planes; host, port: where to serve;
+    block: serve until Ctrl-C; geometry: "auto" (the URDF's meshes when there is a URDF, else capsules),
+    "meshes" or "capsules"; kwargs: the other options of `Viewer`. Returns the `Viewer` (after Ctrl-C when
+    ``block``)."""
+    viewer = Viewer(robot, urdf, host=host, port=port, planes=planes, geometry=geometry, **kwargs)
     if q is not None:
         viewer.set_q(q)
     if block:
@@ -218,18 +273,21 @@ def show(robot, q=None, *, urdf=None, planes=(), host="127.0.0.1", port=8080, bl
     return viewer
 
 
-def play(robot, log, *, urdf=None, planes=None, host="127.0.0.1", port=8080, speed=1.0, block=True, **kwargs):
+def play(robot, log, *, urdf=None, planes=None, host="127.0.0.1", port=8080, speed=1.0, block=True,
+         geometry="auto", **kwargs):
     """Plays a simulation log (``log.t (n,)``, ``log.q (n, nq)``; ``log.ee_pose`` drawn as the tool path) in
-    the browser: a "time [s]" slider, a "play" checkbox and a "speed" slider (0.1x-4x real time). Planes:
-    ``planes`` or ``log.planes`` when the log carries them. Returns the `Viewer`; ``viewer.show_time(t)``
-    draws the sample at time ``t``."""
+    the browser: a "time [s]" slider, a "play" checkbox and a "speed" slider (0.1x-4x real time).
+
+    robot, urdf, host, port, block, geometry, kwargs: as in `show`; log: the `armkit.sim.Log`; planes:
+    environment planes (default ``log.planes`` when the log carries them); speed: the initial playback speed.
+    Returns the `Viewer`; ``viewer.show_time(t)`` draws the sample at time ``t``."""
     t = np.asarray(log.t, dtype=float)
     qs = np.asarray(log.q, dtype=float)
     if t.ndim != 1 or qs.shape != (len(t), robot.nq) or len(t) == 0:
         raise ValueError(f"play: expected log.t (n,) and log.q (n, {robot.nq}), got {t.shape} and {qs.shape}")
     if planes is None:
         planes = getattr(log, "planes", None) or ()
-    viewer = Viewer(robot, urdf, host=host, port=port, planes=planes, **kwargs)
+    viewer = Viewer(robot, urdf, host=host, port=port, planes=planes, geometry=geometry, **kwargs)
     ee = getattr(log, "ee_pose", None)
     if ee is not None and len(np.asarray(ee)) == len(t):
         viewer.add_path(np.asarray(ee)[:, :3, 3])
@@ -270,7 +328,11 @@ def play(robot, log, *, urdf=None, planes=None, host="127.0.0.1", port=8080, spe
 class IkSession:
     """The state of `interactive_ik`: the configuration ``q``, the last IK result, the null-space posture
     coordinate, the tool's singular values and manipulability. Usable without a browser: `set_target` and
-    `set_posture` do what the gizmo and the slider do."""
+    `set_posture` do what the gizmo and the slider do.
+
+    ``IkSession(robot, viewer=None, frame=None, q0=None, max_time=0.02)``: ``robot`` the `armkit.Robot`,
+    ``viewer`` the `Viewer` it draws in (or None), ``frame`` the frame moved (default the end effector), ``q0``
+    the start (default neutral), ``max_time`` each IK call's budget (s)."""
 
     def __init__(self, robot, viewer=None, frame=None, q0=None, max_time=0.02):
         self.robot, self.viewer, self.frame, self.max_time = robot, viewer, frame, max_time
@@ -301,7 +363,7 @@ class IkSession:
 
     def set_posture(self, value, step=0.02):
         """Moves the posture along the self-motion manifold to the coordinate ``value`` (rad of joint-space
-        arc length from where the slider started): steps ``dq = ds n`` along the first null-space direction
+        arc length from where the slider started) in steps of at most ``step`` (rad): ``dq = ds n`` along the first null-space direction
         ``n`` of the tool Jacobian (kept continuous in sign), clipped to the joint limits, each followed by an
         IK correction that keeps the tool pose. No-op for a robot without null space (nq <= 6)."""
         basis = np.asarray(self.robot.null_space(self.q, self.frame), dtype=float)
@@ -332,8 +394,10 @@ def interactive_ik(robot, *, urdf=None, frame=None, q0=None, host="127.0.0.1", p
     """Drag the gizmo at the tool: IK (``robot.ik``, within the joint limits, seeded with the current
     configuration) solves live; a "null-space posture" slider moves the arm along its self-motion (redundant
     robots); the singular values, the manipulability and the translational velocity ellipsoid at the tool
-    (`armkit.plot.ellipsoid_axes`, drawn x0.3) are shown. Returns the `IkSession` (``session.viewer`` is the
-    `Viewer`)."""
+    (`armkit.plot.ellipsoid_axes`, drawn x0.3) are shown.
+
+    robot, urdf, host, port, block, kwargs: as in `show`; frame: the frame the gizmo moves (default the end
+    effector); q0: the start configuration. Returns the `IkSession` (``session.viewer`` is the `Viewer`)."""
     from armkit.plot import ellipsoid_axes
 
     viewer = Viewer(robot, urdf, host=host, port=port, **kwargs)

@@ -19,7 +19,8 @@ __all__ = ["Visual", "robot_visuals", "urdf_visuals", "capsule_visuals", "resolv
 
 @dataclass
 class Visual:
-    """One drawable piece: ``mesh`` (trimesh, m) placed at ``robot.fk(q, frame) @ frame_from_visual``."""
+    """One drawable piece: ``mesh`` (trimesh, m) placed at ``robot.fk(q, frame) @ frame_from_visual``; ``source``
+    the file it came from (or "capsule", "box", ...); ``color`` RGB 0-255 or None (the mesh's own)."""
 
     frame: str
     mesh: object
@@ -49,7 +50,7 @@ def _origin(elem):
 
 
 def resolve_mesh_path(filename, urdf_dir, package_path=None):
-    """The file a URDF mesh ``filename`` names, or None when not found.
+    """The file a URDF mesh ``filename`` names, or None when not found (``urdf_dir``: the URDF's folder).
 
     ``package://PKG/REST`` is looked up as ``D/REST`` for every folder ``D`` called ``PKG`` among the URDF's
     folder and its ancestors, as ``A/PKG/REST`` for every such ancestor ``A``, and likewise under each entry
@@ -92,7 +93,7 @@ def _read_urdf(urdf):
 
 
 def frame_parents(robot, urdf=None):
-    """``{frame: parent frame}`` for the robot's frames: from the URDF's joints when given, otherwise the
+    """``{frame: parent frame}`` for the robot's frames: from the joints of ``urdf`` (path or XML) when given, otherwise the
     frame order (the embedded robots are serial chains listed base to tip)."""
     names = list(robot.frame_names)
     parents = {}
@@ -115,7 +116,9 @@ def frame_parents(robot, urdf=None):
 
 
 def urdf_visuals(robot, urdf, package_path=None, color=None):
-    """The visual elements of a URDF (path or XML text) on the robot's frames.
+    """The visual elements of ``urdf`` (a path or XML text) on the frames of ``robot``; ``package_path``: extra
+    folders for ``package://`` (see `resolve_mesh_path`); ``color``: RGB 0-255 for every visual (None: the
+    URDF's material colours).
 
     Returns ``(visuals, missing)``: the loaded `Visual` list and the list of ``(link, reason)`` for visuals
     that could not be drawn (mesh file not found, format trimesh cannot read). Meshes are scaled by their
@@ -173,7 +176,8 @@ def capsule_visuals(robot, radius=None, parents=None, frames=None):
     """Capsules from every frame to each child frame, sized from the robot: one per parent-child offset
     longer than the radius (the offset is constant in the parent frame: a child frame sits on its joint's
     axis), plus a ball at each joint frame. ``radius`` defaults to 4 % of the arm's extent at neutral,
-    clamped to [1.5, 6] cm. ``frames``: draw only capsules whose parent frame is in this set.
+    clamped to [1.5, 6] cm. ``parents``: ``{frame: parent}`` (default `frame_parents`); ``frames``: draw only
+    capsules whose parent frame is in this set.
     """
     import trimesh
 
@@ -213,9 +217,9 @@ def capsule_visuals(robot, radius=None, parents=None, frames=None):
 
 
 def robot_visuals(robot, urdf=None, package_path=None, color=None):
-    """What the viewer draws: the URDF's visuals when ``urdf`` is given and has any, capsules for the links
+    """What the viewer draws for ``robot``: the URDF's visuals when ``urdf`` is given and has any, capsules for the links
     whose visuals could not be loaded, and capsules for everything when there is no URDF or it has no visual
-    element. Returns ``(visuals, notes)``, ``notes`` the human-readable list of what fell back and why."""
+    element (``package_path`` and ``color`` as in `urdf_visuals`). Returns ``(visuals, notes)``, ``notes`` the human-readable list of what fell back and why."""
     notes = []
     if urdf is not None:
         visuals, missing = urdf_visuals(robot, urdf, package_path, color)

@@ -88,19 +88,26 @@ impl Segment {
     /// The sample at `t` (s, absolute time).
     #[inline]
     fn eval(&self, t: Real) -> CartesianSample {
-        let [s, sd, sdd] = self.law.eval(t - self.start);
-        if s >= 1.0 && sd == 0.0 {
+        let local = t - self.start;
+        let [s, sd, sdd] = self.law.eval(local);
+        if local > self.law.duration() {
             return CartesianSample { pose: self.end_pose, twist: Vec6::zeros(), acc: Vec6::zeros() };
         }
         let (p, dp, ddp) = self.position.eval(s);
-        let rot = self.r0 * exp_so3(&(self.w_body * s));
         let w_dir = self.r0 * self.w_body;
         let v = dp * sd;
         let a = dp * sdd + ddp * (sd * sd);
         let w = w_dir * sd;
         let alpha = w_dir * sdd;
+        // At the segment's end (s = 1) the exact end pose, with the law's end rates (a trapezoid ends with
+        // sdd = -a: the twist is zero, the acceleration is not).
+        let pose = if local >= self.law.duration() {
+            self.end_pose
+        } else {
+            Se3::new(self.r0 * exp_so3(&(self.w_body * s)), p)
+        };
         CartesianSample {
-            pose: Se3::new(rot, p),
+            pose,
             twist: Vec6::new(v.x, v.y, v.z, w.x, w.y, w.z),
             acc: Vec6::new(a.x, a.y, a.z, alpha.x, alpha.y, alpha.z),
         }

@@ -6,9 +6,11 @@
 //!   through via points);
 //! - [`CartesianTrajectory`]: `t -> (pose, twist, acceleration)` of a frame (lines, arcs, via poses).
 //!
-//! Both are held constant outside `[0, duration]`: before `t = 0` they return the start with zero
-//! velocity and acceleration, after `duration` the end with zero velocity and acceleration (also for laws
-//! given a nonzero end velocity: the hold is a rest).
+//! On the closed interval `[0, duration]` both return the motion itself: at `t = duration` the end position,
+//! velocity and acceleration of the profile (a quintic with `qd1 = 1` gives `qd(T) = 1`, a trapezoid
+//! `qdd(T) = -a`). Outside it they are held constant: before `t = 0` the start with zero velocity and
+//! acceleration, after `duration` the end with zero velocity and acceleration (also for laws given a
+//! nonzero end velocity: the hold is a rest).
 //!
 //! Files: [`time_law`] (scalar rest-to-rest laws `s(t)`: cubic, quintic = minimum jerk, trapezoidal,
 //! double-S), [`point_to_point`] (synchronised joint motions, polynomials with boundary conditions),
@@ -37,7 +39,7 @@ pub use time_law::{NormalisedLimits, TimeLaw};
 pub trait JointTrajectory: Send + Sync + std::fmt::Debug {
     /// Number of coordinates (the length of `q`, `qd`, `qdd`).
     fn dof(&self) -> usize;
-    /// The time (s) at which the motion ends; `eval` holds the end after it.
+    /// The time (s) at which the motion ends; `eval(duration)` is the motion's end state, the hold follows.
     fn duration(&self) -> Real;
     /// Writes `q(t)`, `qd(t)`, `qdd(t)` (each `dof()` long; rad or m, per s, per s^2). Allocates nothing.
     fn eval(&self, t: Real, q: &mut [Real], qd: &mut [Real], qdd: &mut [Real]);
@@ -58,7 +60,7 @@ pub struct CartesianSample {
 
 /// A trajectory of a frame in the world: pose, twist and acceleration at every time.
 pub trait CartesianTrajectory: Send + Sync + std::fmt::Debug {
-    /// The time (s) at which the motion ends; `eval` holds the end after it.
+    /// The time (s) at which the motion ends; `eval(duration)` is the motion's end state, the hold follows.
     fn duration(&self) -> Real;
     /// The sample at time `t` (s). Allocates nothing.
     fn eval(&self, t: Real) -> CartesianSample;

@@ -3,7 +3,8 @@
 //!
 //! Coordinate `j` has its own breakpoints `t_0 < t_1 < ... < t_m` and, on `[t_k, t_{k+1}]`, the polynomial
 //! `q_j(t) = sum_i c_{k,i} (t - t_k)^i`, `i = 0..=5`. Every coordinate starts at the same `t_0` and ends at
-//! the same `t_m` (the duration). Outside `[t_0, t_m]` the trajectory is held at `q(t_0)` / `q(t_m)`
+//! the same `t_m` (the duration). On the closed interval `[t_0, t_m]` it is the polynomial (at `t_m` the last
+//! piece's end position, velocity and acceleration); outside it the trajectory is held at `q(t_0)` / `q(t_m)`
 //! with zero velocity and acceleration.
 
 use crate::error::{Error, Result};
@@ -20,7 +21,8 @@ pub struct Pieces {
 }
 
 impl Pieces {
-    /// `(q, qd, qdd)` at `t` (clamped to the ends, where velocity and acceleration are zero).
+    /// `(q, qd, qdd)` at `t`: the polynomial on `[t_0, t_m]` (both ends included), the held end (zero velocity
+    /// and acceleration) outside.
     #[inline]
     pub fn eval(&self, t: Real) -> (Real, Real, Real) {
         let m = self.coeffs.len();
@@ -28,7 +30,7 @@ impl Pieces {
         if t < t0 {
             return (self.coeffs[0][0], 0.0, 0.0);
         }
-        if t >= tm {
+        if t > tm {
             let (q, _, _) = horner(&self.coeffs[m - 1], tm - self.breaks[m - 1]);
             return (q, 0.0, 0.0);
         }

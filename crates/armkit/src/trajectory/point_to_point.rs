@@ -99,7 +99,7 @@ impl JointTrajectory for PointToPoint {
             qdd[j] = h * sdd;
         }
         if t >= self.law.duration() {
-            // Exactly q1 at the end (q0 + (q1 - q0) may round).
+            // Exactly q1 at and after the end (q0 + (q1 - q0) may round); qd, qdd are the law's.
             q[..self.q1.len()].copy_from_slice(&self.q1);
         }
     }
