@@ -197,7 +197,7 @@ class Browser:
         self.next_id += 1
         self.ws.send(json.dumps({"id": self.next_id, "method": method, "params": params}))
         while True:
-            msg = json.loads(self.ws.recv(timeout=60))
+            msg = json.loads(self.ws.recv(timeout=240))  # software WebGL on a loaded machine is slow
             if msg.get("id") == self.next_id:
                 if "error" in msg:
                     raise RuntimeError(msg["error"])
