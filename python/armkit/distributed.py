@@ -4,8 +4,15 @@
 ``robot.inverse_dynamics(q, qd, qdd)``: the positional arrays are split along their leading (batch) axis
 into chunks of ``chunk_size`` items, each chunk runs as one Ray task on some node (with armkit's own
 threads there, the GIL released), and the results come back in input order, concatenated to the shapes
-of the local call. The robot (or simulation) travels once per call through Ray's object store, by pickle
-(a robot pickles as its source plus its mutations, see ``Robot.__reduce__``).
+of the local call. The robot travels once per call through Ray's object store, by pickle (a robot pickles
+as its source plus its mutations, see ``Robot.__reduce__``).
+
+The result does not depend on the chunking or on the cluster's load: every batched method is
+deterministic (``ik_batch``'s default budget counts iterations and restarts, not seconds, and item ``i``
+draws its restarts from ``rng_seed + i``, which each chunk offsets).
+
+Checked before any task is sent: the method exists on the robot (or is a callable), ``chunk_size >= 1``,
+``max_retries >= 0``, and ``cpus_per_task`` fits on one node of the cluster.
 
 Failures: a task whose worker dies is retried by Ray (``max_retries``); an exception raised by the work
 itself is retried as well, except armkit's own errors (``ArmkitError``: bad input fails the same way on
@@ -53,14 +60,28 @@ def _ray():
     return ray
 
 
+def _call(obj, method, arrays, kwargs):
+    """``method(obj, *arrays, **kwargs)`` for a callable, else ``getattr(obj, method)(*arrays, **kwargs)``."""
+    if callable(method):
+        return method(obj, *arrays, **kwargs)
+    return getattr(obj, method)(*arrays, **kwargs)
+
+
 def _run_chunk(obj, method, threads, arrays, kwargs):
     """The body of one Ray task: ``method`` on one chunk, on ``threads`` armkit threads (0: all cores)."""
     import armkit
 
     armkit.set_num_threads(threads)
-    if callable(method):
-        return method(obj, *arrays, **kwargs)
-    return getattr(obj, method)(*arrays, **kwargs)
+    return _call(obj, method, arrays, kwargs)
+
+
+def _check_int(name: str, value: Any, low: int) -> int:
+    """``value`` as an int ``>= low``; ``ValueError`` (or ``TypeError`` for a non-integer) otherwise."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+    if value < low:
+        raise ValueError(f"{name} must be >= {low}, got {value}")
+    return int(value)
 
 
 def _concat(parts: List[Any]) -> Any:
@@ -124,30 +145,43 @@ def map_batch(
 
     Evaluates ``getattr(robot, method)(*arrays, **kwargs)`` over a Ray cluster, chunk by chunk.
 
-    - ``robot``: an ``armkit.Robot`` (or any picklable object with batched methods, e.g. a
-      ``Simulation`` for ``"run_batch"``).
+    - ``robot``: an ``armkit.Robot`` (or any other picklable object with batched methods; an
+      ``armkit.Simulation`` does not pickle: to simulate on a cluster, pass a callable that builds one
+      from the robot in the task, ``f(robot, q0) -> array``).
     - ``method``: the name of a batched method (``"ik_batch"``, ``"inverse_dynamics"``,
       ``"forward_dynamics"``, ``"jacobian"``, ``"fk"``, ...) or a callable ``f(robot, *chunk_arrays,
       **kwargs)`` returning batched results.
     - ``arrays``: the batched inputs, each with the same leading length ``n`` (e.g. ``q`` (n, nq),
       ``targets`` (n, 4, 4)); arguments shared by every item (``frame=``, ``reference=``, one shared
       ``seeds`` (nq,)) go in ``kwargs``.
-    - ``chunk_size``: items per task. ``cpus_per_task``: the CPUs each task reserves from Ray, and the
-      armkit threads it runs on (0: reserve 1, use every core of the node).
-    - ``address``: a Ray cluster to connect to (``"auto"``, ``"ray://head:10001"``); ``None`` uses the
-      running Ray session or starts a local one.
-    - ``max_retries``: retries of a failed task (worker crash, node loss, or a non-armkit exception).
+    - ``chunk_size``: items per task (>= 1). ``cpus_per_task``: the CPUs each task reserves from Ray, and
+      the armkit threads it runs on (0: reserve 1, use every core of the node); more than the largest
+      node has is refused at once (such a task would wait forever).
+    - ``address``: a Ray cluster to connect to (``"auto"``, ``"ray://head:10001"``, ``"local"`` for a new
+      local one) when Ray is not initialised in this process yet; ``None`` uses the running Ray session or
+      starts a local one.
+    - ``max_retries``: retries of a failed task (>= 0: worker crash, node loss, or a non-armkit exception).
+    - ``progress``: a progress bar over chunks on standard error (tqdm when installed).
 
     Returns what the local call returns, with the same shapes: an array ``(n, ...)`` (concatenated), a
-    dict of arrays (``ik_batch``), or a tuple of arrays. Raises ``ValueError`` when the arrays disagree on
-    ``n`` or ``chunk_size < 1``, :class:`ChunkError` when a chunk fails after its retries (or at once for
-    an ``ArmkitError``), ``ImportError`` without Ray.
+    dict of arrays (``ik_batch``), or a tuple of arrays; an empty batch returns the local call's empty
+    result without starting Ray. Raises, before any task is sent, ``AttributeError`` for a method the robot
+    does not have, ``ValueError`` when the arrays disagree on ``n``, ``chunk_size < 1``, ``max_retries < 0``
+    or ``cpus_per_task`` is negative or more than a node has (``TypeError`` for non-integers); then
+    :class:`ChunkError` when a chunk fails after its retries (or at once for an ``ArmkitError``),
+    ``ImportError`` without Ray.
     """
     ray = _ray()
     import armkit
 
-    if chunk_size < 1:
-        raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
+    chunk_size = _check_int("chunk_size", chunk_size, 1)
+    max_retries = _check_int("max_retries", max_retries, 0)
+    cpus_per_task = _check_int("cpus_per_task", cpus_per_task, 0)
+    if not callable(method):
+        if not isinstance(method, str):
+            raise TypeError(f"method must be a method name or a callable, got {type(method).__name__}")
+        if not callable(getattr(robot, method, None)):
+            raise AttributeError(f"{type(robot).__name__} has no method '{method}' (map_batch checks before sending)")
     if not arrays:
         raise ValueError("map_batch needs at least one batched array")
     arrays = tuple(np.asarray(a) for a in arrays)
@@ -159,12 +193,19 @@ def map_batch(
                 f"array {i} has shape {a.shape} (pass shared arguments as keywords)"
             )
     if n == 0:
-        # the local call knows the empty result's shape
-        return _run_chunk(robot, method, 0, arrays, kwargs)
+        # the local call knows the empty result's shape (and this process's thread count stays as it is)
+        return _call(robot, method, arrays, kwargs)
     if not ray.is_initialized():
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+    threads = cpus_per_task
+    alive = [node for node in ray.nodes() if node.get("Alive")]
+    largest = max((node.get("Resources", {}).get("CPU", 0.0) for node in alive), default=0.0)
+    if max(1, threads) > largest:
+        raise ValueError(
+            f"cpus_per_task = {threads}: no node of this Ray cluster has that many CPUs (the largest has "
+            f"{largest:g}); such a task would never be scheduled"
+        )
 
-    threads = max(0, int(cpus_per_task))
     task = _remote(ray).options(
         num_cpus=max(1, threads),
         max_retries=max_retries,

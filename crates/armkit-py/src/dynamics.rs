@@ -159,11 +159,11 @@ impl Robot {
         f: F,
     ) -> PyResult<Bound<'py, PyAny>>
     where
-        F: Fn(&Model, &mut Data, [&[f64]; K]) -> Real + Sync,
+        F: Fn(&Model, &mut Data, [&[f64]; K]) -> armkit::Result<Real> + Sync,
     {
         let batched = convert::common_batch(&xs)?.1;
         let out = self.map(py, xs, &[], batch::MODERATE, |m, d, x, o| {
-            o[0] = f(m, d, x);
+            o[0] = f(m, d, x)?;
             Ok(())
         })?;
         if batched {
@@ -385,7 +385,7 @@ impl Robot {
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd) = (self.joint_input(q, "q")?, self.joint_input(qd, "qd")?);
-        self.map_scalar(py, [(&q, "q"), (&qd, "qd")], |m, d, [q, qd]| algo::kinetic_energy(m, d, q, qd))
+        self.map_scalar(py, [(&q, "q"), (&qd, "qd")], |m, d, [q, qd]| Ok(algo::kinetic_energy(m, d, q, qd)))
     }
 
     /// potential_energy(q) -> float or (n,)
@@ -393,7 +393,7 @@ impl Robot {
     /// `V = -sum_i m_i g . c_i` (J): the potential energy of `robot.gravity`, zero at the world origin.
     fn potential_energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let q = self.joint_input(q, "q")?;
-        self.map_scalar(py, [(&q, "q")], |m, d, [q]| algo::potential_energy(m, d, q))
+        self.map_scalar(py, [(&q, "q")], |m, d, [q]| Ok(algo::potential_energy(m, d, q)))
     }
 
     /// center_of_mass(q) -> (3,) or (n, 3)

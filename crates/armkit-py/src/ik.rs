@@ -61,7 +61,7 @@ fn options(
     mode: &str,
     position_tolerance: f64,
     rotation_tolerance: f64,
-    max_time: f64,
+    max_time: Option<f64>,
     max_restarts: usize,
     max_iterations: usize,
     rng_seed: u64,
@@ -74,8 +74,8 @@ fn options(
         "local" => ik::ErrorFrame::Local,
         _ => return Err(value_err(format!("error_frame: '{error_frame}': expected 'world' or 'local'"))),
     };
-    if !(max_time.is_finite() && max_time > 0.0) {
-        return Err(value_err("max_time must be a positive number of seconds"));
+    if max_time.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
+        return Err(value_err("max_time must be None or a positive number of seconds"));
     }
     let weights = match weights {
         None => [1.0; 6],
@@ -88,7 +88,7 @@ fn options(
         error_frame,
         position_tolerance,
         rotation_tolerance,
-        max_time: std::time::Duration::from_secs_f64(max_time),
+        max_time: max_time.map(std::time::Duration::from_secs_f64),
         max_iterations,
         max_restarts,
         rng_seed,
@@ -159,17 +159,19 @@ impl Robot {
 #[pymethods]
 impl Robot {
     /// ik(target, frame=None, seed=None, *, mode="pose", position_tolerance=1e-6, rotation_tolerance=1e-6,
-    ///    max_time=0.005, max_restarts=1000, max_iterations=100000, rng_seed=0, weights=None,
+    ///    max_time=None, max_restarts=1000, max_iterations=10000, rng_seed=0, weights=None,
     ///    error_frame="world") -> IkResult
     ///
     /// Numerical inverse kinematics of `frame` (default: the end effector) for `target`, a (4, 4)
     /// `world_from_frame` transform: projected Levenberg-Marquardt within the joint limits, from `seed`
-    /// (nq,) (default: mid-limits), then random restarts (deterministic for `rng_seed`) within
-    /// `max_time` seconds. `mode`: "pose", "position" or "orientation"; `weights`: 6 per-axis weights
+    /// (nq,) (default: mid-limits), then random restarts (deterministic for `rng_seed`) until
+    /// `max_iterations` iterations or `max_restarts` restarts in all, and, when `max_time` is given, within
+    /// `max_time` seconds (the default budget counts iterations only, so the result never depends on the
+    /// machine's load). `mode`: "pose", "position" or "orientation"; `weights`: 6 per-axis weights
     /// `[x, y, z, rx, ry, rz]` in `error_frame` axes ("world" or "local"), 0 masks an axis. The returned
     /// `q` is always within the limits; an unreachable target gives `success=False`.
     #[pyo3(signature = (target, frame=None, seed=None, *, mode="pose", position_tolerance=1e-6,
-        rotation_tolerance=1e-6, max_time=0.005, max_restarts=1000, max_iterations=100000, rng_seed=0,
+        rotation_tolerance=1e-6, max_time=None, max_restarts=1000, max_iterations=10000, rng_seed=0,
         weights=None, error_frame="world"))]
     #[allow(clippy::too_many_arguments)]
     fn ik<'py>(
@@ -181,7 +183,7 @@ impl Robot {
         mode: &str,
         position_tolerance: f64,
         rotation_tolerance: f64,
-        max_time: f64,
+        max_time: Option<f64>,
         max_restarts: usize,
         max_iterations: usize,
         rng_seed: u64,
@@ -225,7 +227,7 @@ impl Robot {
     /// `iterations` (n,), `restarts` (n,), `position_error` (n,), `rotation_error` (n,). Target `i` uses
     /// `rng_seed + i`, so the result does not depend on the thread count.
     #[pyo3(signature = (targets, seeds=None, frame=None, *, mode="pose", position_tolerance=1e-6,
-        rotation_tolerance=1e-6, max_time=0.005, max_restarts=1000, max_iterations=100000, rng_seed=0,
+        rotation_tolerance=1e-6, max_time=None, max_restarts=1000, max_iterations=10000, rng_seed=0,
         weights=None, error_frame="world"))]
     #[allow(clippy::too_many_arguments)]
     fn ik_batch<'py>(
@@ -237,7 +239,7 @@ impl Robot {
         mode: &str,
         position_tolerance: f64,
         rotation_tolerance: f64,
-        max_time: f64,
+        max_time: Option<f64>,
         max_restarts: usize,
         max_iterations: usize,
         rng_seed: u64,
@@ -327,13 +329,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
         let x = target_arg(target)?;
-        let o = IkOptions {
-            position_tolerance,
-            rotation_tolerance,
-            rng_seed,
-            max_time: std::time::Duration::from_secs(3600),
-            ..IkOptions::default()
-        };
+        let o = IkOptions { position_tolerance, rotation_tolerance, rng_seed, ..IkOptions::default() };
         let model = self.model_arc();
         let sols = py
             .detach(|| {
@@ -480,7 +476,7 @@ impl Robot {
                     Secondary::Array => Some(DVec::from_column_slice(z)),
                     Secondary::Posture => Some(-gain * redundancy::posture_gradient(q, q_ref)),
                     Secondary::JointLimits => Some(-gain * redundancy::joint_limit_gradient(m, q)),
-                    Secondary::Manipulability => Some(gain * redundancy::manipulability_gradient(m, d, q, f, None)),
+                    Secondary::Manipulability => Some(gain * redundancy::manipulability_gradient(m, d, q, f, None)?),
                 };
                 let w = (!w.is_empty()).then_some(w);
                 let qd = redundancy::diff_ik(m, d, q, &v, f, r, damping, w, qd0.as_ref().map(|x| x.as_slice()))?;
@@ -581,7 +577,7 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         let k = self.model().nq.min(6);
         self.map(py, [(&q, "q")], &[k], batch::CHEAP, |m, d, [q], o| {
-            o.copy_from_slice(singularity::singular_values(m, d, q, f, r).as_slice());
+            o.copy_from_slice(singularity::singular_values(m, d, q, f, r)?.as_slice());
             Ok(())
         })
     }
@@ -632,7 +628,7 @@ impl Robot {
             [Out::of(&mut task, ts), Out::of(&mut joint, js), Out::of(&mut counts, 2)],
             batch::CHEAP,
             |m, d, [q], [t, j, c]| {
-                let s = singularity::singular_directions(m, d, q, f, r, tol);
+                let s = singularity::singular_directions(m, d, q, f, r, tol)?;
                 write_columns(&s.task, t);
                 write_columns(&s.joint, j);
                 c[0] = s.task.ncols() as f64;
@@ -668,7 +664,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let q = self.joint_input(q, "q")?;
         let out = self.map(py, [(&q, "q")], &[], batch::CHEAP, |m, d, [q], o| {
-            o[0] = if singularity::is_singular(m, d, q, f, tol) { 1.0 } else { 0.0 };
+            o[0] = if singularity::is_singular(m, d, q, f, tol)? { 1.0 } else { 0.0 };
             Ok(())
         })?;
         if q.batched {
@@ -737,7 +733,7 @@ impl Robot {
         f: F,
     ) -> PyResult<(Vec<f64>, Vec<f64>)>
     where
-        F: Fn(&armkit::Model, &mut armkit::Data, &[f64]) -> DMat + Sync,
+        F: Fn(&armkit::Model, &mut armkit::Data, &[f64]) -> armkit::Result<DMat> + Sync,
     {
         let n = q.n;
         let mut buf = vec![0.0; n * rows * rows];
@@ -750,7 +746,7 @@ impl Robot {
             [Out::of(&mut buf, rows * rows), Out::of(&mut cols, 1)],
             batch::CHEAP,
             |m, d, [q], [b, c]| {
-                let x = f(m, d, q);
+                let x = f(m, d, q)?;
                 write_columns(&x, b);
                 c[0] = x.ncols() as f64;
                 Ok(())
@@ -787,9 +783,9 @@ impl Robot {
                 |m, d, [q], [a, l]| {
                     let j = singularity::task_jacobian(m, d, q, f, r, None);
                     let e = if force {
-                        singularity::force_ellipsoid_of(&j)
+                        singularity::force_ellipsoid_of(&j)?
                     } else {
-                        singularity::velocity_ellipsoid_of(&j)
+                        singularity::velocity_ellipsoid_of(&j)?
                     };
                     for row in 0..6 {
                         for col in 0..6 {

@@ -48,7 +48,9 @@ fn main() {
     let opts = IkOptions {
         position_tolerance: 1e-5,
         rotation_tolerance: 1e-5,
-        max_time: Duration::from_millis(5),
+        // the protocol's budget is wall-clock time (5 ms), with the iteration bound set out of its way
+        max_time: Some(Duration::from_millis(5)),
+        max_iterations: 100_000,
         ..IkOptions::default()
     };
     let mut opts = opts;
@@ -57,7 +59,7 @@ fn main() {
     }
     if let Ok(v) = std::env::var("IK_BUDGET_MS") {
         // a long budget makes a run deterministic (e.g. under valgrind), never for the protocol's figures
-        opts.max_time = Duration::from_millis(v.parse().unwrap());
+        opts.max_time = Some(Duration::from_millis(v.parse().unwrap()));
     }
     if let Ok(v) = std::env::var("IK_DAMPING") {
         opts.initial_damping = v.parse().unwrap();
@@ -70,7 +72,7 @@ fn main() {
         model.name,
         model.nq,
         n,
-        opts.max_time.as_millis()
+        opts.max_time.map_or(0, |t| t.as_millis())
     );
     for variant in ["mid-limit seed", "random seed"] {
         let mut times = Vec::with_capacity(n);
@@ -89,7 +91,10 @@ fn main() {
             times.push(wall);
             solve_cpu += on_cpu.unwrap_or(f64::NAN);
             // a failure that ran out of wall-clock budget while on a CPU for less than half of it
-            if !s.success && wall >= 1e6 * o.max_time.as_secs_f64() && on_cpu.is_some_and(|c| 2.0 * c < wall) {
+            if !s.success
+                && o.max_time.is_some_and(|t| wall >= 1e6 * t.as_secs_f64())
+                && on_cpu.is_some_and(|c| 2.0 * c < wall)
+            {
                 preempted += 1;
             }
             let sol = ws.solution();

@@ -18,6 +18,7 @@
 //! ```
 
 pub mod algo;
+pub mod checked;
 pub mod control;
 pub mod data;
 pub mod error;

@@ -50,7 +50,7 @@ fn within_limits(model: &Model, q: &[f64]) -> bool {
 
 /// A generous budget so that timing noise on a loaded machine decides nothing.
 fn opts() -> IkOptions {
-    IkOptions { max_time: Duration::from_secs(2), ..IkOptions::default() }
+    IkOptions { max_time: Some(Duration::from_secs(2)), ..IkOptions::default() }
 }
 
 #[test]
@@ -143,7 +143,7 @@ fn unreachable_target_fails_within_limits_and_budget() {
     let frame = model.end_effector;
     let mut ws = IkWorkspace::new(&model);
     let target = Se3::from_translation(Vec3::new(3.0, 0.0, 0.5));
-    let o = IkOptions { max_time: Duration::from_millis(20), ..IkOptions::default() };
+    let o = IkOptions { max_time: Some(Duration::from_millis(20)), ..IkOptions::default() };
     let r = ik::solve(&model, &mut ws, &target, frame, None, &o).unwrap();
     assert!(!r.success && within_limits(&model, &r.q) && r.position_error > 1.0);
 }
@@ -155,7 +155,12 @@ fn restarts_are_deterministic_for_a_seed() {
     let frame = model.end_effector;
     let mut ws = IkWorkspace::new(&model);
     let target = Se3::from_translation(Vec3::new(1.5, 0.3, 0.2));
-    let o = IkOptions { max_time: Duration::from_secs(10), max_iterations: 400, rng_seed: 99, ..IkOptions::default() };
+    let o = IkOptions {
+        max_time: Some(Duration::from_secs(10)),
+        max_iterations: 400,
+        rng_seed: 99,
+        ..IkOptions::default()
+    };
     let a = ik::solve(&model, &mut ws, &target, frame, None, &o).unwrap();
     let b = ik::solve(&model, &mut ws, &target, frame, None, &o).unwrap();
     assert_eq!(a, b);
@@ -211,7 +216,7 @@ fn solve_in_place_allocates_nothing() {
         IkOptions { mode: IkMode::Orientation, ..opts() },
         IkOptions { weights: [1.0, 1.0, 1.0, 0.0, 0.0, 1.0], ..opts() },
         IkOptions { weights: [2.0, 0.5, 1.0, 0.3, 1.0, 4.0], error_frame: ErrorFrame::Local, ..opts() },
-        IkOptions { max_restarts: 7, max_time: Duration::from_secs(60), ..opts() },
+        IkOptions { max_restarts: 7, max_time: Some(Duration::from_secs(60)), ..opts() },
     ];
     for (k, o) in variants.iter().enumerate() {
         let target = if k == 4 { &far } else { &targets[k] };

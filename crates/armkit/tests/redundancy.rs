@@ -66,7 +66,7 @@ fn weighted_pseudo_inverse_is_the_weighted_minimum_norm_solution() {
         let v = rand_vec6(&mut rng);
         let w: Vec<f64> = (0..7).map(|_| rng.uniform(0.2, 5.0)).collect();
         let qd = diff_ik(&model, &mut data, &q, &v, frame, Reference::World, 0.0, Some(&w), None).unwrap();
-        let ns = sing::null_space_of(&jac(&model, &q, frame, Reference::World), 1e-9);
+        let ns = sing::null_space_of(&jac(&model, &q, frame, Reference::World), 1e-9).unwrap();
         assert_eq!(ns.ncols(), 1);
         // stationarity of qd^T W qd along the null space: qd^T W n = 0
         let wq = DVec::from_fn(7, |k, _| w[k] * qd[k]);
@@ -89,11 +89,11 @@ fn secondary_tasks_improve_their_objective_without_moving_the_frame() {
         let base = diff_ik(&model, &mut data, &q, &v, frame, Reference::World, 0.0, None, None).unwrap();
         let step = |qd: &DVec| -> Vec<f64> { (0..7).map(|k| q[k] + dt * qd[k]).collect() };
         let posture = |x: &[f64]| x.iter().zip(&q_ref).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
-        let manip = |x: &[f64]| sing::manipulability_of(&jac(&model, x, frame, Reference::World));
+        let manip = |x: &[f64]| sing::manipulability_of(&jac(&model, x, frame, Reference::World)).unwrap();
         let tasks: [(DVec, f64); 3] = [
             (-posture_gradient(&q, &q_ref), -1.0),
             (-joint_limit_gradient(&model, &q) * 100.0, -1.0),
-            (manipulability_gradient(&model, &mut data, &q, frame, None) * 10.0, 1.0),
+            (manipulability_gradient(&model, &mut data, &q, frame, None).unwrap() * 10.0, 1.0),
         ];
         for (i, (qd0, sign)) in tasks.iter().enumerate() {
             let qd =
@@ -118,9 +118,9 @@ fn manipulability_gradient_matches_the_planar_closed_form() {
     let frame = model.end_effector;
     let mut data = Data::new(&model);
     for &(q1, q2) in &[(0.3, 0.9), (-1.0, -2.0), (2.0, 0.4)] {
-        let g = manipulability_gradient(&model, &mut data, &[q1, q2], frame, Some(&[0, 1]));
+        let g = manipulability_gradient(&model, &mut data, &[q1, q2], frame, Some(&[0, 1])).unwrap();
         let j = task_jacobian(&model, &mut data, &[q1, q2], frame, Reference::World, Some(&[0, 1]));
-        assert!((sing::manipulability_of(&j) - 0.8 * f64::sin(q2).abs()).abs() < 1e-12);
+        assert!((sing::manipulability_of(&j).unwrap() - 0.8 * f64::sin(q2).abs()).abs() < 1e-12);
         assert!(g[0].abs() < 1e-9);
         assert!((g[1] - 0.8 * q2.cos() * q2.sin().signum()).abs() < 1e-9);
     }
@@ -143,24 +143,24 @@ fn planar_outstretched_singularities() {
     let model = armkit::models::load("planar2r").unwrap();
     let mut data = Data::new(&model);
     let j = task_jacobian(&model, &mut data, &[0.0, 0.0], model.end_effector, Reference::World, Some(&[0, 1]));
-    assert!(sing::is_singular_of(&j, 1e-9));
-    assert!(sing::manipulability_of(&j) < 1e-12 && sing::condition_number_of(&j) > 1e12);
-    let d = sing::singular_directions_of(&j, 1e-9);
+    assert!(sing::is_singular_of(&j, 1e-9).unwrap());
+    assert!(sing::manipulability_of(&j).unwrap() < 1e-12 && sing::condition_number_of(&j).unwrap() > 1e12);
+    let d = sing::singular_directions_of(&j, 1e-9).unwrap();
     // the radial direction x is lost; the null motion is (0.8, -1.8)
     assert!(d.task.ncols() == 1 && in_span(&d.task, &unit(&[1.0, 0.0])));
     assert!(d.joint.ncols() == 1 && in_span(&d.joint, &unit(&[0.8, -1.8])));
-    let fe = sing::force_ellipsoid_of(&j);
+    let fe = sing::force_ellipsoid_of(&j).unwrap();
     assert!(fe.lengths[1].is_infinite() || fe.lengths[1] > 1e9);
     // planar 3R (1.0, 0.8, 0.5) at q = 0, rows (x, y, wz): J = [0 0 0; 2.3 1.3 0.5; 1 1 1]
     let model = armkit::models::load("planar3r").unwrap();
     let j =
         task_jacobian(&model, &mut data_for(&model), &[0.0; 3], model.end_effector, Reference::World, Some(&[0, 1, 5]));
-    let d = sing::singular_directions_of(&j, 1e-9);
+    let d = sing::singular_directions_of(&j, 1e-9).unwrap();
     assert!(d.task.ncols() == 1 && in_span(&d.task, &unit(&[1.0, 0.0, 0.0])));
     // (2.3, 1.3, 0.5) x (1, 1, 1)
     assert!(d.joint.ncols() == 1 && in_span(&d.joint, &unit(&[0.8, -1.8, 1.0])));
-    let ve = sing::velocity_ellipsoid_of(&j);
-    let s = sing::singular_values_of(&j);
+    let ve = sing::velocity_ellipsoid_of(&j).unwrap();
+    let s = sing::singular_values_of(&j).unwrap();
     assert!((ve.lengths[0] - s[0]).abs() < 1e-9 && ve.lengths[2].abs() < 1e-7);
 }
 
@@ -183,7 +183,7 @@ fn ur5_manipulability_matches_the_closed_form_determinant() {
                 * q[4].sin()
                 * (a2 * q[1].cos() + a3 * (q[1] + q[2]).cos() + d5 * (q[1] + q[2] + q[3]).sin()))
             .abs();
-            let w = sing::manipulability_of(&jac(&model, &q, frame, Reference::World));
+            let w = sing::manipulability_of(&jac(&model, &q, frame, Reference::World)).unwrap();
             assert!((w - expected).abs() < 1e-12, "{w} vs {expected}");
         }
     }
@@ -198,15 +198,15 @@ fn ur5_singular_configurations_and_directions() {
     // elbow outstretched (q3 = 0): axes 2, 3, 4 through collinear points at 0, s3, s4 along the arm;
     // the null motion is (0, s4/s3 - 1, -s4/s3, 1, 0, 0)
     let q = [0.4, -0.9, 0.0, -1.1, 0.8, 0.3];
-    assert!(sing::is_singular(&model, &mut data, &q, frame, 1e-9));
-    let d = sing::singular_directions(&model, &mut data, &q, frame, Reference::World, 1e-9);
+    assert!(sing::is_singular(&model, &mut data, &q, frame, 1e-9).unwrap());
+    let d = sing::singular_directions(&model, &mut data, &q, frame, Reference::World, 1e-9).unwrap();
     assert!(d.joint.ncols() == 1 && in_span(&d.joint, &unit(&[0.0, s4 / s3 - 1.0, -s4 / s3, 1.0, 0.0, 0.0])));
     assert_eq!(d.task.ncols(), 1);
     let j = jac(&model, &q, frame, Reference::World);
     assert!((j.transpose() * d.task.column(0)).norm() < 1e-9);
     // wrist (q5 = 0): axis 6 aligns with axes 2, 3, 4; joints 1 and 5 take no part in the null motion
     let q = [0.4, -0.9, 1.2, -1.1, 0.0, 0.3];
-    let d = sing::singular_directions(&model, &mut data, &q, frame, Reference::World, 1e-9);
+    let d = sing::singular_directions(&model, &mut data, &q, frame, Reference::World, 1e-9).unwrap();
     assert_eq!(d.joint.ncols(), 1);
     let v = d.joint.column(0);
     let j = jac(&model, &q, frame, Reference::World);
@@ -219,9 +219,9 @@ fn ur5_singular_configurations_and_directions() {
     let s234 = -(a2 * f64::cos(q2) + a3 * f64::cos(q2 + q3)) / d5;
     let q4 = s234.asin() - q2 - q3;
     let q = [0.2, q2, q3, q4, 0.9, -0.5];
-    assert!(sing::is_singular(&model, &mut data, &q, frame, 1e-9));
-    assert!(!sing::is_singular(&model, &mut data, &[0.2, q2, q3, q4 + 0.3, 0.9, -0.5], frame, 1e-3));
-    let s = sing::singular_values(&model, &mut data, &q, frame, Reference::World);
+    assert!(sing::is_singular(&model, &mut data, &q, frame, 1e-9).unwrap());
+    assert!(!sing::is_singular(&model, &mut data, &[0.2, q2, q3, q4 + 0.3, 0.9, -0.5], frame, 1e-3).unwrap());
+    let s = sing::singular_values(&model, &mut data, &q, frame, Reference::World).unwrap();
     assert!(s[5] < 1e-9 && s[4] > 1e-3);
 }
 
@@ -233,20 +233,20 @@ fn panda_collinear_axes_singularity() {
     let frame = model.end_effector;
     let mut data = Data::new(&model);
     let q = [0.0, 0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0];
-    assert!(sing::is_singular(&model, &mut data, &q, frame, 1e-9));
-    let ns = sing::null_space(&model, &mut data, &q, frame, 1e-9);
+    assert!(sing::is_singular(&model, &mut data, &q, frame, 1e-9).unwrap());
+    let ns = sing::null_space(&model, &mut data, &q, frame, 1e-9).unwrap();
     assert_eq!(ns.ncols(), 2);
     assert!(in_span(&ns, &unit(&[1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0])));
     assert!(in_span(&ns, &unit(&[0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0])));
-    let d = sing::singular_directions(&model, &mut data, &q, frame, Reference::World, 1e-9);
+    let d = sing::singular_directions(&model, &mut data, &q, frame, Reference::World, 1e-9).unwrap();
     assert_eq!(d.task.ncols(), 1);
     // a generic configuration is regular with a 1-D (redundancy) null space
     let q = [0.3, -0.5, 0.2, -1.8, 0.4, 1.6, 0.1];
-    assert!(!sing::is_singular(&model, &mut data, &q, frame, 1e-3));
-    assert_eq!(sing::null_space(&model, &mut data, &q, frame, 1e-9).ncols(), 1);
+    assert!(!sing::is_singular(&model, &mut data, &q, frame, 1e-3).unwrap());
+    assert_eq!(sing::null_space(&model, &mut data, &q, frame, 1e-9).unwrap().ncols(), 1);
     let j = jac(&model, &q, frame, Reference::World);
-    let fe = sing::force_ellipsoid_of(&j);
-    let ve = sing::velocity_ellipsoid_of(&j);
+    let fe = sing::force_ellipsoid_of(&j).unwrap();
+    let ve = sing::velocity_ellipsoid_of(&j).unwrap();
     for i in 0..6 {
         assert!((fe.lengths[i] * ve.lengths[i] - 1.0).abs() < 1e-9);
         // J J^T u = sigma^2 u
@@ -303,7 +303,7 @@ fn statics_at_a_singularity() {
     let frame = model.end_effector;
     let mut data = Data::new(&model);
     let q = [0.4, -0.9, 0.0, -1.1, 0.8, 0.3];
-    let d = sing::singular_directions(&model, &mut data, &q, frame, Reference::World, 1e-9);
+    let d = sing::singular_directions(&model, &mut data, &q, frame, Reference::World, 1e-9).unwrap();
     let u = d.task.column(0);
     let f = Force::from_vec(&Vec6::from_fn(|i, _| u[i] * 10.0));
     let tau = algo::joint_torques_from_wrench(&model, &mut data, &q, &f, frame, Reference::World).unwrap();
@@ -316,7 +316,7 @@ fn statics_at_a_singularity() {
         assert!(tau.iter().zip(n.iter()).map(|(t, v)| t * v).sum::<f64>().abs() < 1e-9);
     }
     let jt = jac(&model, &q, frame, Reference::World).transpose();
-    let rank = sing::singular_values_of(&jt).iter().filter(|&&s| s > 1e-9).count();
+    let rank = sing::singular_values_of(&jt).unwrap().iter().filter(|&&s| s > 1e-9).count();
     assert_eq!(rank, 6 - d.task.ncols());
     // bad input
     assert!(algo::joint_torques_from_wrench(&model, &mut data, &q[..5], &f, frame, Reference::World).is_err());

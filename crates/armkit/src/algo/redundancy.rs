@@ -61,8 +61,10 @@ pub fn diff_ik(
     let w_isqrt = w.map(|x| 1.0 / x.sqrt());
     // A = J W^(-1/2)
     let a = DMat::from_fn(6, n, |i, k| data.jacobian[(i, k)] * w_isqrt[k]);
-    let svd = a.svd(true, true);
-    let (u, vt) = (svd.u.as_ref().unwrap(), svd.v_t.as_ref().unwrap());
+    let svd = crate::checked::svd("Jacobian", a, true, true)?;
+    let (Some(u), Some(vt)) = (svd.u.as_ref(), svd.v_t.as_ref()) else {
+        unreachable!("checked::svd computes U and V^T when asked")
+    };
     let s = &svd.singular_values;
     let smax = s.iter().fold(0.0_f64, |m, x| m.max(*x));
     // primary: W^(-1/2) V diag(s / (s^2 + lambda^2)) U^T v
@@ -85,6 +87,8 @@ pub fn diff_ik(
         }
         qd += proj.component_mul(&w_isqrt);
     }
+    // finite inputs can still overflow (a twist of 1e300 through J#): an error, never a silent NaN
+    crate::error::check_finite("qd (the result overflowed)", qd.as_slice())?;
     Ok(qd)
 }
 
@@ -125,14 +129,14 @@ pub fn joint_limit_gradient(model: &Model, q: &[Real]) -> DVec {
 
 /// The gradient of Yoshikawa's manipulability `w(q) = sqrt(det(J_r J_r^T))` of the rows `rows` of the
 /// frame Jacobian (all 6 when `None`), by central differences with step `1e-6` (`2 nq` Jacobians). Use
-/// `qd0 = +k grad` to increase the manipulability.
+/// `qd0 = +k grad` to increase the manipulability. Errors: as [`crate::algo::singularity`]'s.
 pub fn manipulability_gradient(
     model: &Model,
     data: &mut Data,
     q: &[Real],
     frame: usize,
     rows: Option<&[usize]>,
-) -> DVec {
+) -> Result<DVec> {
     let h = 1e-6;
     let mut qq = q.to_vec();
     let mut g = DVec::zeros(model.nq);
@@ -145,7 +149,7 @@ pub fn manipulability_gradient(
             frame,
             Reference::World,
             rows,
-        ));
+        ))?;
         qq[k] = q[k] - h;
         let wm = crate::algo::singularity::manipulability_of(&task_jacobian(
             model,
@@ -154,9 +158,9 @@ pub fn manipulability_gradient(
             frame,
             Reference::World,
             rows,
-        ));
+        ))?;
         qq[k] = q[k];
         g[k] = (wp - wm) / (2.0 * h);
     }
-    g
+    Ok(g)
 }

@@ -59,7 +59,7 @@ impl TaskSelection {
 /// `q` has `nq` entries. Returns `m` and fills `data.task_inertia` (top-left `m x m` block, zero
 /// elsewhere), `data.jacobian_bar` (first `m` columns, zero elsewhere), `data.jacobian` (the full
 /// `6 x nq` Jacobian), `data.mass_matrix` and the placements. A singular `H` (a massless subtree without
-/// armature) fills both results with NaN.
+/// armature) or an `A` with non-finite entries (overflow at an absurd `q`) fills both results with NaN.
 pub fn task_space_inertia(
     model: &Model,
     data: &mut Data,
@@ -102,7 +102,12 @@ pub fn task_space_inertia(
         }
     }
     // Lambda = V diag(sigma / (sigma^2 + damping^2)) V^T
-    let eig = a.symmetric_eigen();
+    let Ok(eig) = crate::checked::symmetric_eigen("J H^-1 J^T", a) else {
+        // an overflowed A (a configuration far out of range) is reported like a singular H
+        data.task_inertia.fill(Real::NAN);
+        data.jacobian_bar.fill(Real::NAN);
+        return m;
+    };
     let d2 = damping * damping;
     let mut lambda = Mat6::zeros();
     for e in 0..6 {

@@ -236,6 +236,8 @@ pub fn closed_loop_matrix(plant: &Model, ctrl: &dyn Controller, t: Real, q: &[Re
         }
     }
     let acl = &a + &b * &kmat;
+    // finite q can still overflow the linearisation (q = 1e308): an error, never a matrix of NaN
+    crate::checked::finite_matrix("closed-loop matrix (the linearisation overflowed)", &acl)?;
     let Some(ki) = ki else { return Ok(acl) };
     // x = [q; qd; z]: z_dot = q_d - q, u += Ki z
     let mut aug = DMat::zeros(3 * nq, 3 * nq);
@@ -244,11 +246,13 @@ pub fn closed_loop_matrix(plant: &Model, ctrl: &dyn Controller, t: Real, q: &[Re
     for k in 0..nq {
         aug[(2 * nq + k, k)] = -1.0;
     }
+    crate::checked::finite_matrix("closed-loop matrix (the linearisation overflowed)", &aug)?;
     Ok(aug)
 }
 
 /// The eigenvalues of [`closed_loop_matrix`] as `(re, im)` pairs (1/s), in nalgebra's Schur order.
 pub fn closed_loop_poles(plant: &Model, ctrl: &dyn Controller, t: Real, q: &[Real]) -> Result<Vec<(Real, Real)>> {
     let acl = closed_loop_matrix(plant, ctrl, t, q)?;
-    Ok(acl.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect())
+    let poles = crate::checked::complex_eigenvalues("closed-loop matrix", acl)?;
+    Ok(poles.iter().map(|c| (c.re, c.im)).collect())
 }

@@ -62,8 +62,11 @@ pub enum ErrorFrame {
     Local,
 }
 
-/// Options of the numerical solver. `IkOptions::default()` is the TRAC-IK-style setting: full pose,
-/// `1e-6` m and rad, 5 ms, up to 1000 restarts.
+/// Options of the numerical solver. `IkOptions::default()`: full pose, `1e-6` m and rad, up to 1000
+/// restarts and [`DEFAULT_MAX_ITERATIONS`] iterations in all, no wall-clock budget. The default budget is
+/// counted in iterations so that a result never depends on the machine's load (a batch, a thread pool or a
+/// cluster gives the local call's answer, bit for bit); set `max_time` to also stop on the clock (the
+/// TRAC-IK protocol's 5 ms, `examples/ik_protocol.rs`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct IkOptions {
     /// Which part of the pose to track.
@@ -76,8 +79,9 @@ pub struct IkOptions {
     pub position_tolerance: Real,
     /// Success tolerance on the norm of the (masked) rotation error, rad.
     pub rotation_tolerance: Real,
-    /// Wall-clock budget of one solve (restarts included).
-    pub max_time: Duration,
+    /// Optional wall-clock budget of one solve (restarts included); `None` (the default): iterations and
+    /// restarts alone bound the solve, so the result is deterministic.
+    pub max_time: Option<Duration>,
     /// Total iteration budget of one solve (restarts included).
     pub max_iterations: usize,
     /// Number of random restarts after the seeded run.
@@ -91,6 +95,10 @@ pub struct IkOptions {
     pub initial_damping: Real,
 }
 
+/// The default total iteration budget of one solve (restarts included): an unreachable target costs
+/// this many Levenberg-Marquardt iterations (about 10 ms for a 7-joint arm on one core).
+pub const DEFAULT_MAX_ITERATIONS: usize = 10_000;
+
 impl Default for IkOptions {
     fn default() -> Self {
         IkOptions {
@@ -99,8 +107,8 @@ impl Default for IkOptions {
             error_frame: ErrorFrame::World,
             position_tolerance: 1e-6,
             rotation_tolerance: 1e-6,
-            max_time: Duration::from_millis(5),
-            max_iterations: 100_000,
+            max_time: None,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
             max_restarts: 1000,
             iterations_per_restart: 30,
             rng_seed: 0,

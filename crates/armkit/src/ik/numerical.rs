@@ -1,5 +1,5 @@
 //! The numerical solver: projected Levenberg-Marquardt with adaptive damping, a backtracking line search,
-//! an active set for the joint limits, and seeded random restarts under a time and an iteration budget.
+//! an active set for the joint limits, and seeded random restarts under an iteration budget (and an optional wall-clock one).
 //!
 //! One iteration at `q` with weighted Jacobian `A = W^(1/2) J` (the Jacobian of the error's axes, see
 //! [`crate::ik`]) and weighted error `r = W^(1/2) e`:
@@ -96,7 +96,8 @@ pub fn solve_in_place(
     loop {
         let (converged, cost, iters, e) = run(model, ws, target, frame, &w_sqrt, &weights, opts, start, iterations);
         iterations += iters;
-        if cost < best_cost {
+        // the first run is always kept (its cost may be infinite for a far target), then any better one
+        if restarts == 0 || cost < best_cost {
             best_cost = cost;
             best_error = e;
             ws.best.copy_from_slice(&ws.q);
@@ -105,7 +106,7 @@ pub fn solve_in_place(
             success = true;
             break;
         }
-        if restarts >= opts.max_restarts || iterations >= opts.max_iterations || start.elapsed() >= opts.max_time {
+        if restarts >= opts.max_restarts || iterations >= opts.max_iterations || out_of_time(opts, start) {
             break;
         }
         restarts += 1;
@@ -174,10 +175,25 @@ fn validate(
     Ok(())
 }
 
-/// Checks that a target is finite and rigid (`R^T R = I`, `det R = 1` within `1e-6`).
+/// Whether the optional wall-clock budget is spent (never, without one).
+#[inline]
+fn out_of_time(opts: &IkOptions, start: Instant) -> bool {
+    opts.max_time.is_some_and(|t| start.elapsed() >= t)
+}
+
+/// Checks that a target is finite, within [`crate::model::builder::MAX_MAGNITUDE`] m of the origin (its
+/// squared error must stay finite: a target `1e155` m away would overflow the cost to infinity and report
+/// nothing honest), and rigid (`R^T R = I`, `det R = 1` within `1e-6`).
 pub(crate) fn check_target(target: &Se3) -> Result<()> {
     if target.rot.iter().chain(target.trans.iter()).any(|v| !v.is_finite()) {
         return Err(Error::invalid("target", "contains a non-finite value"));
+    }
+    let limit = crate::model::builder::MAX_MAGNITUDE;
+    if target.trans.iter().any(|v| v.abs() > limit) {
+        return Err(Error::invalid(
+            "target",
+            format!("position {:?} is more than {limit:e} m from the origin", target.trans.as_slice()),
+        ));
     }
     let ortho = (target.rot.transpose() * target.rot - crate::math::Mat3::identity()).abs().max();
     if ortho > 1e-6 || (target.rot.determinant() - 1.0).abs() > 1e-6 {
@@ -323,7 +339,7 @@ fn run(
         if it >= opts.iterations_per_restart
             || iterations_before + it >= opts.max_iterations
             || lambda >= LAMBDA_MAX
-            || start.elapsed() >= opts.max_time
+            || out_of_time(opts, start)
         {
             return (false, cost, it, e);
         }

@@ -548,6 +548,9 @@ impl ModelBuilder {
             if !finite_origin {
                 return Err(model_err(el(), "origin has a non-finite value"));
             }
+            for t in [&joint.origin, &joint.joint_from_child] {
+                check_magnitude(el(), "origin", t.trans.as_slice())?;
+            }
             if joint.is_moving() {
                 let n = joint.axis.norm();
                 if !n.is_finite() || n < 1e-9 {
@@ -593,6 +596,22 @@ fn neutral_of(joint: &JointSpec) -> Real {
 /// The negative eigenvalue (kg m^2) below which an inertia tensor is rejected as not positive semi-definite.
 pub const INERTIA_SLACK: Real = 1e-7;
 
+/// The largest magnitude a model accepts for a length (m), a mass (kg) or an inertia entry (kg m^2).
+/// Finite but huge geometry overflows inside the algorithms (a Jacobian entry `L`, `J J^T ~ L^2`,
+/// `m c^2` in the mass matrix) and an overflowed matrix can stall an iterative solver (issue 20), so a
+/// value above `1e100` is refused at construction: every product of two or three such values stays finite.
+pub const MAX_MAGNITUDE: Real = 1e100;
+
+/// [`Error::Model`] when an entry of `values` exceeds [`MAX_MAGNITUDE`] in magnitude.
+pub(crate) fn check_magnitude(element: String, what: &str, values: &[Real]) -> Result<()> {
+    match values.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+        Some(v) => {
+            Err(model_err(element, format!("{what} has the value {v:e}, above the {MAX_MAGNITUDE:e} armkit accepts")))
+        }
+        None => Ok(()),
+    }
+}
+
 fn check_inertial(link: &str, i: &InertialSpec) -> Result<()> {
     let el = || format!("link '{link}' inertial");
     if !i.mass.is_finite() || i.mass < 0.0 {
@@ -604,6 +623,9 @@ fn check_inertial(link: &str, i: &InertialSpec) -> Result<()> {
     if !i.origin.rot.iter().chain(i.origin.trans.iter()).all(|v| v.is_finite()) {
         return Err(model_err(el(), "origin has a non-finite value"));
     }
+    check_magnitude(el(), "mass", &[i.mass])?;
+    check_magnitude(el(), "inertia", i.inertia.as_slice())?;
+    check_magnitude(el(), "origin", i.origin.trans.as_slice())?;
     let sym = (i.inertia - i.inertia.transpose()).abs().max();
     let scale = i.inertia.abs().max().max(1e-12);
     if sym > 1e-9 * scale {
@@ -612,7 +634,8 @@ fn check_inertial(link: &str, i: &InertialSpec) -> Result<()> {
     // Real description files carry rounding and placeholder tensors on tiny links (e.g. TIAGo's 1 mg
     // antennas, indefinite by 3.5e-8 kg m^2): indefiniteness below INERTIA_SLACK is accepted as it is,
     // since its effect on the mass matrix is far below any real link's contribution.
-    let eig = i.inertia.symmetric_eigenvalues();
+    let eig =
+        crate::checked::symmetric_eigenvalues("inertia", i.inertia).map_err(|e| model_err(el(), e.to_string()))?;
     let min = eig.min();
     if min < -(1e-9 * scale + INERTIA_SLACK) {
         return Err(model_err(

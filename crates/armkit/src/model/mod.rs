@@ -140,6 +140,11 @@ impl Model {
             });
         }
         let p = &self.frames[self.frame_index(parent)?];
+        let element = || format!("frame '{name}'");
+        if !parent_from_frame.rot.iter().chain(parent_from_frame.trans.iter()).all(|v| v.is_finite()) {
+            return Err(Error::Model { element: element(), message: "placement has a non-finite value".into() });
+        }
+        crate::model::builder::check_magnitude(element(), "placement", parent_from_frame.trans.as_slice())?;
         let frame = Frame {
             name: name.into(),
             joint: p.joint,

@@ -126,7 +126,7 @@ impl Inertia {
         }
         let tol = 1e-9 * scale;
         let symmetric = (self.i_o - self.i_o.transpose()).abs().max() <= tol;
-        symmetric && j.symmetric_eigenvalues().min() >= -tol
+        symmetric && crate::checked::symmetric_eigenvalues("pseudo-inertia", j).is_ok_and(|e| e.min() >= -tol)
     }
 
     /// The kinetic energy `1/2 v^T I v` of a body moving with twist `v` (in `F`).

@@ -415,8 +415,8 @@ pub fn is_rotation(m: &Mat3, tol: Real) -> bool {
 /// singular value); otherwise one of the minimisers. Errors: [`Error::NonFinite`].
 pub fn nearest_rotation(m: &Mat3) -> Result<Mat3> {
     check_finite("matrix", m.as_slice())?;
-    let svd = m.svd(true, true);
-    let (u, v_t) = (svd.u.expect("svd u"), svd.v_t.expect("svd v_t"));
+    let svd = crate::checked::svd("matrix", *m, true, true)?;
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else { unreachable!("checked::svd computes U and V^T when asked") };
     let mut d = Vec3::new(1.0, 1.0, 1.0);
     if (u * v_t).determinant() < 0.0 {
         d[svd.singular_values.imin()] = -1.0;

@@ -146,6 +146,9 @@ fn segment(
 ) -> Result<Segment> {
     let w_body = log_so3(&(r0.transpose() * pose1.rot));
     let (len, ang) = (position.length(), w_body.norm());
+    if !(len.is_finite() && ang.is_finite()) {
+        return Err(Error::invalid("poses", format!("the path length {len} m overflows")));
+    }
     let inf = Real::INFINITY;
     let norm = NormalisedLimits::synchronised(
         &[len, ang],
@@ -159,6 +162,7 @@ fn segment(
     } else {
         TimeLaw::named(profile, duration, &norm)?
     };
+    crate::trajectory::time_law::check_motion(&law, len.max(ang))?;
     Ok(Segment { position, r0, w_body, law, start, end_pose: Se3::new(pose1.rot, end_p) })
 }
 

@@ -31,7 +31,7 @@ pub use cartesian::{CartesianLimits, PathTrajectory, PositionPath, Segment};
 pub use piecewise::{Pieces, PiecewisePolynomial};
 pub use point_to_point::{cubic_boundary, quintic_boundary, PointToPoint};
 pub use spline::{lspb_via, spline, SplineKind};
-pub use time_law::{NormalisedLimits, TimeLaw};
+pub use time_law::{check_motion, NormalisedLimits, TimeLaw};
 
 /// A trajectory in joint space: a configuration, its velocity and its acceleration at every time.
 pub trait JointTrajectory: Send + Sync + std::fmt::Debug {

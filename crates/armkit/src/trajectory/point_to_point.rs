@@ -38,11 +38,26 @@ pub fn check_endpoints(q0: &[Real], q1: &[Real]) -> Result<()> {
     check_finite("q1", q1)
 }
 
+/// The largest `|q1 - q0|`.
+fn amplitude(delta: &[Real]) -> Real {
+    delta.iter().fold(0.0, |m, d| m.max(d.abs()))
+}
+
+/// `q1 - q0` must be finite (two finite endpoints of opposite sign near `f64::MAX` overflow).
+fn check_delta(delta: &[Real]) -> Result<()> {
+    match delta.iter().position(|d| !d.is_finite()) {
+        Some(k) => Err(Error::invalid("q1", format!("q1 - q0 overflows at coordinate {k}"))),
+        None => Ok(()),
+    }
+}
+
 impl PointToPoint {
     /// The motion from `q0` to `q1` along `law`. Errors: [`Error::Shape`] (lengths), [`Error::NonFinite`].
     pub fn new(q0: &[Real], q1: &[Real], law: TimeLaw) -> Result<Self> {
         check_endpoints(q0, q1)?;
-        let delta = q0.iter().zip(q1).map(|(a, b)| b - a).collect();
+        let delta: Vec<Real> = q0.iter().zip(q1).map(|(a, b)| b - a).collect();
+        check_delta(&delta)?;
+        super::time_law::check_motion(&law, amplitude(&delta))?;
         Ok(PointToPoint { q0: q0.to_vec(), q1: q1.to_vec(), delta, law })
     }
 
@@ -64,6 +79,7 @@ impl PointToPoint {
     ) -> Result<Self> {
         check_endpoints(q0, q1)?;
         let delta: Vec<Real> = q0.iter().zip(q1).map(|(a, b)| b - a).collect();
+        check_delta(&delta)?;
         let lim = NormalisedLimits::synchronised(&delta, v_max, a_max, j_max)?;
         let law = if duration.is_none() && delta.iter().all(|d| *d == 0.0) {
             // Validate the name, then stand still.
@@ -72,6 +88,7 @@ impl PointToPoint {
         } else {
             TimeLaw::named(profile, duration, &lim)?
         };
+        super::time_law::check_motion(&law, amplitude(&delta))?;
         Ok(PointToPoint { q0: q0.to_vec(), q1: q1.to_vec(), delta, law })
     }
 

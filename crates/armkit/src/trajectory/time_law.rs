@@ -133,17 +133,47 @@ fn check_fits(what: &str, needed: Real, duration: Real) -> Result<()> {
     Ok(())
 }
 
+/// Checks that a motion of amplitude `amplitude` (the largest `|q1 - q0|`, or a path length) along `law`
+/// has a finite duration and finite peak velocity `amplitude * peak sd` and acceleration
+/// `amplitude * peak sdd`: a duration of `1e-300` s or a limit of `1e300` is finite, yet the motion's
+/// accelerations overflow (issue 20). The standstill law (duration 0, amplitude 0) passes.
+///
+/// Errors: [`Error::Invalid`] naming the duration and the overflowing quantity.
+pub fn check_motion(law: &TimeLaw, amplitude: Real) -> Result<()> {
+    let t = law.duration();
+    if t == 0.0 && amplitude == 0.0 {
+        return Ok(());
+    }
+    let (v, a) = (law.peak_velocity(), law.peak_acceleration());
+    let (v, a) = if amplitude > 0.0 { (amplitude * v, amplitude * a) } else { (v, a) };
+    if !(t.is_finite() && t > 0.0 && v.is_finite() && a.is_finite()) {
+        return Err(Error::invalid(
+            "duration",
+            format!(
+                "{t} s gives a peak velocity {v:e} and acceleration {a:e} that are not finite (the duration is too \
+                 short, or a limit too large, for this motion)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl TimeLaw {
-    /// The cubic law of duration `duration` (s). Errors: [`Error::Invalid`] (not finite or `<= 0`).
+    /// The cubic law of duration `duration` (s). Errors: [`Error::Invalid`] (not finite or `<= 0`, or so
+    /// short that `sdd ~ 1 / T^2` overflows, see [`check_motion`]).
     pub fn cubic(duration: Real) -> Result<Self> {
         check_duration(duration)?;
-        Ok(TimeLaw::Cubic { duration })
+        let law = TimeLaw::Cubic { duration };
+        check_motion(&law, 1.0)?;
+        Ok(law)
     }
 
     /// The quintic (= minimum-jerk) law of duration `duration` (s). Errors as [`TimeLaw::cubic`].
     pub fn quintic(duration: Real) -> Result<Self> {
         check_duration(duration)?;
-        Ok(TimeLaw::Quintic { duration })
+        let law = TimeLaw::Quintic { duration };
+        check_motion(&law, 1.0)?;
+        Ok(law)
     }
 
     /// The shortest cubic within `lim.v` and `lim.a`: `T = max(1.5 / V, sqrt(6 / A))`; with `duration`
@@ -286,12 +316,14 @@ impl TimeLaw {
     /// Errors: [`Error::Invalid`] (unknown name; and each constructor's errors).
     pub fn named(profile: &str, duration: Option<Real>, lim: &NormalisedLimits) -> Result<Self> {
         Self::check_profile(profile)?;
-        match profile {
+        let law = match profile {
             "cubic" => Self::cubic_within(duration, lim),
             "quintic" | "minimum_jerk" | "min_jerk" => Self::quintic_within(duration, lim),
             "trapezoidal" | "lspb" | "trapezoid" => Self::trapezoidal(duration, lim),
             _ => Self::double_s(duration, lim),
-        }
+        }?;
+        check_motion(&law, 1.0)?;
+        Ok(law)
     }
 
     /// Checks that `profile` names a law (see [`TimeLaw::named`]). Errors: [`Error::Invalid`].
@@ -323,6 +355,18 @@ impl TimeLaw {
             TimeLaw::Quintic { duration } => QUINTIC_PEAK_VEL / duration,
             TimeLaw::Trapezoidal { duration, blend } => 1.0 / (duration - blend),
             TimeLaw::DoubleS { .. } => self.eval(0.5 * self.duration())[1],
+        }
+    }
+
+    /// The peak `|sdd|` (1/s^2) over the motion.
+    pub fn peak_acceleration(&self) -> Real {
+        match *self {
+            TimeLaw::Cubic { duration } => CUBIC_PEAK_ACC / (duration * duration),
+            TimeLaw::Quintic { duration } => QUINTIC_PEAK_ACC / (duration * duration),
+            // sdd = V / ta on the blends, V = 1 / (T - ta)
+            TimeLaw::Trapezoidal { duration, blend } => 1.0 / ((duration - blend) * blend),
+            // the acceleration plateau J tj, slowed by scale^2
+            TimeLaw::DoubleS { tj, jerk, scale, .. } => jerk * tj / (scale * scale),
         }
     }
 
