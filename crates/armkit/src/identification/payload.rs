@@ -35,7 +35,14 @@ pub struct PayloadEstimate {
 /// wrenches `wrench` (`n x 6`, `[f; n]` in the axes of `frame`, moment about its origin, the wrench the
 /// payload exerts on the robot) by least squares on `w = -Y_s pi_s`, after zero-phase filtering of `q`
 /// and `wrench` at `cutoff` Hz and differentiation (as [`crate::identification::identify`]).
-pub fn identify_payload(model: &Model, frame: usize, t: &[Real], q: &[Real], wrench: &[Real], cutoff: Real) -> Result<PayloadEstimate> {
+pub fn identify_payload(
+    model: &Model,
+    frame: usize,
+    t: &[Real],
+    q: &[Real],
+    wrench: &[Real],
+    cutoff: Real,
+) -> Result<PayloadEstimate> {
     let nq = model.nq;
     let n = t.len();
     if frame >= model.frames.len() {
@@ -126,8 +133,9 @@ pub fn identify_payload(model: &Model, frame: usize, t: &[Real], q: &[Real], wre
     }
     let g = a.transpose() * &a;
     let b = a.transpose() * &y;
-    let (p, var) = crate::identification::spd_solve(&g, b.as_slice())
-        .ok_or_else(|| Error::invalid("q", "the motion does not excite the payload's parameters (singular regressor)"))?;
+    let (p, var) = crate::identification::spd_solve(&g, b.as_slice()).ok_or_else(|| {
+        Error::invalid("q", "the motion does not excite the payload's parameters (singular regressor)")
+    })?;
     let res = &y - &a * DVec::from_column_slice(&p);
     let s2 = res.norm_squared() / ((6 * m) as Real - 10.0).max(1.0);
     let mut parameters = [0.0; 10];
@@ -163,11 +171,17 @@ pub fn with_payload(model: &Model, frame: usize, mass: Real, com: Vec3, inertia:
     }
     let payload = Inertia::from_com(mass, com, inertia);
     if !payload.is_physical() || com.iter().chain(inertia.iter()).any(|v| !v.is_finite()) {
-        return Err(Error::invalid("inertia", "the payload's inertia is not physical (symmetric, PSD, triangle inequality)"));
+        return Err(Error::invalid(
+            "inertia",
+            "the payload's inertia is not physical (symmetric, PSD, triangle inequality)",
+        ));
     }
     let fr = &model.frames[frame];
     if fr.joint == 0 {
-        return Err(Error::invalid("frame", format!("'{}' is on the fixed base: a payload there moves nothing", fr.name)));
+        return Err(Error::invalid(
+            "frame",
+            format!("'{}' is on the fixed base: a payload there moves nothing", fr.name),
+        ));
     }
     let mut out = model.clone();
     out.inertias[fr.joint] += payload.transform(&fr.joint_from_frame);

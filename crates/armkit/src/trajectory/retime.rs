@@ -148,7 +148,11 @@ pub fn retime(
     }
     for (what, v) in [("v_max", &lim.v_max), ("a_max", &lim.a_max), ("tau_max", &lim.tau_max)] {
         if !v.is_empty() && v.len() != n {
-            return Err(Error::Shape { what: what.into(), expected: format!("{n} entries"), got: format!("{}", v.len()) });
+            return Err(Error::Shape {
+                what: what.into(),
+                expected: format!("{n} entries"),
+                got: format!("{}", v.len()),
+            });
         }
         if let Some(k) = v.iter().position(|x| !(*x > 0.0)) {
             return Err(Error::invalid(what, format!("limits must be > 0, got {} at index {k}", v[k])));
@@ -158,7 +162,11 @@ pub fn retime(
         match &model {
             None => return Err(Error::invalid("tau_max", "torque limits need a robot")),
             Some((m, _)) if m.nq != n => {
-                return Err(Error::Shape { what: "robot".into(), expected: format!("{n} coordinates"), got: format!("{}", m.nq) })
+                return Err(Error::Shape {
+                    what: "robot".into(),
+                    expected: format!("{n} coordinates"),
+                    got: format!("{}", m.nq),
+                })
             }
             _ => {}
         }
@@ -235,7 +243,10 @@ fn solve(path: &Arc<dyn JointTrajectory>, s: &[Real], points: &[Point], factor: 
         let x_max = scaled(i, &mut rows);
         rows.push(Row { a: 2.0 * delta, b: 1.0, lo: k_lo[i + 1], hi: k_hi[i + 1] });
         let (lo, hi) = x_range(&rows, x_max).ok_or_else(|| {
-            Error::invalid("path", format!("infeasible: no velocity along the path at s = {} reaches the end at rest", s[i]))
+            Error::invalid(
+                "path",
+                format!("infeasible: no velocity along the path at s = {} reaches the end at rest", s[i]),
+            )
         })?;
         k_lo[i] = lo;
         k_hi[i] = hi;

@@ -219,7 +219,6 @@ pub struct JointProblem {
 const GRID: usize = 64;
 const SAMPLES_PER_PIECE: usize = 3;
 
-
 impl JointProblem {
     /// Sets up one coordinate: checks the limits and the target, computes the brake and the grid of `vp`.
     ///
@@ -239,7 +238,11 @@ impl JointProblem {
         if vt.abs() > slack(v_max) || at.abs() > slack(a_max) {
             return Err(Error::invalid(
                 "target",
-                format!("coordinate {coord}: |qd1| = {} and |qdd1| = {} must be within v_max = {v_max}, a_max = {a_max}", vt.abs(), at.abs()),
+                format!(
+                    "coordinate {coord}: |qd1| = {} and |qdd1| = {} must be within v_max = {v_max}, a_max = {a_max}",
+                    vt.abs(),
+                    at.abs()
+                ),
             ));
         }
         // The velocity extreme when arriving at a1 with jerk towards it: v1 - a1 |a1| / (2 J).
@@ -251,7 +254,8 @@ impl JointProblem {
             ));
         }
         let (brake, brake_time, after) = brake(start, lim);
-        let mut p = JointProblem { start: after, target, lim, brake, brake_time, given: start, grid: [0.0; GRID], ng: 0 };
+        let mut p =
+            JointProblem { start: after, target, lim, brake, brake_time, given: start, grid: [0.0; GRID], ng: 0 };
         p.build_grid();
         Ok(p)
     }
@@ -389,7 +393,10 @@ impl JointProblem {
             }
         }
         best.map(|(t, vp)| (t + self.brake_time, vp)).ok_or_else(|| {
-            Error::invalid("state_to_state", "no jerk-limited profile found (a numerical failure: please report the inputs)")
+            Error::invalid(
+                "state_to_state",
+                "no jerk-limited profile found (a numerical failure: please report the inputs)",
+            )
         })
     }
 
@@ -552,7 +559,8 @@ fn bisect(f: impl Fn(Real) -> Real, mut a: Real, mut b: Real, mut fa: Real) -> R
     }
     let mut side = 0;
     for _ in 0..200 {
-        let m = if fa.is_finite() && fb.is_finite() && fa != fb { (a * fb - b * fa) / (fb - fa) } else { 0.5 * (a + b) };
+        let m =
+            if fa.is_finite() && fb.is_finite() && fa != fb { (a * fb - b * fa) / (fb - fa) } else { 0.5 * (a + b) };
         let m = if m.is_finite() && (m - a) * (m - b) < 0.0 { m } else { 0.5 * (a + b) };
         if m == a || m == b || (b - a).abs() <= 4.0 * Real::EPSILON * (a.abs().max(b.abs())) {
             return if fa.abs() < fb.abs() { a } else { b };
@@ -714,7 +722,13 @@ impl StateToState {
     ///
     /// Errors: [`Error::Shape`] (lengths differ), [`Error::NonFinite`] (a NaN or infinite state),
     /// [`Error::Invalid`] (limits, target states out of the limits; see [`JointProblem::new`]).
-    pub fn new(start: &[State], target: &[State], limits: &[JerkLimits], sync: Synchronize, min_duration: Option<Real>) -> Result<Self> {
+    pub fn new(
+        start: &[State],
+        target: &[State],
+        limits: &[JerkLimits],
+        sync: Synchronize,
+        min_duration: Option<Real>,
+    ) -> Result<Self> {
         let n = start.len();
         if target.len() != n || limits.len() != n || n == 0 {
             return Err(Error::Shape {
@@ -811,7 +825,10 @@ fn plan_synced(problems: &[JointProblem], mins: &[(Real, Real)], floor: Real) ->
                 continue;
             }
             let (tn, vp) = p.next_feasible(t).ok_or_else(|| {
-                Error::invalid("state_to_state", format!("coordinate {j}: no feasible duration after {t} s (please report the inputs)"))
+                Error::invalid(
+                    "state_to_state",
+                    format!("coordinate {j}: no feasible duration after {t} s (please report the inputs)"),
+                )
             })?;
             chosen[j] = Some((tn, vp));
             if tn > t {
@@ -825,7 +842,10 @@ fn plan_synced(problems: &[JointProblem], mins: &[(Real, Real)], floor: Real) ->
         }
     }
     if !settled {
-        return Err(Error::invalid("state_to_state", "no common duration found for the coordinates (please report the inputs)"));
+        return Err(Error::invalid(
+            "state_to_state",
+            "no common duration found for the coordinates (please report the inputs)",
+        ));
     }
     problems
         .iter()
