@@ -8,7 +8,7 @@
 //! robot's name); the JSON has the layout `python -m armkit.bench` reads:
 //! `{"library": "armkit", "robots": {NAME: {"nq": n, "algos": {ALGO: {"median_us": x, ...}}}}}`, with
 //! Pinocchio's algorithm names (`fk+updateFramePlacements`, `computeFrameJacobian`, `rnea`, `crba`, `aba`,
-//! `computeGeneralizedGravity`), each the same work as bench_pin.cpp's row of that name: FK places every
+//! `computeGeneralizedGravity`, `computeRNEADerivatives`, `computeABADerivatives`), each the same work as bench_pin.cpp's row of that name: FK places every
 //! link frame (armkit keeps one frame per link; bench_pin.cpp's row updates Pinocchio's BODY frames, one
 //! per link, and prints its all-frames call beside it); the Jacobian is the world (LOCAL_WORLD_ALIGNED)
 //! one; CRBA fills the whole symmetric matrix (Pinocchio's C++ fills the upper triangle only, so this row
@@ -128,6 +128,18 @@ fn main() {
         "computeGeneralizedGravity",
         bench(|i| {
             black_box(algo::gravity_torques(&model, &mut data, &q[i]));
+        }),
+    ));
+    rows.push((
+        "computeRNEADerivatives",
+        bench(|i| {
+            black_box(algo::inverse_dynamics_derivatives(&model, &mut data, &q[i], &v[i], &a[i], &[]));
+        }),
+    ));
+    rows.push((
+        "computeABADerivatives",
+        bench(|i| {
+            black_box(algo::forward_dynamics_derivatives(&model, &mut data, &q[i], &v[i], &a[i], &[]));
         }),
     ));
     // RNEA over 10,000 distinct states, one thread (total ms, median of 21 repetitions after one warm-up)

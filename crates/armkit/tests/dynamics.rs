@@ -5,13 +5,11 @@
 use armkit::algo::{self, ExternalWrench, Reference, TaskSelection};
 use armkit::math::{DMat, DVec, Mat3, Real, Vec3};
 use armkit::model::{InertialSpec, JointSpec, JointType, LinkSpec, ModelBuilder};
-use armkit::spatial::rotation::rpy_to_matrix;
 use armkit::spatial::Se3;
 use armkit::{Data, Model};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-mod ci;
 mod common;
 
 use common::random_model::*;

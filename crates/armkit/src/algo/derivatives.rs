@@ -33,7 +33,7 @@
 //! are not part of these dynamics (the simulator adds them); the simulated plant's viscous damping
 //! `tau_d = -diag(damping) qd` adds `-H^-1 diag(damping)` to `d qdd / dqd`.
 
-use crate::algo::crba::inverse_mass_matrix;
+use crate::algo::crba::{cholesky_solve_in_place, inverse_mass_matrix};
 use crate::algo::rnea::{rnea_passes, ExternalWrench};
 use crate::algo::forward_dynamics;
 use crate::data::{Data, EAGER_DENSE_MAX_NQ};
@@ -291,9 +291,20 @@ pub fn forward_dynamics_derivatives<'a>(
     let dd = &mut data.derivatives;
     Data::ensure_square(&mut dd.dqdd_dq, nq);
     Data::ensure_square(&mut dd.dqdd_dqd, nq);
-    // d qdd / dx = -H^-1 d tau / dx
-    dd.dqdd_dq.gemm(-1.0, &data.mass_matrix_inv, &dd.dtau_dq, 0.0);
-    dd.dqdd_dqd.gemm(-1.0, &data.mass_matrix_inv, &dd.dtau_dqd, 0.0);
+    if data.mass_matrix_inv.iter().any(|x| x.is_nan()) {
+        dd.dqdd_dq.fill(Real::NAN);
+        dd.dqdd_dqd.fill(Real::NAN);
+    } else {
+        // d qdd / dx = -H^-1 d tau / dx, column by column with the Cholesky factor L (H = L L^T) that
+        // inverse_mass_matrix left in data.scratch_qq
+        for (out, src) in [(&mut dd.dqdd_dq, &dd.dtau_dq), (&mut dd.dqdd_dqd, &dd.dtau_dqd)] {
+            out.copy_from(src);
+            *out *= -1.0;
+            for col in out.as_mut_slice().chunks_exact_mut(nq.max(1)) {
+                cholesky_solve_in_place(&data.scratch_qq, col);
+            }
+        }
+    }
     (&dd.dqdd_dq, &dd.dqdd_dqd, &data.mass_matrix_inv)
 }
 
