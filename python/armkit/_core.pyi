@@ -28,6 +28,7 @@ __all__ = [
     "CartesianTrajectory", "_joint_profile", "_joint_polynomial", "_joint_spline", "_joint_lspb_via",
     "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "Controller", "pd_equilibrium",
     "Simulation", "set_num_threads", "get_num_threads",
+    "solve_continuous_are", "solve_discrete_are", "_lqr_gain", "_lqr_riccati", "_lqr_linearization", "_lqr_poles",
 ]
 
 _Array = NDArray[np.float64]
@@ -177,6 +178,14 @@ class Robot:
     def aba(
         self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
     ) -> _Array: ...
+    def inverse_dynamics_derivatives(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> Tuple[_Array, _Array]:
+        """Analytical ``(dtau_dq, dtau_dqd)`` of inverse dynamics: (nq, nq) each or (n, nq, nq)."""
+    def forward_dynamics_derivatives(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> Tuple[_Array, _Array, _Array]:
+        """Analytical ``(dqdd_dq, dqdd_dqd, dqdd_dtau)`` of forward dynamics: (nq, nq) each or (n, nq, nq)."""
     def mass_matrix(self, q: ArrayLike) -> _Array:
         """CRBA ``H(q)``: (nq, nq) or (n, nq, nq)."""
     def crba(self, q: ArrayLike) -> _Array: ...
@@ -590,3 +599,13 @@ class Simulation:
         record: str = "full",
     ) -> Any:
         """B runs from ``q0`` (B, nq) on all cores: a Log with a leading B axis."""
+
+# optimal control (crates/armkit-py/src/optimize.rs)
+def solve_continuous_are(a: ArrayLike, b: ArrayLike, q: ArrayLike, r: ArrayLike) -> _Array:
+    """The stabilising solution of ``A^T P + P A - P B R^-1 B^T P + Q = 0``."""
+def solve_discrete_are(a: ArrayLike, b: ArrayLike, q: ArrayLike, r: ArrayLike) -> _Array:
+    """The stabilising solution of ``P = A^T P A - A^T P B (R + B^T P B)^-1 B^T P A + Q``."""
+def _lqr_gain(ctrl: Controller) -> _Array: ...
+def _lqr_riccati(ctrl: Controller) -> _Array: ...
+def _lqr_linearization(ctrl: Controller) -> Tuple[_Array, _Array]: ...
+def _lqr_poles(ctrl: Controller) -> _Array: ...

@@ -156,7 +156,10 @@ impl PyController {
             Some(c) => c,
             None => match crate::control_task::build(kind, &robot, params)? {
                 Some(c) => c,
-                None => return Err(value_err(format!("unknown controller kind '{kind}'"))),
+                None => match crate::optimize::build(kind, &robot, params)? {
+                    Some(c) => c,
+                    None => return Err(value_err(format!("unknown controller kind '{kind}'"))),
+                },
             },
         };
         Ok(PyController { inner: Mutex::new(inner), kind: kind.to_string(), model: robot.model_arc(), recipe })

@@ -31,7 +31,7 @@ fn write_matrix(m: &DMat, rows: usize, cols: usize, out: &mut [f64]) {
 type StateAlgo = for<'a> fn(&Model, &'a mut Data, &[f64], &[f64], &[f64], &[ExternalWrench]) -> &'a armkit::math::DVec;
 
 /// The external wrenches of one item: `frames[k]` with the 6 numbers `w[6k..6k+6]` (`[f; n]`).
-fn wrenches(frames: &[usize], w: &[f64]) -> Vec<ExternalWrench> {
+pub(crate) fn wrenches(frames: &[usize], w: &[f64]) -> Vec<ExternalWrench> {
     frames
         .iter()
         .enumerate()
@@ -115,7 +115,7 @@ impl Robot {
     /// Reads `f_ext`: `None`, or a dict `{frame: wrench}` with `frame` a name or index and `wrench`
     /// `(6,)` or `(n, 6)` (`[f; n]`, world axes, at the frame's origin). Returns the frames and one
     /// `(k, 6)` (or `(n, k, 6)`) array of the wrenches.
-    fn f_ext_arg<'py>(
+    pub(crate) fn f_ext_arg<'py>(
         &self,
         py: Python<'py>,
         f_ext: Option<&Bound<'py, PyAny>>,

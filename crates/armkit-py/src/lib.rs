@@ -15,9 +15,11 @@ pub mod control;
 pub mod control_joint;
 pub mod control_task;
 pub mod convert;
+pub mod derivatives;
 pub mod dynamics;
 pub mod errors;
 pub mod ik;
+pub mod optimize;
 pub mod pickle;
 pub mod robot;
 pub mod robot_control;
@@ -42,6 +44,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     control::register(m)?;
     m.add_function(wrap_pyfunction!(control_joint::pd_equilibrium, m)?)?;
     sim::register(m)?;
+    optimize::register(m)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
     Ok(())

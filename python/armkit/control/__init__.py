@@ -14,8 +14,10 @@ from armkit.control.task import *  # noqa: F401,F403
 from armkit.control.task import __all__ as _task_all
 from armkit.control.interaction import *  # noqa: F401,F403
 from armkit.control.interaction import __all__ as _interaction_all
+from armkit.control.optimal import *  # noqa: F401,F403
+from armkit.control.optimal import __all__ as _optimal_all
 
-__all__ = ["Controller", *_joint_all, *_task_all, *_interaction_all]
+__all__ = ["Controller", *_joint_all, *_task_all, *_interaction_all, *_optimal_all]
 
 
 def _rebuild(cls, kind, robot, params, state):
