@@ -362,7 +362,7 @@ def retime(path, *, robot=None, v_max=None, a_max=None, tau_max=None, j_max=None
     ``|m(s) u + c(s) x + g(s)| <= tau_max`` with ``m = H q'``, ``c = H q'' + C(q, q') q'`` and ``g`` from
     armkit's RNEA on ``robot``. Reachability analysis (Pham & Pham, IEEE T-RO 2018) on ``grid`` intervals of
     ``s`` (default 100): a backward pass of controllable sets, then the greedy forward pass, from rest to
-    rest. The result is checked between grid points (8 times per interval, with the exact RNEA torque) and
+    rest. The result is checked between grid points (16 times per interval, with the exact RNEA torque) and
     the bounds backed off where a check exceeds a limit, so that no sample exceeds them.
 
     v_max, a_max, tau_max: scalars or ``(dof,)`` (``inf`` = none); robot: an `armkit.Robot` (needed for

@@ -43,6 +43,8 @@ def test_examples_are_numbered_in_the_order_of_the_notes():
     numbered = [p.name for p in EXAMPLES if p.name[:2].isdigit()]
     for name in numbered:
         k = int(name[:2])
+        if k > len(SECTIONS):  # beyond the notes (e.g. 20_trajectory_generation, issue 19)
+            continue
         assert name == f"{k:02d}_{SECTIONS[k - 1]}.py", name
 
 

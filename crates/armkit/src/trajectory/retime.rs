@@ -20,10 +20,13 @@
 //! `u_i` that keeps `x_{i+1}` in `K_{i+1}` (the greedy choice is time-optimal for the discretised problem,
 //! Pham & Pham, Thm. 3).
 //!
-//! The constraints hold at the grid points; between them `q'`, `q''`, `m`, `c`, `g` vary. Each interval is
+//! The constraints of both ends of an interval bound its `u_i` (at `s_i` with `x_i`, at `s_{i+1}` with
+//! `x_{i+1} = x_i + 2 Delta u_i`), so the acceleration and torque just before a grid point are bounded
+//! too. Inside an interval `q'`, `q''`, `m`, `c`, `g` vary. Each interval is
 //! checked at [`CHECKS`] points in time (velocity, acceleration, and RNEA torque at the exact state); where a
-//! limit is exceeded by the ratio `r > 1`, the bounds at both of its grid points are scaled by `1 / r`
-//! (towards zero around gravity) and the problem re-solved, until no check exceeds a limit.
+//! limit is approached beyond `1 - MARGIN / 2` (ratio `r`), the bounds at both of its grid points are
+//! scaled by `(1 - MARGIN) / r` (towards zero around gravity) and the problem re-solved, until no check
+//! exceeds that.
 
 use std::sync::Arc;
 
@@ -35,10 +38,15 @@ use crate::model::Model;
 use crate::trajectory::JointTrajectory;
 
 /// Checks per interval (at `tau = k / CHECKS` of its duration, `k = 1..=CHECKS`).
-pub const CHECKS: usize = 8;
+pub const CHECKS: usize = 16;
+
+/// The bounds start at `1 - MARGIN` of the limits, and an interval whose checks exceed `1 - MARGIN / 2`
+/// is backed off: what the checks do not sample (the peak between two of them, about `MARGIN / 4` for
+/// smooth paths at [`CHECKS`] = 16) then stays below the limit.
+const MARGIN: Real = 2e-5;
 
 /// Back-off passes before giving up on the between-grid check.
-const PASSES: usize = 12;
+const PASSES: usize = 30;
 
 /// The limits of a retiming: each empty (no limit) or one entry per coordinate (`> 0`, `inf` = none).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -204,13 +212,13 @@ pub fn retime(
         let _ = i;
         points.push(pt);
     }
-    let mut factor = vec![1.0; grid + 1];
+    let mut factor = vec![1.0 - MARGIN; grid + 1];
     let mut best: Option<Retimed> = None;
     for _ in 0..PASSES {
         let r = solve(&path, &s, &points, &factor)?;
         let worst = check(&r, model.as_mut().map(|(m, d)| (&**m, &mut **d)), lim, &mut factor);
         best = Some(r);
-        if worst <= 1.0 + 1e-9 {
+        if worst <= 1.0 - MARGIN / 2.0 {
             break;
         }
     }
@@ -222,10 +230,17 @@ fn solve(path: &Arc<dyn JointTrajectory>, s: &[Real], points: &[Point], factor: 
     let grid = s.len() - 1;
     let delta = s[1] - s[0];
     let mut rows: Vec<Row> = Vec::new();
+    // The rows of interval i in (x_i, u_i): point i's at (x_i, u_i), and point i+1's at
+    // (x_{i+1}, u_i) = (x_i + 2 Delta u_i, u_i), i.e. a' = a + 2 Delta b (so u_i is also admissible at
+    // the interval's right end).
     let scaled = |i: usize, rows: &mut Vec<Row>| {
         rows.clear();
         let f = factor[i];
         rows.extend(points[i].rows.iter().map(|r| Row { a: r.a, b: r.b, lo: f * r.lo, hi: f * r.hi }));
+        let g = factor[i + 1];
+        rows.extend(
+            points[i + 1].rows.iter().map(|r| Row { a: r.a + 2.0 * delta * r.b, b: r.b, lo: g * r.lo, hi: g * r.hi }),
+        );
         f * f * points[i].x_max
     };
     // Backward pass: K_N = {0}, K_i = proj_x {(x, u) at s_i : x + 2 Delta u in K_{i+1}}.
@@ -270,9 +285,8 @@ fn solve(path: &Arc<dyn JointTrajectory>, s: &[Real], points: &[Point], factor: 
 fn x_range(rows: &[Row], x_max: Real) -> Option<(Real, Real)> {
     let (mut xl, mut xu) = (0.0, x_max);
     // Lines u >= al x + bl (lower) and u <= au x + bu (upper).
-    let mut lower: [(Real, Real); 64] = [(0.0, 0.0); 64];
-    let mut upper: [(Real, Real); 64] = [(0.0, 0.0); 64];
-    let (mut nl, mut nu) = (0, 0);
+    let mut lower: Vec<(Real, Real)> = Vec::with_capacity(rows.len());
+    let mut upper: Vec<(Real, Real)> = Vec::with_capacity(rows.len());
     for r in rows {
         if r.a.abs() <= 1e-12 * r.b.abs().max(1e-300) || r.a == 0.0 {
             // lo <= b x <= hi.
@@ -289,17 +303,15 @@ fn x_range(rows: &[Row], x_max: Real) -> Option<(Real, Real)> {
         }
         let (l, h) = if r.a > 0.0 { (r.lo, r.hi) } else { (r.hi, r.lo) };
         let slope = -r.b / r.a;
-        if l.is_finite() && nl < 64 {
-            lower[nl] = (slope, l / r.a);
-            nl += 1;
+        if l.is_finite() {
+            lower.push((slope, l / r.a));
         }
-        if h.is_finite() && nu < 64 {
-            upper[nu] = (slope, h / r.a);
-            nu += 1;
+        if h.is_finite() {
+            upper.push((slope, h / r.a));
         }
     }
-    for &(al, bl) in &lower[..nl] {
-        for &(au, bu) in &upper[..nu] {
+    for &(al, bl) in &lower {
+        for &(au, bu) in &upper {
             // al x + bl <= au x + bu  <=>  (al - au) x <= bu - bl.
             let (c, d) = (al - au, bu - bl);
             if c > 0.0 {
@@ -359,9 +371,8 @@ fn check(r: &Retimed, mut model: Option<(&Model, &mut Data)>, lim: &RetimeLimits
                 }
             }
         }
-        if ratio > 1.0 + 1e-9 {
-            // Aim a little inside (the ratio is a linearisation of a nonlinear margin).
-            let f = 1.0 / (1.0 + 1.5 * (ratio - 1.0));
+        if ratio > 1.0 - MARGIN / 2.0 {
+            let f = (1.0 - MARGIN) / ratio;
             factor[i] *= f;
             factor[i + 1] *= f;
         }

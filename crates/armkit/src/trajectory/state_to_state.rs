@@ -157,25 +157,82 @@ pub struct Transfer {
 impl Transfer {
     /// The fastest change from `(v0, a0)` to `(v1, a1)` with `|a| <= a_max`, `|j| <= j` (`|a0|, |a1| <= a_max`).
     ///
-    /// Without the hold, the peak acceleration `ap` solves `2 ap^2 - a0^2 - a1^2 = 2 s j (v1 - v0)`
-    /// (the areas of the two ramps), `s = +1` when `ap = sqrt(j dv + (a0^2 + a1^2)/2) >= max(a0, a1)`,
-    /// else `s = -1`. When `|ap| > a_max` the hold lasts
+    /// Without the hold, the extreme acceleration `ap` of the two ramps solves
+    /// `2 ap^2 - a0^2 - a1^2 = 2 s j (v1 - v0)` (their areas): `s = +1` with `ap >= max(a0, a1)` (a peak) or
+    /// `s = -1` with `ap <= min(a0, a1)` (a trough, positive when both ends are), the shortest of the valid
+    /// roots `ap = +-sqrt(...)`. When `|ap| > a_max` the hold lasts
     /// `th = s dv / a_max - (2 a_max^2 - a0^2 - a1^2) / (2 j a_max)`.
     #[inline]
     pub fn new(v0: Real, a0: Real, v1: Real, a1: Real, a_max: Real, j: Real) -> Transfer {
         let dv = v1 - v0;
         let q = 0.5 * (a0 * a0 + a1 * a1);
+        let tol = 1e-12 * (1.0 + a0.abs() + a1.abs());
+        let mut best: Option<(Transfer, Real)> = None;
+        for s in [1.0, -1.0] {
+            let r = q + s * j * dv;
+            if r < -tol * tol.max(q) {
+                continue;
+            }
+            let root = r.max(0.0).sqrt();
+            for ap in [root, -root] {
+                let ok = if s > 0.0 { ap >= a0.max(a1) - tol } else { ap <= a0.min(a1) + tol };
+                if !ok {
+                    continue;
+                }
+                let tr = if ap.abs() > a_max {
+                    let ta = ((a_max - s * a0) / j).max(0.0);
+                    let tb = ((a_max - s * a1) / j).max(0.0);
+                    let th = (s * dv / a_max - (2.0 * a_max * a_max - 2.0 * q) / (2.0 * j * a_max)).max(0.0);
+                    Transfer { s, ta, th, tb }
+                } else {
+                    Transfer { s, ta: (s * (ap - a0) / j).max(0.0), th: 0.0, tb: (s * (ap - a1) / j).max(0.0) }
+                };
+                let t = tr.time();
+                if best.is_none_or(|(_, bt)| t < bt) {
+                    best = Some((tr, t));
+                }
+            }
+        }
+        if let Some((tr, _)) = best {
+            return tr;
+        }
         let up = j * dv + q;
         let (s, ap2) = if up >= 0.0 && up.sqrt() >= a0.max(a1) { (1.0, up) } else { (-1.0, (q - j * dv).max(0.0)) };
-        if ap2 > a_max * a_max {
+        let ap = s * ap2.sqrt();
+        Transfer { s, ta: (s * (ap - a0) / j).max(0.0), th: 0.0, tb: (s * (ap - a1) / j).max(0.0) }
+    }
+
+    /// One branch of the change: `s` and the sign of the root `ap = +-sqrt(q + s j dv)` chosen (`k = 0..4`:
+    /// `s = +1, +1, -1, -1`, root `+, -, +, -`), or `None` when that branch does not exist. The fastest
+    /// change is one of them ([`Transfer::new`]); the others are slower ways to the same `(v1, a1)` that
+    /// cover other distances.
+    #[inline]
+    pub fn branch(k: usize, v0: Real, a0: Real, v1: Real, a1: Real, a_max: Real, j: Real) -> Option<Transfer> {
+        let s = if k < 2 { 1.0 } else { -1.0 };
+        let dv = v1 - v0;
+        let q = 0.5 * (a0 * a0 + a1 * a1);
+        let tol = 1e-12 * (1.0 + a0.abs() + a1.abs());
+        let r = q + s * j * dv;
+        if r < -tol * tol.max(q) {
+            return None;
+        }
+        let root = r.max(0.0).sqrt();
+        let ap = if k % 2 == 0 { root } else { -root };
+        if k % 2 == 1 && root == 0.0 {
+            return None;
+        }
+        let ok = if s > 0.0 { ap >= a0.max(a1) - tol } else { ap <= a0.min(a1) + tol };
+        if !ok {
+            return None;
+        }
+        Some(if ap.abs() > a_max {
             let ta = ((a_max - s * a0) / j).max(0.0);
             let tb = ((a_max - s * a1) / j).max(0.0);
             let th = (s * dv / a_max - (2.0 * a_max * a_max - 2.0 * q) / (2.0 * j * a_max)).max(0.0);
             Transfer { s, ta, th, tb }
         } else {
-            let ap = s * ap2.sqrt();
             Transfer { s, ta: (s * (ap - a0) / j).max(0.0), th: 0.0, tb: (s * (ap - a1) / j).max(0.0) }
-        }
+        })
     }
 
     /// Total time `ta + th + tb` (s).
@@ -198,6 +255,16 @@ impl Transfer {
         prof.push(self.th, 0.0);
         prof.push(self.tb, -self.s * j);
     }
+}
+
+/// Which family a minimum-time profile belongs to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Plan {
+    /// Peak velocity `vp` at zero acceleration (with a cruise when `|vp| = V`).
+    Peak(Real),
+    /// Branch `k` of the first change ([`Transfer::branch`]) and the junction acceleration `aj` before the
+    /// last jerk ramp.
+    Ramp(usize, Real),
 }
 
 /// One coordinate's problem after the brake: from `start` to `target` under `lim`.
@@ -368,29 +435,135 @@ impl JointProblem {
         n
     }
 
-    /// The minimum duration and its peak velocity `(T_min, vp)` (step 1).
-    pub fn min_time(&self) -> Result<(Real, Real)> {
-        let mut best: Option<(Real, Real)> = None;
-        let mut consider = |t: Option<Real>, vp: Real| {
+    /// The minimum duration and the profile that reaches it `(T_min, plan)` (step 1): the best of the
+    /// peak-velocity family (roots of `g(vp) = D`, cruises at `+-V`) and of the ramp family (below).
+    pub fn min_time(&self) -> Result<(Real, Plan)> {
+        let mut best: Option<(Real, Plan)> = None;
+        let mut consider = |t: Option<Real>, plan: Plan| {
             if let Some(t) = t {
                 if best.is_none_or(|(b, _)| t < b) {
-                    best = Some((t, vp));
+                    best = Some((t, plan));
                 }
             }
         };
         let mut roots = [0.0; GRID];
         let n = self.roots(&mut roots);
         for &r in &roots[..n] {
-            consider(Some(self.halves(r).0), r);
+            consider(Some(self.halves(r).0), Plan::Peak(r));
         }
         if self.lim.v_max.is_finite() {
             for vp in [self.lim.v_max, -self.lim.v_max] {
-                consider(self.duration_at(vp), vp);
+                consider(self.duration_at(vp), Plan::Peak(vp));
             }
         }
-        best.map(|(t, vp)| (t + self.brake_time, vp)).ok_or_else(|| {
+        self.ramp_candidates(|t, (k, aj)| consider(Some(t), Plan::Ramp(k, aj)));
+        best.map(|(t, plan)| (t + self.brake_time, plan)).ok_or_else(|| {
             Error::invalid("state_to_state", "no jerk-limited profile found (a numerical failure: please report the inputs)")
         })
+    }
+
+    /// The ramp family: a change from the start to `(vj, aj)` (any branch of [`Transfer::branch`]), then
+    /// one jerk ramp from `aj` to `a1` (`|a1 - aj| / J` long), with `vj = v1 - (aj + a1) |a1 - aj| / (2 J)`:
+    /// the profiles whose middle jerk arc does not pass through zero acceleration (so no peak velocity at
+    /// `a = 0` exists, e.g. decelerating all the way in: jerk `-J, +J, -J` with `a > 0` throughout). `aj`
+    /// solves `D = d(aj)` per branch; each root whose profile meets the target within the velocity limit is
+    /// passed to `f(T, (branch, aj))`.
+    fn ramp_candidates(&self, mut f: impl FnMut(Real, (usize, Real))) {
+        let JerkLimits { a_max, j_max, .. } = self.lim;
+        let bound = if a_max.is_finite() {
+            a_max
+        } else {
+            let (s, t) = (self.start, self.target);
+            s.a.abs() + t.a.abs() + (j_max * (s.v.abs() + t.v.abs() + 1.0)).sqrt() * 2.0
+                + (j_max * j_max * (t.p - s.p).abs()).cbrt() * 2.0
+        };
+        const K: usize = 24;
+        let x = |i: usize| -bound + 2.0 * bound * (i as Real) / (K as Real);
+        for k in 0..4 {
+            let rest = |aj: Real| self.ramp(k, aj).map_or(Real::NAN, |r| r.1);
+            let mut prev = (x(0), rest(x(0)));
+            for i in 1..=K {
+                let cur = (x(i), rest(x(i)));
+                let root = if cur.1 == 0.0 {
+                    Some(cur.0)
+                } else if prev.1 != 0.0 && prev.1.is_finite() && cur.1.is_finite() && (prev.1 < 0.0) != (cur.1 < 0.0) {
+                    let r = bisect(|a| { let v = rest(a); if v.is_nan() { prev.1 } else { v } }, prev.0, cur.0, prev.1);
+                    Some(r)
+                } else {
+                    None
+                };
+                if let Some(aj) = root {
+                    if let Some(prof) = self.ramp_profile(k, aj) {
+                        // The branch may not exist as assumed near its ends (then its end misses the target).
+                        let (e, g) = (prof.end, self.target);
+                        let tol = 1e-9 * self.distance_scale();
+                        let meets = (e.p - g.p).abs() <= tol
+                            && (e.v - g.v).abs() <= 1e-9 * (1.0 + g.v.abs())
+                            && (e.a - g.a).abs() <= 1e-9 * (1.0 + g.a.abs());
+                        if meets && self.within_velocity(&prof) {
+                            f(prof.duration - self.brake_time, (k, aj));
+                        }
+                    }
+                }
+                prev = cur;
+            }
+        }
+    }
+
+    /// `(T, D - d)` of the ramp-family profile on branch `k` with junction acceleration `aj`.
+    fn ramp(&self, k: usize, aj: Real) -> Option<(Real, Real)> {
+        let JerkLimits { a_max, j_max, .. } = self.lim;
+        let (s, t) = (self.start, self.target);
+        let tr = (t.a - aj).abs() / j_max;
+        let vj = t.v - 0.5 * (aj + t.a) * tr;
+        let h = Transfer::branch(k, s.v, s.a, vj, aj, a_max, j_max)?;
+        let d1 = h.distance(s.v, s.a, j_max);
+        let jr = if t.a >= aj { j_max } else { -j_max };
+        let d2 = State { p: 0.0, v: vj, a: aj }.advance(tr, jr).p;
+        Some((h.time() + tr, t.p - s.p - d1 - d2))
+    }
+
+    fn ramp_profile(&self, k: usize, aj: Real) -> Option<JointProfile> {
+        let JerkLimits { a_max, j_max, .. } = self.lim;
+        let (s, t) = (self.start, self.target);
+        let mut prof = JointProfile::new(self.given);
+        for (dt, jb) in self.brake {
+            prof.push(dt, jb);
+        }
+        let tr = (t.a - aj).abs() / j_max;
+        let vj = t.v - 0.5 * (aj + t.a) * tr;
+        Transfer::branch(k, s.v, s.a, vj, aj, a_max, j_max)?.push_to(&mut prof, j_max);
+        prof.push(tr, if t.a >= aj { j_max } else { -j_max });
+        Some(prof)
+    }
+
+    /// Whether the velocity stays within `+-V` after the brake (segment ends and interior `a = 0` points).
+    fn within_velocity(&self, prof: &JointProfile) -> bool {
+        let v_max = self.lim.v_max * (1.0 + 1e-9) + 1e-12;
+        let segs = prof.segments();
+        let nb = self.brake.iter().filter(|b| b.0 > 0.0).count();
+        for (k, seg) in segs.iter().enumerate().skip(nb) {
+            let end = segs.get(k + 1).map_or(prof.duration, |x| x.t) - seg.t;
+            let e = seg.start.advance(end, seg.j);
+            if seg.start.v.abs() > v_max || e.v.abs() > v_max {
+                return false;
+            }
+            if seg.j != 0.0 {
+                let tz = -seg.start.a / seg.j;
+                if tz > 0.0 && tz < end && seg.start.advance(tz, seg.j).v.abs() > v_max {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// The minimum-time profile of [`JointProblem::min_time`].
+    pub fn min_profile(&self, plan: Plan) -> JointProfile {
+        match plan {
+            Plan::Peak(vp) => self.profile(vp, None),
+            Plan::Ramp(k, aj) => self.ramp_profile(k, aj).unwrap_or_else(|| self.profile(0.0, None)),
+        }
     }
 
     /// The grid merged with the roots of `D - g`: `(vp, is_root)`, sorted. Between two consecutive nodes
@@ -743,7 +916,7 @@ impl StateToState {
             Synchronize::None => problems
                 .iter()
                 .zip(&mins)
-                .map(|(p, &(tmin, vp))| synced(p, tmin, vp, floor))
+                .map(|(p, &(tmin, plan))| synced(p, tmin, plan, floor))
                 .collect::<Result<Vec<_>>>()?,
             Synchronize::Phase => match phase_profiles(&problems, start, target, limits, floor) {
                 Some(ph) => ph,
@@ -777,9 +950,9 @@ fn at_min(t: Real, tmin: Real) -> bool {
 
 /// The profile of one coordinate lasting `t` (s), or its minimum-time one when `t` is (numerically) its
 /// minimum.
-fn synced(p: &JointProblem, tmin: Real, vp_min: Real, t: Real) -> Result<JointProfile> {
+fn synced(p: &JointProblem, tmin: Real, plan: Plan, t: Real) -> Result<JointProfile> {
     if at_min(t, tmin) {
-        return Ok(p.profile(vp_min, None));
+        return Ok(p.min_profile(plan));
     }
     if let Some(vp) = p.vp_for(t) {
         return Ok(p.profile(vp, Some(t)));
@@ -796,7 +969,7 @@ fn synced(p: &JointProblem, tmin: Real, vp_min: Real, t: Real) -> Result<JointPr
 /// Every coordinate's profile at the smallest duration `>= floor` feasible for all of them: starting at
 /// the largest minimum, a coordinate for which the duration is blocked moves it to the end of its blocked
 /// interval, until no coordinate objects.
-fn plan_synced(problems: &[JointProblem], mins: &[(Real, Real)], floor: Real) -> Result<Vec<JointProfile>> {
+fn plan_synced(problems: &[JointProblem], mins: &[(Real, Plan)], floor: Real) -> Result<Vec<JointProfile>> {
     let mut t = mins.iter().map(|m| m.0).fold(floor, Real::max);
     let mut chosen: Vec<Option<(Real, Real)>> = vec![None; problems.len()];
     let mut settled = false;
@@ -831,10 +1004,10 @@ fn plan_synced(problems: &[JointProblem], mins: &[(Real, Real)], floor: Real) ->
         .iter()
         .zip(mins)
         .zip(&chosen)
-        .map(|((p, &(tmin, vp)), c)| match c {
-            _ if at_min(t, tmin) => Ok(p.profile(vp, None)),
+        .map(|((p, &(tmin, plan)), c)| match c {
+            _ if at_min(t, tmin) => Ok(p.min_profile(plan)),
             Some((tc, vp)) if *tc == t => Ok(p.profile(*vp, Some(t))),
-            _ => synced(p, tmin, vp, t),
+            _ => synced(p, tmin, plan, t),
         })
         .collect()
 }
@@ -883,8 +1056,8 @@ fn phase_profiles(
     let s0 = State { p: 0.0, v: sv0, a: sa0 };
     let s1 = State { p: 1.0, v: sv1, a: sa1 };
     let path = JointProblem::new(0, s0, s1, lim).ok()?;
-    let (tmin, vp) = path.min_time().ok()?;
-    let ps = synced(&path, tmin, vp, floor.max(tmin)).ok()?;
+    let (tmin, plan) = path.min_time().ok()?;
+    let ps = synced(&path, tmin, plan, floor.max(tmin)).ok()?;
     let mut out = Vec::with_capacity(h.len());
     for i in 0..h.len() {
         let mut prof = JointProfile::new(start[i]);
