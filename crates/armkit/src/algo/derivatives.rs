@@ -34,8 +34,8 @@
 //! `tau_d = -diag(damping) qd` adds `-H^-1 diag(damping)` to `d qdd / dqd`.
 
 use crate::algo::crba::{cholesky_solve_in_place, inverse_mass_matrix};
-use crate::algo::rnea::{rnea_passes, ExternalWrench};
 use crate::algo::forward_dynamics;
+use crate::algo::rnea::{rnea_passes, ExternalWrench};
 use crate::data::{Data, EAGER_DENSE_MAX_NQ};
 use crate::math::{skew, DMat, DVec, Mat3, Mat6, Real, Vec3, Vec6};
 use crate::model::Model;
