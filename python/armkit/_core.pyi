@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 __version__: str
 __all__ = [
-    "__version__", "ArmkitError", "UrdfError", "ModelError", "ShapeError", "UnknownNameError",
+    "__version__", "ArmkitError", "UrdfError", "ModelError", "ShapeError", "NonFiniteError", "UnknownNameError",
     "SimulationError", "Robot", "IkResult", "load_model", "model_names", "_robot_from_state",
     "rpy_to_matrix", "matrix_to_rpy", "zyz_to_matrix", "matrix_to_zyz", "axis_angle_to_matrix",
     "rotvec_to_matrix", "matrix_to_rotvec", "_matrix_to_axis_angle", "_quat_to_axis_angle",
@@ -28,6 +28,7 @@ __all__ = [
     "CartesianTrajectory", "_joint_profile", "_joint_polynomial", "_joint_spline", "_joint_lspb_via",
     "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "Controller", "pd_equilibrium",
     "Simulation", "set_num_threads", "get_num_threads",
+    "solve_continuous_are", "solve_discrete_are", "_lqr_gain", "_lqr_riccati", "_lqr_linearization", "_lqr_poles",
 ]
 
 _Array = NDArray[np.float64]
@@ -47,7 +48,10 @@ class ModelError(ArmkitError):
     """A robot description (DH table, frame, model) is inconsistent, or above armkit's size limits."""
 
 class ShapeError(ArmkitError):
-    """An array has the wrong shape, or contains NaN or infinity."""
+    """An array has the wrong shape or cannot be read as float64 numbers."""
+
+class NonFiniteError(ArmkitError):
+    """An input contains NaN or infinity, or finite inputs gave a non-finite result (an overflow)."""
 
 class UnknownNameError(ArmkitError):
     """A frame, joint, link or robot name the model does not have."""
@@ -90,8 +94,10 @@ class Robot:
     """
 
     @staticmethod
-    def from_urdf(path_or_xml: Any, base: Optional[str] = None, tip: Optional[str] = None) -> Robot:
-        """A robot from URDF text or a path; ``base``/``tip`` extract a chain (the rest locked).
+    def from_urdf(path_or_xml: Any, base: Optional[str] = None, tip: Optional[str] = None, *,
+                  armature: Any = None, damping: Any = None, friction: Any = None) -> Robot:
+        """A robot from URDF text or a path; ``base``/``tip`` extract a chain (the rest locked);
+        ``armature``/``damping``/``friction``: a number, (nq,) or {joint: value}.
         Raises UrdfError/ModelError, FileNotFoundError. Documents above 16 MiB and models above 100,000
         links are refused."""
     @staticmethod
@@ -127,6 +133,27 @@ class Robot:
         """The default frame of ``fk``/``jacobian``; settable by frame name."""
     @end_effector.setter
     def end_effector(self, name: str) -> None: ...
+    @property
+    def armature(self) -> _Array:
+        """``(nq,)`` reflected rotor inertia G^2 J_m (kg m^2), in H; settable (number, (nq,), {joint: value})."""
+    @armature.setter
+    def armature(self, x: Any) -> None: ...
+    @property
+    def damping(self) -> _Array:
+        """``(nq,)`` viscous joint friction (N m s/rad); settable like ``armature``."""
+    @damping.setter
+    def damping(self, x: Any) -> None: ...
+    @property
+    def friction(self) -> _Array:
+        """``(nq,)`` Coulomb joint friction (N m); settable like ``armature``."""
+    @friction.setter
+    def friction(self, x: Any) -> None: ...
+    @property
+    def urdf_path(self) -> Optional[str]:
+        """The absolute path of the URDF file the robot came from (None for XML text and other sources)."""
+    @property
+    def package_roots(self) -> Dict[str, str]:
+        """``{package: folder}`` of the ROS packages the URDF's meshes name, as found at load time."""
     @property
     def gravity(self) -> _Array:
         """``(3,)`` gravity acceleration in the world frame (m/s^2); settable."""
@@ -177,6 +204,14 @@ class Robot:
     def aba(
         self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
     ) -> _Array: ...
+    def inverse_dynamics_derivatives(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> Tuple[_Array, _Array]:
+        """Analytical ``(dtau_dq, dtau_dqd)`` of inverse dynamics: (nq, nq) each or (n, nq, nq)."""
+    def forward_dynamics_derivatives(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> Tuple[_Array, _Array, _Array]:
+        """Analytical ``(dqdd_dq, dqdd_dqd, dqdd_dtau)`` of forward dynamics: (nq, nq) each or (n, nq, nq)."""
     def mass_matrix(self, q: ArrayLike) -> _Array:
         """CRBA ``H(q)``: (nq, nq) or (n, nq, nq)."""
     def crba(self, q: ArrayLike) -> _Array: ...
@@ -220,9 +255,9 @@ class Robot:
         mode: str = "pose",
         position_tolerance: float = 1e-6,
         rotation_tolerance: float = 1e-6,
-        max_time: float = 0.005,
+        max_time: Optional[float] = None,
         max_restarts: int = 1000,
-        max_iterations: int = 100000,
+        max_iterations: int = 10000,
         rng_seed: int = 0,
         weights: Optional[Sequence[float]] = None,
         error_frame: str = "world",
@@ -237,9 +272,9 @@ class Robot:
         mode: str = "pose",
         position_tolerance: float = 1e-6,
         rotation_tolerance: float = 1e-6,
-        max_time: float = 0.005,
+        max_time: Optional[float] = None,
         max_restarts: int = 1000,
-        max_iterations: int = 100000,
+        max_iterations: int = 10000,
         rng_seed: int = 0,
         weights: Optional[Sequence[float]] = None,
         error_frame: str = "world",
@@ -507,6 +542,28 @@ def _cartesian_via_poses(
     w_max: Optional[float] = None,
     dw_max: Optional[float] = None,
 ) -> CartesianTrajectory: ...
+def _state_to_state(
+    q0: ArrayLike,
+    q1: ArrayLike,
+    qd0: Optional[ArrayLike] = None,
+    qdd0: Optional[ArrayLike] = None,
+    qd1: Optional[ArrayLike] = None,
+    qdd1: Optional[ArrayLike] = None,
+    *,
+    v_max: Any,
+    a_max: Any,
+    j_max: Any,
+    synchronize: str = "time",
+    duration: Optional[float] = None,
+) -> JointTrajectory: ...
+def _retime(
+    path: JointTrajectory,
+    robot: Optional[Robot] = None,
+    v_max: Any = None,
+    a_max: Any = None,
+    tau_max: Any = None,
+    grid: Optional[int] = None,
+) -> JointTrajectory: ...
 @final
 class Simulation:
     """A simulated robot (see ``armkit.sim``). One thread at a time: a call while another thread runs it
@@ -592,3 +649,13 @@ class Simulation:
         record: str = "full",
     ) -> Any:
         """B runs from ``q0`` (B, nq) on all cores: a Log with a leading B axis."""
+
+# optimal control (crates/armkit-py/src/optimize.rs)
+def solve_continuous_are(a: ArrayLike, b: ArrayLike, q: ArrayLike, r: ArrayLike) -> _Array:
+    """The stabilising solution of ``A^T P + P A - P B R^-1 B^T P + Q = 0``."""
+def solve_discrete_are(a: ArrayLike, b: ArrayLike, q: ArrayLike, r: ArrayLike) -> _Array:
+    """The stabilising solution of ``P = A^T P A - A^T P B (R + B^T P B)^-1 B^T P A + Q``."""
+def _lqr_gain(ctrl: Controller) -> _Array: ...
+def _lqr_riccati(ctrl: Controller) -> _Array: ...
+def _lqr_linearization(ctrl: Controller) -> Tuple[_Array, _Array]: ...
+def _lqr_poles(ctrl: Controller) -> _Array: ...

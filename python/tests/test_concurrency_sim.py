@@ -8,7 +8,6 @@ import threading
 import numpy as np
 
 import armkit
-
 from armkit import control, trajectory
 
 

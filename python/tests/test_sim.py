@@ -189,7 +189,6 @@ def test_batch_equals_single_runs(panda):
         np.testing.assert_array_equal(free.q[i], one.q)
 
 
-@pytest.mark.skipif(not hasattr(armkit.control, "PDGravity"), reason="no built-in controller on this branch")
 def test_a_built_in_controller_runs_in_rust_and_batches_equal_single_runs(panda):
     q_ref = panda.neutral()
     ctrl = armkit.control.PDGravity(panda, kp=50.0, kd=5.0, reference=q_ref)

@@ -184,11 +184,11 @@ def test_ctrl_c_stops_a_long_built_in_run(call):
 NAN7 = np.full(7, np.nan)
 BAD_INPUT = [
     # (what, call, exact class, message fragment): issue 16 item 15
-    ("q0 NaN", lambda P: armkit.Simulation(P).run(0.01, q0=NAN7), armkit.ShapeError, "non-finite"),
+    ("q0 NaN", lambda P: armkit.Simulation(P).run(0.01, q0=NAN7), armkit.NonFiniteError, "non-finite"),
     ("qd0 NaN", lambda P: armkit.Simulation(P).run(0.01, q0=P.neutral(), qd0=NAN7), armkit.ShapeError,
      "non-finite"),
     ("batch q0 NaN", lambda P: armkit.Simulation(P).run_batch(0.01, q0=np.full((2, 7), np.nan)),
-     armkit.ShapeError, "non-finite"),
+     armkit.NonFiniteError, "non-finite"),
     ("dt NaN", lambda P: armkit.Simulation(P, dt=np.nan), armkit.ArmkitError, "dt"),
     ("dt 0", lambda P: armkit.Simulation(P, dt=0.0), armkit.ArmkitError, "dt"),
     ("record_every 0", lambda P: armkit.Simulation(P).run(0.01, record_every=0), armkit.ArmkitError,

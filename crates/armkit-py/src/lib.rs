@@ -15,9 +15,11 @@ pub mod control;
 pub mod control_joint;
 pub mod control_task;
 pub mod convert;
+pub mod derivatives;
 pub mod dynamics;
 pub mod errors;
 pub mod ik;
+pub mod optimize;
 pub mod pickle;
 pub mod robot;
 pub mod robot_control;
@@ -26,6 +28,7 @@ pub mod sim_callback;
 pub mod spatial;
 pub mod threads;
 pub mod trajectory;
+pub mod trajgen;
 
 /// The extension module `armkit._core`.
 #[pymodule]
@@ -39,9 +42,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pickle::_robot_from_state, m)?)?;
     spatial::register(m)?;
     trajectory::register(m)?;
+    trajgen::register(m)?;
     control::register(m)?;
     m.add_function(wrap_pyfunction!(control_joint::pd_equilibrium, m)?)?;
     sim::register(m)?;
+    optimize::register(m)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
     Ok(())
