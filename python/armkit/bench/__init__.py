@@ -47,6 +47,16 @@ from armkit.bench.common import json, run, sys
 #: name -> ``(ctx) -> list[Case | Table]``; ``run`` times the cases of the sections it is given.
 SECTIONS = {"kin": kin.kin_cases, "dyn": dyn.dyn_cases, "ik": ik.ik_cases, "control": control.control_cases,
             "sim": sim.sim_cases}
+
+
+def _trajectory_cases(ctx):
+    """Section ``trajectory`` (``armkit.bench_trajgen``): state_to_state vs Ruckig, retime vs TOPP-RA."""
+    from armkit.bench_trajgen import trajectory_cases
+
+    return trajectory_cases(ctx)
+
+
+SECTIONS["trajectory"] = _trajectory_cases
 common.SECTIONS = SECTIONS
 CONTROL_Q0 = control.CONTROL_Q0
 
