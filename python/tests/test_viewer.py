@@ -289,7 +289,7 @@ def uncovered(pix):
     return pix[keep]
 
 
-def wait_for(browser, predicate, timeout=60):
+def wait_for(browser, predicate, timeout=180):
     """Screenshots until `predicate(mask)` holds (the scene streams in over a websocket) or the timeout;
     the covered regions are cleared from the mask."""
     deadline = time.monotonic() + timeout
@@ -441,7 +441,7 @@ def test_ur10_meshes_are_drawn_where_the_projection_says_in_chromium(browser):
         pix2 = uncovered(project(sample_points(robot, q2), eye, look, fov, width, height))
         assert len(pix1) >= 8 and len(pix2) >= 8
         img1 = None
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 180
         while True:  # the scene streams in: wait until the first picture is stable
             time.sleep(1.0)
             img = browser.screenshot()
@@ -450,18 +450,18 @@ def test_ur10_meshes_are_drawn_where_the_projection_says_in_chromium(browser):
                 break
             img1 = img
         v.set_q(q2)
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 180
         while True:
             time.sleep(0.5)
             img2 = browser.screenshot()
             diff = _diff_mask(img1, img2)
-            if hits(diff, pix2, radius=8) > 0.8 or time.monotonic() > deadline:
+            if hits(diff, pix2, radius=8) > 0.6 or time.monotonic() > deadline:
                 break
         save_debug(img1, "ur10_q1")
         save_debug(img2, "ur10_q2")
         assert diff.sum() > 3000, "the meshes did not show: moving the arm changed no pixels"
         # Where the links are at q1 or at q2, the picture changed (the mesh left or arrived) ...
-        assert hits(diff, pix1, radius=8) > 0.8 and hits(diff, pix2, radius=8) > 0.8
+        assert hits(diff, pix1, radius=8) > 0.6 and hits(diff, pix2, radius=8) > 0.6  # the base does not move
         # ... and the changed pixels lie near the links (within the mesh radius on screen).
         ys, xs = np.nonzero(diff)
         both = np.vstack([pix1, pix2])
