@@ -143,3 +143,12 @@ def test_issue20_9_ik_refuses_a_target_beyond_the_model_range_and_reports_far_on
     reached = p.fk(res.q)[:3, 3]
     np.testing.assert_allclose(res.position_error, np.linalg.norm(far[:3, 3] - reached), rtol=1e-12)
     assert res.position_error > 9.9e49
+
+
+def test_issue16_15_a_scaled_robot_refuses_to_pickle_with_a_type_error():
+    import pickle
+
+    heavy = armkit.models.load("panda").with_scaled_link("panda_link7", 1.2)
+    with pytest.raises(TypeError, match="not built by from_urdf, from_dh or load_model") as info:
+        pickle.dumps(heavy)
+    assert type(info.value) is TypeError
