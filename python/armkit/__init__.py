@@ -21,7 +21,7 @@ from armkit._core import (
     get_num_threads,
     set_num_threads,
 )
-from armkit import control, models, sim, spatial, trajectory
+from armkit import control, identification, models, sim, spatial, trajectory
 from armkit.sim import Simulation
 
 __all__ = [
@@ -37,6 +37,7 @@ __all__ = [
     "spatial",
     "sim",
     "control",
+    "identification",
     "trajectory",
     "set_num_threads",
     "get_num_threads",

@@ -28,6 +28,7 @@ __all__ = [
     "CartesianTrajectory", "_joint_profile", "_joint_polynomial", "_joint_spline", "_joint_lspb_via",
     "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "Controller", "pd_equilibrium",
     "Simulation", "set_num_threads", "get_num_threads",
+    "_base_parameters", "_excitation", "_identify", "_identify_payload", "_predict",
 ]
 
 _Array = NDArray[np.float64]
@@ -190,6 +191,20 @@ class Robot:
         """``(A (2nq, 2nq), B (2nq, nq))`` of ``x_dot = f(x) + g(x) u``, ``x = [q; qd]`` (tau: gravity)."""
     def with_scaled_link(self, link: str, factor: float) -> Robot:
         """A copy whose link ``link`` has its inertia scaled by ``factor`` (a heavier or lighter link)."""
+    def regressor(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction: bool = False, armature: bool = False,
+        friction_velocity: float = 0.01,
+    ) -> _Array:
+        """The joint-torque regressor ``Y``: (nq, 10 nb [+ 2 nq] [+ nq]) or (n, nq, ...)."""
+    def inertial_parameters(self) -> _Array:
+        """The ten inertial parameters of every body (Pinocchio's order): (10 nb,)."""
+    def with_inertial_parameters(self, pi: ArrayLike) -> Robot:
+        """A copy with the inertial parameters ``pi`` (checked physical, else ``ModelError``)."""
+    def with_payload(
+        self, mass: float, com: ArrayLike, inertia: Optional[ArrayLike] = None,
+        frame: Union[str, int, None] = None,
+    ) -> Robot:
+        """A copy carrying a rigid payload on ``frame``."""
     def nonlinear_effects(self, q: ArrayLike, qd: ArrayLike) -> _Array:
         """``C qd + g``: (nq,) or (n, nq)."""
     def gravity_torques(self, q: ArrayLike) -> _Array:
@@ -301,6 +316,26 @@ class Robot:
     ) -> _Array:
         """``tau = J^T F`` (nq,) or (n, nq) for a wrench (6,)."""
 
+def _base_parameters(
+    robot: Robot, friction: bool = True, armature: bool = False, friction_velocity: float = 0.01,
+    samples: int = 200, seed: int = 0,
+) -> Dict[str, Any]: ...
+def _excitation(
+    robot: Robot, duration: float, harmonics: int = 5, base_frequency: Optional[float] = None, seed: int = 0,
+    velocity_limits: Optional[ArrayLike] = None, acceleration_limits: Optional[ArrayLike] = None,
+    margin: float = 0.05, iterations: int = 120, friction: bool = True,
+) -> Tuple[JointTrajectory, Dict[str, Any]]: ...
+def _identify(
+    robot: Robot, t: ArrayLike, q: ArrayLike, tau: ArrayLike, qd: Optional[ArrayLike] = None,
+    friction: bool = True, armature: bool = False, consistent: bool = True, weights: Optional[ArrayLike] = None,
+    cutoff: Optional[float] = None, decimate: Optional[int] = None, friction_velocity: float = 0.01,
+    regularization: float = 1e-6,
+) -> Dict[str, Any]: ...
+def _identify_payload(
+    robot: Robot, t: ArrayLike, q: ArrayLike, wrench: ArrayLike, frame: Union[str, int, None] = None,
+    cutoff: float = 10.0,
+) -> Dict[str, Any]: ...
+def _predict(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction_velocity: float = 0.01) -> _Array: ...
 def load_model(name: str) -> Robot:
     """An embedded robot (see ``model_names()``)."""
 

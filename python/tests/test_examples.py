@@ -32,11 +32,12 @@ def test_example_runs(path, tmp_path, monkeypatch, capsys):
     assert after == before, f"an example wrote into the repository: {sorted(after - before)}"
 
 
-# The sections of /work/shared/course-notes.md, in their order.
+# The sections of /work/shared/course-notes.md, in their order, then identification (issue 17: the notes'
+# "we need to identify g(q)" at the end of PD + gravity).
 SECTIONS = ["direct_kinematics", "jacobian", "inverse_kinematics", "redundancy", "singularities", "statics",
             "newton_euler", "joint_space_model", "direct_dynamics", "pd_pid", "decentralized_vs_computed_torque",
             "task_space_control", "orientation_errors", "direct_force", "impedance", "admittance",
-            "impedance_parameters"]
+            "impedance_parameters", "identification"]
 
 
 def test_examples_are_numbered_in_the_order_of_the_notes():

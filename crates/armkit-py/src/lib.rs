@@ -17,6 +17,7 @@ pub mod control_task;
 pub mod convert;
 pub mod dynamics;
 pub mod errors;
+pub mod identification;
 pub mod ik;
 pub mod pickle;
 pub mod robot;
@@ -42,6 +43,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     control::register(m)?;
     m.add_function(wrap_pyfunction!(control_joint::pd_equilibrium, m)?)?;
     sim::register(m)?;
+    identification::register(m)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
     Ok(())

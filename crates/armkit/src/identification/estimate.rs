@@ -22,7 +22,7 @@ pub struct IdentifyOptions {
     /// Weights per coordinate (`nq`, > 0) of the least squares; `None`: `1 / sigma_k`, the noise level of
     /// each joint's residual in a first unweighted fit (two-step weighted least squares, Gautier 1997).
     pub weights: Option<Vec<Real>>,
-    /// The low-pass cut-off (Hz); `None`: 10 times the motion's bandwidth (99.5 % of the velocity-weighted
+    /// The low-pass cut-off (Hz); `None`: 5 times the motion's bandwidth (99.5 % of the velocity-weighted
     /// power, see [`bandwidth`]), within `[2 Hz, 0.4 fs]`.
     pub cutoff: Option<Real>,
     /// Keep every `decimate`-th sample after filtering; `None`: about `10 cutoff` samples per second.
@@ -156,7 +156,7 @@ pub fn identify(
     let cutoff = match opts.cutoff {
         Some(c) if c.is_finite() && c > 0.0 && c < 0.5 * fs => c,
         Some(c) => return Err(Error::invalid("cutoff", format!("{c} Hz is not in (0, fs/2 = {} Hz)", 0.5 * fs))),
-        None => (10.0 * bandwidth(q, nq, fs, (0.4 * fs).min(50.0), 0.995)).clamp(2.0f64.min(0.4 * fs), 0.4 * fs),
+        None => (5.0 * bandwidth(q, nq, fs, (0.4 * fs).min(50.0), 0.995)).clamp(2.0f64.min(0.4 * fs), 0.4 * fs),
     };
     let mut col = vec![0.0; n];
     let mut tmp = vec![0.0; n];
@@ -211,7 +211,7 @@ pub fn identify(
     let mut known = vec![0.0; nq];
     // with Coulomb columns, equations near a velocity reversal are left out: there the filtered torque is a
     // smeared step while the model applies the sharp law to the filtered velocity. Out when
-    // |qd_k| < 3 v_s + |qdd_k| / (2 pi fc) (the velocity change over the filter's time constant).
+    // |qd_k| < 3 v_s + |qdd_k| / fc (the velocity change over the filter's step response, about 1 / fc).
     let mut mask = vec![1.0; m * nq];
     for (r, &i) in rows.iter().enumerate() {
         let s = i * nq..(i + 1) * nq;
@@ -226,7 +226,7 @@ pub fn identify(
         cols.add_unmodelled(model, state.1, state.2, &mut known);
         for k in 0..nq {
             y[r * nq + k] = tauf[i * nq + k] - known[k];
-            let smear = 3.0 * cols.friction_velocity + qddf[i * nq + k].abs() / (2.0 * std::f64::consts::PI * cutoff);
+            let smear = 3.0 * cols.friction_velocity + qddf[i * nq + k].abs() / cutoff;
             if cols.friction && qdf[i * nq + k].abs() < smear {
                 mask[r * nq + k] = 0.0;
             }

@@ -273,7 +273,7 @@ impl Context<'_> {
         let (mut q, mut qd, mut qdd) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
         let mut lo = vec![Real::INFINITY; nq];
         let mut hi = vec![Real::NEG_INFINITY; nq];
-        let (mut vm, mut am) = (vec![0.0 as Real; nq], vec![0.0 as Real; nq]);
+        let (mut vm, mut am): (Vec<Real>, Vec<Real>) = (vec![0.0; nq], vec![0.0; nq]);
         for s in 0..CHECK_SAMPLES {
             traj.eval_series(s as Real / (CHECK_SAMPLES as Real * self.f0), &mut q, &mut qd, &mut qdd);
             for k in 0..nq {
@@ -286,9 +286,10 @@ impl Context<'_> {
         for k in 0..nq {
             let (rlo, rhi) = self.range[k];
             let span = (hi[k] - lo[k]).max(1e-300);
-            // the largest scale within the range (1 % spare for the sampling of the extremes), velocity
-            // and acceleration bounds
-            let s = (0.99 * (rhi - rlo) / span).min(self.vmax[k] / vm[k].max(1e-300)).min(self.amax[k] / am[k].max(1e-300));
+            // the largest scale within the range, velocity and acceleration bounds, with 1 % spare for the
+            // sampling of the extremes (40 samples per period of the highest harmonic: under 0.4 % of a peak)
+            let s = 0.99
+                * ((rhi - rlo) / span).min(self.vmax[k] / vm[k].max(1e-300)).min(self.amax[k] / am[k].max(1e-300));
             for l in 0..nh {
                 traj.a[k * nh + l] *= s;
                 traj.b[k * nh + l] *= s;

@@ -76,7 +76,7 @@ pub fn differentiate(x: &[Real], dt: Real, out: &mut [Real]) {
 }
 
 /// The bandwidth of a motion: the frequency (Hz) below which `fraction` of the velocity-weighted power
-/// `sum_k (2 pi f)^2 |X_k(f)|^2` of the mean-removed columns `x_k` lies, from their discrete Fourier
+/// `sum_k (2 pi f)^2 |X_k(f)|^2` of the columns `x_k` (less the line through their end points) lies, from their discrete Fourier
 /// transform at the multiples of `1 / T` up to `f_max` Hz (`T` the record length). `x` is `n x m`
 /// row-major (`m` signals), sampled at `fs`.
 pub fn bandwidth(x: &[Real], m: usize, fs: Real, f_max: Real, fraction: Real) -> Real {
@@ -96,15 +96,20 @@ pub fn bandwidth(x: &[Real], m: usize, fs: Real, f_max: Real, fraction: Real) ->
         for (i, s) in sig.iter_mut().enumerate() {
             *s = (0..step).map(|j| x[(i * step + j) * m + k]).sum::<Real>() / step as Real;
         }
-        let mean = sig.iter().sum::<Real>() / nd as Real;
+        // remove the line through the end points: a record that does not end where it starts would
+        // otherwise leak a 1/f tail (a jump at the wrap-around) that the f^2 weight makes dominant
+        let (first, last) = (sig[0], sig[nd - 1]);
+        for (i, v) in sig.iter_mut().enumerate() {
+            *v -= first + (last - first) * i as Real / (nd - 1) as Real;
+        }
         for (b, p) in power.iter_mut().enumerate().skip(1) {
             // X(f_b) = sum_i x_i exp(-2 pi i b i / nd), by the rotation recurrence
             let w = 2.0 * std::f64::consts::PI * b as Real / nd as Real;
             let (s1, c1) = w.sin_cos();
             let (mut c, mut s, mut re, mut im) = (1.0, 0.0, 0.0, 0.0);
             for &v in &sig {
-                re += (v - mean) * c;
-                im -= (v - mean) * s;
+                re += v * c;
+                im -= v * s;
                 (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
             }
             let f = b as Real * df;
