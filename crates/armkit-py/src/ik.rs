@@ -61,7 +61,7 @@ fn options(
     mode: &str,
     position_tolerance: f64,
     rotation_tolerance: f64,
-    max_time: f64,
+    max_time: Option<f64>,
     max_restarts: usize,
     max_iterations: usize,
     rng_seed: u64,
@@ -74,8 +74,8 @@ fn options(
         "local" => ik::ErrorFrame::Local,
         _ => return Err(value_err(format!("error_frame: '{error_frame}': expected 'world' or 'local'"))),
     };
-    if !(max_time.is_finite() && max_time > 0.0) {
-        return Err(value_err("max_time must be a positive number of seconds"));
+    if max_time.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
+        return Err(value_err("max_time must be None or a positive number of seconds"));
     }
     let weights = match weights {
         None => [1.0; 6],
@@ -88,7 +88,7 @@ fn options(
         error_frame,
         position_tolerance,
         rotation_tolerance,
-        max_time: std::time::Duration::from_secs_f64(max_time),
+        max_time: max_time.map(std::time::Duration::from_secs_f64),
         max_iterations,
         max_restarts,
         rng_seed,
@@ -96,80 +96,22 @@ fn options(
     })
 }
 
-fn target_arg(target: &Bound<'_, PyAny>) -> PyResult<Se3> {
-    let t = convert::batch(target, "target", &[4, 4])?;
-    if t.batched {
-        return Err(shape_err("target: expected one (4, 4) transform (use ik_batch for a batch)"));
-    }
-    convert::read_se3(t.as_slice()).py()
-}
-
-fn matrix_to_py<'py>(py: Python<'py>, m: &DMat) -> Bound<'py, PyArrayDyn<f64>> {
-    let out = convert::output(py, None, &[m.nrows(), m.ncols()]);
-    // SAFETY: fresh array.
-    let buf = unsafe { convert::output_slice(&out) };
-    for r in 0..m.nrows() {
-        for c in 0..m.ncols() {
-            buf[r * m.ncols() + c] = m[(r, c)];
-        }
-    }
-    out
-}
-
-/// One row per distinct branch (wrapped to (-pi, pi]) that the joint limits admit: each joint at the
-/// in-limit `b + 2 pi m` nearest `b` (clamped onto a bound within rounding, as `AnalyticIk::solve` does).
-/// Branches that coincide within 1e-9 rad (at singular configurations) are kept once.
-fn distinct_in_limit_branches(model: &armkit::Model, branches: &[[Real; 6]]) -> Vec<Vec<Real>> {
-    let tau = std::f64::consts::TAU;
-    let mut out: Vec<Vec<Real>> = Vec::new();
-    'branch: for b in branches {
-        let mut row = Vec::with_capacity(6);
-        for (i, &bi) in b.iter().enumerate() {
-            let (lo, hi) = (model.lower[i], model.upper[i]);
-            if !(lo.is_finite() && hi.is_finite()) {
-                row.push(bi);
-                continue;
-            }
-            let best = (-3..=3)
-                .map(|m| bi + tau * m as Real)
-                .filter(|t| *t >= lo - 1e-12 && *t <= hi + 1e-12)
-                .min_by(|a, c| (a - bi).abs().total_cmp(&(c - bi).abs()));
-            match best {
-                Some(t) => row.push(t.clamp(lo, hi)),
-                None => continue 'branch,
-            }
-        }
-        if !out.iter().any(|r| r.iter().zip(&row).all(|(a, c)| (a - c).abs() < 1e-9)) {
-            out.push(row);
-        }
-    }
-    out
-}
-
-impl Robot {
-    fn single_q(&self, q: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
-        let b = self.joint_input(q, what)?;
-        if b.batched {
-            return Err(shape_err(format!("{what}: expected shape ({},)", self.model().nq)));
-        }
-        Ok(b.as_slice().to_vec())
-    }
-}
-
 #[pymethods]
 impl Robot {
     /// ik(target, frame=None, seed=None, *, mode="pose", position_tolerance=1e-6, rotation_tolerance=1e-6,
-    ///    max_time=0.005, max_restarts=1000, max_iterations=100000, rng_seed=0, weights=None,
+    ///    max_time=None, max_restarts=1000, max_iterations=10000, rng_seed=0, weights=None,
     ///    error_frame="world") -> IkResult
     ///
     /// Numerical inverse kinematics of `frame` (default: the end effector) for `target`, a (4, 4)
     /// `world_from_frame` transform: projected Levenberg-Marquardt within the joint limits, from `seed`
-    /// (nq,) (default: mid-limits), then random restarts (deterministic for `rng_seed`) within
-    /// `max_time` seconds. `mode`: "pose", "position" or "orientation"; `weights`: 6 per-axis weights
+    /// (nq,) (default: mid-limits), then random restarts (deterministic for `rng_seed`) until
+    /// `max_iterations` iterations or `max_restarts` restarts in all, and, when `max_time` is given, within
+    /// `max_time` seconds (the default budget counts iterations only, so the result never depends on the
+    /// machine's load). `mode`: "pose", "position" or "orientation"; `weights`: 6 per-axis weights
     /// `[x, y, z, rx, ry, rz]` in `error_frame` axes ("world" or "local"), 0 masks an axis. The returned
     /// `q` is always within the limits; an unreachable target gives `success=False`.
     #[pyo3(signature = (target, frame=None, seed=None, *, mode="pose", position_tolerance=1e-6,
-        rotation_tolerance=1e-6, max_time=0.005, max_restarts=1000, max_iterations=100000, rng_seed=0,
+        rotation_tolerance=1e-6, max_time=None, max_restarts=1000, max_iterations=10000, rng_seed=0,
         weights=None, error_frame="world"))]
     #[allow(clippy::too_many_arguments)]
     fn ik<'py>(
@@ -181,7 +123,7 @@ impl Robot {
         mode: &str,
         position_tolerance: f64,
         rotation_tolerance: f64,
-        max_time: f64,
+        max_time: Option<f64>,
         max_restarts: usize,
         max_iterations: usize,
         rng_seed: u64,
@@ -189,8 +131,8 @@ impl Robot {
         error_frame: &str,
     ) -> PyResult<PyIkResult> {
         let f = self.frame_arg(frame)?;
-        let x = target_arg(target)?;
-        let seed = seed.map(|s| self.single_q(s, "seed")).transpose()?;
+        let x = convert::pose(target, "target")?;
+        let seed = seed.map(|s| self.joint_vector(s, "seed")).transpose()?;
         let o = options(
             mode,
             position_tolerance,
@@ -225,7 +167,7 @@ impl Robot {
     /// `iterations` (n,), `restarts` (n,), `position_error` (n,), `rotation_error` (n,). Target `i` uses
     /// `rng_seed + i`, so the result does not depend on the thread count.
     #[pyo3(signature = (targets, seeds=None, frame=None, *, mode="pose", position_tolerance=1e-6,
-        rotation_tolerance=1e-6, max_time=0.005, max_restarts=1000, max_iterations=100000, rng_seed=0,
+        rotation_tolerance=1e-6, max_time=None, max_restarts=1000, max_iterations=10000, rng_seed=0,
         weights=None, error_frame="world"))]
     #[allow(clippy::too_many_arguments)]
     fn ik_batch<'py>(
@@ -237,7 +179,7 @@ impl Robot {
         mode: &str,
         position_tolerance: f64,
         rotation_tolerance: f64,
-        max_time: f64,
+        max_time: Option<f64>,
         max_restarts: usize,
         max_iterations: usize,
         rng_seed: u64,
@@ -326,14 +268,8 @@ impl Robot {
         rng_seed: u64,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
-        let x = target_arg(target)?;
-        let o = IkOptions {
-            position_tolerance,
-            rotation_tolerance,
-            rng_seed,
-            max_time: std::time::Duration::from_secs(3600),
-            ..IkOptions::default()
-        };
+        let x = convert::pose(target, "target")?;
+        let o = IkOptions { position_tolerance, rotation_tolerance, rng_seed, ..IkOptions::default() };
         let model = self.model_arc();
         let sols = py
             .detach(|| {
@@ -342,7 +278,7 @@ impl Robot {
             })
             .py()?;
         let m = DMat::from_fn(sols.len(), model.nq, |r, c| sols[r][c]);
-        Ok(matrix_to_py(py, &m))
+        convert::matrix_to_py(py, &m)
     }
 
     /// ik_analytic(target, frame=None, *, aliases=False, copies=None) -> (k, 6)
@@ -368,19 +304,15 @@ impl Robot {
         copies: Option<bool>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
-        let x = target_arg(target)?;
+        let x = convert::pose(target, "target")?;
         let solver = AnalyticIk::new(self.model(), f).py()?;
         let sols: Vec<Vec<Real>> = match (aliases, copies) {
             (true, _) | (false, Some(true)) => solver.solve(&x).py()?,
             (false, Some(false)) => solver.branches(&x).iter().map(|b| b.to_vec()).collect(),
-            (false, None) => {
-                // validates the target like `solve` does, then one in-limit row per distinct branch
-                solver.solve(&x).py()?;
-                distinct_in_limit_branches(self.model(), &solver.branches(&x))
-            }
+            (false, None) => solver.solve_distinct(&x).py()?,
         };
         let m = DMat::from_fn(sols.len(), 6, |r, c| sols[r][c]);
-        Ok(matrix_to_py(py, &m))
+        convert::matrix_to_py(py, &m)
     }
 
     /// diff_ik(q, v, frame=None, reference="world", *, damping=0.0, weights=None, nullspace=None,
@@ -480,7 +412,7 @@ impl Robot {
                     Secondary::Array => Some(DVec::from_column_slice(z)),
                     Secondary::Posture => Some(-gain * redundancy::posture_gradient(q, q_ref)),
                     Secondary::JointLimits => Some(-gain * redundancy::joint_limit_gradient(m, q)),
-                    Secondary::Manipulability => Some(gain * redundancy::manipulability_gradient(m, d, q, f, None)),
+                    Secondary::Manipulability => Some(gain * redundancy::manipulability_gradient(m, d, q, f, None)?),
                 };
                 let w = (!w.is_empty()).then_some(w);
                 let qd = redundancy::diff_ik(m, d, q, &v, f, r, damping, w, qd0.as_ref().map(|x| x.as_slice()))?;
@@ -525,7 +457,8 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
         let (basis, k) = self.variable_columns(py, &q, nq, |m, d, q| singularity::null_space(m, d, q, f, tol))?;
-        let mats: Vec<_> = (0..q.n).map(|i| columns_to_py(py, &basis[i * nq * nq..], nq, k[i] as usize)).collect();
+        let mats: Vec<_> =
+            (0..q.n).map(|i| columns_to_py(py, &basis[i * nq * nq..], nq, k[i] as usize)).collect::<PyResult<_>>()?;
         if q.batched {
             Ok(pyo3::types::PyList::new(py, mats)?.into_any())
         } else {
@@ -581,7 +514,7 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         let k = self.model().nq.min(6);
         self.map(py, [(&q, "q")], &[k], batch::CHEAP, |m, d, [q], o| {
-            o.copy_from_slice(singularity::singular_values(m, d, q, f, r).as_slice());
+            o.copy_from_slice(singularity::singular_values(m, d, q, f, r)?.as_slice());
             Ok(())
         })
     }
@@ -632,7 +565,7 @@ impl Robot {
             [Out::of(&mut task, ts), Out::of(&mut joint, js), Out::of(&mut counts, 2)],
             batch::CHEAP,
             |m, d, [q], [t, j, c]| {
-                let s = singularity::singular_directions(m, d, q, f, r, tol);
+                let s = singularity::singular_directions(m, d, q, f, r, tol)?;
                 write_columns(&s.task, t);
                 write_columns(&s.joint, j);
                 c[0] = s.task.ncols() as f64;
@@ -642,11 +575,11 @@ impl Robot {
         )?;
         let pairs: Vec<_> = (0..n)
             .map(|i| {
-                let t = columns_to_py(py, &task[i * ts..], 6, counts[2 * i] as usize);
-                let j = columns_to_py(py, &joint[i * js..], nq, counts[2 * i + 1] as usize);
-                (t, j)
+                let t = columns_to_py(py, &task[i * ts..], 6, counts[2 * i] as usize)?;
+                let j = columns_to_py(py, &joint[i * js..], nq, counts[2 * i + 1] as usize)?;
+                Ok((t, j))
             })
-            .collect();
+            .collect::<PyResult<_>>()?;
         if q.batched {
             Ok(pyo3::types::PyList::new(py, pairs)?.into_any())
         } else {
@@ -668,7 +601,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let q = self.joint_input(q, "q")?;
         let out = self.map(py, [(&q, "q")], &[], batch::CHEAP, |m, d, [q], o| {
-            o[0] = if singularity::is_singular(m, d, q, f, tol) { 1.0 } else { 0.0 };
+            o[0] = if singularity::is_singular(m, d, q, f, tol)? { 1.0 } else { 0.0 };
             Ok(())
         })?;
         if q.batched {
@@ -722,8 +655,8 @@ fn write_columns(m: &DMat, out: &mut [f64]) {
 }
 
 /// The `rows x cols` matrix stored column-major at the start of `buf`, as a new (rows, cols) array.
-fn columns_to_py<'py>(py: Python<'py>, buf: &[f64], rows: usize, cols: usize) -> Bound<'py, PyArrayDyn<f64>> {
-    matrix_to_py(py, &DMat::from_column_slice(rows, cols, &buf[..rows * cols]))
+fn columns_to_py<'py>(py: Python<'py>, buf: &[f64], rows: usize, cols: usize) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    convert::matrix_to_py(py, &DMat::from_column_slice(rows, cols, &buf[..rows * cols]))
 }
 
 impl Robot {
@@ -737,7 +670,7 @@ impl Robot {
         f: F,
     ) -> PyResult<(Vec<f64>, Vec<f64>)>
     where
-        F: Fn(&armkit::Model, &mut armkit::Data, &[f64]) -> DMat + Sync,
+        F: Fn(&armkit::Model, &mut armkit::Data, &[f64]) -> armkit::Result<DMat> + Sync,
     {
         let n = q.n;
         let mut buf = vec![0.0; n * rows * rows];
@@ -750,7 +683,7 @@ impl Robot {
             [Out::of(&mut buf, rows * rows), Out::of(&mut cols, 1)],
             batch::CHEAP,
             |m, d, [q], [b, c]| {
-                let x = f(m, d, q);
+                let x = f(m, d, q)?;
                 write_columns(&x, b);
                 c[0] = x.ncols() as f64;
                 Ok(())
@@ -787,9 +720,9 @@ impl Robot {
                 |m, d, [q], [a, l]| {
                     let j = singularity::task_jacobian(m, d, q, f, r, None);
                     let e = if force {
-                        singularity::force_ellipsoid_of(&j)
+                        singularity::force_ellipsoid_of(&j)?
                     } else {
-                        singularity::velocity_ellipsoid_of(&j)
+                        singularity::velocity_ellipsoid_of(&j)?
                     };
                     for row in 0..6 {
                         for col in 0..6 {

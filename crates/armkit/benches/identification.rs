@@ -25,7 +25,14 @@ fn regressor(c: &mut Criterion) {
         });
         c.bench_function(&format!("{name}/regressor"), |b| {
             b.iter(|| {
-                algo::joint_torque_regressor(&model, &mut data, &mut ws, black_box(&q), black_box(&qd), black_box(&qdd));
+                algo::joint_torque_regressor(
+                    &model,
+                    &mut data,
+                    &mut ws,
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                );
             })
         });
     }

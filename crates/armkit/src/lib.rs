@@ -18,6 +18,7 @@
 //! ```
 
 pub mod algo;
+pub mod checked;
 pub mod control;
 pub mod data;
 pub mod error;
@@ -27,6 +28,7 @@ pub mod io;
 pub mod math;
 pub mod model;
 pub mod models;
+pub mod optimize;
 pub mod sim;
 pub mod spatial;
 pub mod trajectory;

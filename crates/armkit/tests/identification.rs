@@ -189,7 +189,8 @@ fn log_cholesky_jacobian_matches_finite_differences_and_is_always_physical() {
             tp[k] += h;
             tm[k] -= h;
             let mut scratch = [0.0; 100];
-            let (pp, pm) = (consistent::params_of_theta(&tp, &mut scratch), consistent::params_of_theta(&tm, &mut scratch));
+            let (pp, pm) =
+                (consistent::params_of_theta(&tp, &mut scratch), consistent::params_of_theta(&tm, &mut scratch));
             for r in 0..10 {
                 let fd = (pp[r] - pm[r]) / (2.0 * h);
                 assert!((fd - jac[10 * k + r]).abs() < 1e-6 * (1.0 + fd.abs()), "d p{r} / d theta{k}");

@@ -122,14 +122,18 @@ pub fn identify(
         crate::error::check_finite(what, x)?;
     }
     if n < 20 {
-        return Err(Error::invalid("t", format!("too short: {n} samples (at least 20, and several periods of motion)")));
+        return Err(Error::invalid(
+            "t",
+            format!("too short: {n} samples (at least 20, and several periods of motion)"),
+        ));
     }
     let dt = (t[n - 1] - t[0]) / (n - 1) as Real;
     if !(dt > 0.0) || t.windows(2).any(|w| ((w[1] - w[0]) - dt).abs() > 0.01 * dt) {
         return Err(Error::invalid("t", "must be increasing and uniformly sampled (within 1 % of the mean step)"));
     }
     for k in 0..nq {
-        let (lo, hi) = (0..n).fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), i| (a.min(q[i * nq + k]), b.max(q[i * nq + k])));
+        let (lo, hi) =
+            (0..n).fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), i| (a.min(q[i * nq + k]), b.max(q[i * nq + k])));
         if hi - lo < MIN_RANGE {
             return Err(Error::invalid(
                 "q",
@@ -161,7 +165,8 @@ pub fn identify(
     let mut col = vec![0.0; n];
     let mut tmp = vec![0.0; n];
     let mut scratch = Vec::new();
-    let (mut qf, mut qdf, mut qddf, mut tauf) = (vec![0.0; n * nq], vec![0.0; n * nq], vec![0.0; n * nq], vec![0.0; n * nq]);
+    let (mut qf, mut qdf, mut qddf, mut tauf) =
+        (vec![0.0; n * nq], vec![0.0; n * nq], vec![0.0; n * nq], vec![0.0; n * nq]);
     let column = |x: &[Real], k: usize, out: &mut [Real]| (0..n).for_each(|i| out[i] = x[i * nq + k]);
     let put = |x: &mut [Real], k: usize, v: &[Real]| (0..n).for_each(|i| x[i * nq + k] = v[i]);
     for k in 0..nq {
@@ -236,7 +241,10 @@ pub fn identify(
     if let Some(k) = (0..nq).find(|&k| used[k] < m / 4) {
         return Err(Error::invalid(
             "qd",
-            format!("joint '{}' is slow or reverses in most samples: too few equations away from its velocity reversals", model.coord_names[k]),
+            format!(
+                "joint '{}' is slow or reverses in most samples: too few equations away from its velocity reversals",
+                model.coord_names[k]
+            ),
         ));
     }
 
@@ -251,7 +259,10 @@ pub fn identify(
         let g = aw.transpose() * &aw;
         let b = aw.transpose() * &yw;
         let (beta, var) = spd_solve(&g, b.as_slice()).ok_or_else(|| {
-            Error::invalid("q", "the motion does not excite every base parameter (singular regressor): use an excitation trajectory")
+            Error::invalid(
+                "q",
+                "the motion does not excite every base parameter (singular regressor): use an excitation trajectory",
+            )
         })?;
         let mut res = &y - &a * DVec::from_column_slice(&beta);
         res.iter_mut().zip(&mask).for_each(|(r, k)| *r *= k);
@@ -381,7 +392,7 @@ fn consistent_parameters(
     let z = ls.solve_lower_triangular(&db).ok_or_else(|| Error::invalid("q", "the base regressor is singular"))?;
     // null space of B from its SVD
     let np = base.map.ncols();
-    let svd = base.map.clone().svd(false, true);
+    let svd = crate::checked::svd("base map", base.map.clone(), false, true)?;
     let vt = svd.v_t.ok_or_else(|| Error::invalid("base map", "SVD failed"))?;
     let smax = svd.singular_values.max();
     let rank = svd.singular_values.iter().filter(|s| **s > 1e-10 * smax).count();

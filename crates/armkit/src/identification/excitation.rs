@@ -288,8 +288,8 @@ impl Context<'_> {
             let span = (hi[k] - lo[k]).max(1e-300);
             // the largest scale within the range, velocity and acceleration bounds, with 1 % spare for the
             // sampling of the extremes (40 samples per period of the highest harmonic: under 0.4 % of a peak)
-            let s = 0.99
-                * ((rhi - rlo) / span).min(self.vmax[k] / vm[k].max(1e-300)).min(self.amax[k] / am[k].max(1e-300));
+            let s =
+                0.99 * ((rhi - rlo) / span).min(self.vmax[k] / vm[k].max(1e-300)).min(self.amax[k] / am[k].max(1e-300));
             for l in 0..nh {
                 traj.a[k * nh + l] *= s;
                 traj.b[k * nh + l] *= s;
