@@ -62,17 +62,26 @@ impl Robot {
             std::array::from_fn(|_| convert::output_uninit(py, batched.then_some(n), &[nq, nq]));
         {
             // SAFETY: the outputs are fresh, distinct and not yet visible to Python.
-            let bufs: [Out<'_>; M] = std::array::from_fn(|k| Out::of(unsafe { convert::output_slice(&outs[k]) }, nq * nq));
+            let bufs: [Out<'_>; M] =
+                std::array::from_fn(|k| Out::of(unsafe { convert::output_slice(&outs[k]) }, nq * nq));
             let frames = w.as_ref().map(|(f, _)| f.as_slice()).unwrap_or(&[]);
             let wb = w.as_ref().map(|(_, b)| In::of(b)).unwrap_or(In::broadcast(&empty));
-            batch::run(py, self, n, [In::of(q), In::of(qd), In::of(x), wb], bufs, batch::MODERATE, |m, d, [q, qd, x, wv], o| {
-                if frames.is_empty() {
-                    f(m, d, [q, qd, x], &[], o);
-                } else {
-                    f(m, d, [q, qd, x], &wrenches(frames, wv), o);
-                }
-                Ok(())
-            })?;
+            batch::run(
+                py,
+                self,
+                n,
+                [In::of(q), In::of(qd), In::of(x), wb],
+                bufs,
+                batch::MODERATE,
+                |m, d, [q, qd, x, wv], o| {
+                    if frames.is_empty() {
+                        f(m, d, [q, qd, x], &[], o);
+                    } else {
+                        f(m, d, [q, qd, x], &wrenches(frames, wv), o);
+                    }
+                    Ok(())
+                },
+            )?;
         }
         Ok(outs)
     }

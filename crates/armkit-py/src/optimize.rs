@@ -60,8 +60,7 @@ pub fn build(kind: &str, robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<
 
 /// Runs `f` on the `Lqr` inside an `armkit.control.LQR` (an `ArmkitError` for another controller).
 fn with_lqr<R>(ctrl: &PyController, f: impl FnOnce(&Lqr) -> R) -> PyResult<R> {
-    ctrl.try_with(|c| c.as_any().downcast_ref::<Lqr>().map(f))?
-        .ok_or_else(|| value_err("not an LQR controller"))
+    ctrl.try_with(|c| c.as_any().downcast_ref::<Lqr>().map(f))?.ok_or_else(|| value_err("not an LQR controller"))
 }
 
 /// `_lqr_gain(ctrl) -> K`: the gain `(nq, 2 nq)` of an `armkit.control.LQR`.

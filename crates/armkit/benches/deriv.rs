@@ -19,12 +19,26 @@ fn derivatives(c: &mut Criterion) {
         let (q, qd, qdd) = (state(nq, 0.3, 0.17), state(nq, 0.5, -0.2), state(nq, -0.4, 0.15));
         c.bench_function(&format!("{name}/rnea_derivatives"), |b| {
             b.iter(|| {
-                algo::inverse_dynamics_derivatives(&model, &mut data, black_box(&q), black_box(&qd), black_box(&qdd), &[]);
+                algo::inverse_dynamics_derivatives(
+                    &model,
+                    &mut data,
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                    &[],
+                );
             })
         });
         c.bench_function(&format!("{name}/aba_derivatives"), |b| {
             b.iter(|| {
-                algo::forward_dynamics_derivatives(&model, &mut data, black_box(&q), black_box(&qd), black_box(&qdd), &[]);
+                algo::forward_dynamics_derivatives(
+                    &model,
+                    &mut data,
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                    &[],
+                );
             })
         });
     }

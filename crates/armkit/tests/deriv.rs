@@ -109,7 +109,8 @@ fn forward_dynamics_derivatives_match_finite_differences() {
                     algo::forward_dynamics(&model, d2, qq, vv, tt, &f_ext).as_slice().to_vec()
                 })
             };
-            let (ea, eb, ec) = (rel_err(&a, &fd(0, &mut d2)), rel_err(&b, &fd(1, &mut d2)), rel_err(&c, &fd(2, &mut d2)));
+            let (ea, eb, ec) =
+                (rel_err(&a, &fd(0, &mut d2)), rel_err(&b, &fd(1, &mut d2)), rel_err(&c, &fd(2, &mut d2)));
             assert!(ea < 1e-8 && eb < 1e-8 && ec < 1e-8, "{} ext={with_ext}: {ea:.1e} {eb:.1e} {ec:.1e}", model.name);
             let h = algo::mass_matrix(&model, &mut d2, &q).clone();
             let eye = DMat::identity(nq, nq);
@@ -165,7 +166,13 @@ fn rand_mat(rng: &mut StdRng, r: usize, c: usize, s: Real) -> DMat {
 fn care_residual_and_closed_form() {
     use armkit::optimize::{lqr_gain, solve_care};
     let (a, b, q, r) = (0.7, 1.3, 2.0, 0.5);
-    let p = solve_care(&DMat::from_element(1, 1, a), &DMat::from_element(1, 1, b), &DMat::from_element(1, 1, q), &DMat::from_element(1, 1, r)).unwrap();
+    let p = solve_care(
+        &DMat::from_element(1, 1, a),
+        &DMat::from_element(1, 1, b),
+        &DMat::from_element(1, 1, q),
+        &DMat::from_element(1, 1, r),
+    )
+    .unwrap();
     let want = r * (a + (a * a + b * b * q / r).sqrt()) / (b * b);
     assert!((p[(0, 0)] - want).abs() < 1e-12 * want, "{} vs {want}", p[(0, 0)]);
     let mut rng = StdRng::seed_from_u64(7);
@@ -191,7 +198,13 @@ fn care_residual_and_closed_form() {
 fn dare_residual_and_closed_form() {
     use armkit::optimize::{dlqr_gain, solve_dare};
     let (a, b, q, r) = (1.2, 0.8, 1.5, 0.4);
-    let p = solve_dare(&DMat::from_element(1, 1, a), &DMat::from_element(1, 1, b), &DMat::from_element(1, 1, q), &DMat::from_element(1, 1, r)).unwrap();
+    let p = solve_dare(
+        &DMat::from_element(1, 1, a),
+        &DMat::from_element(1, 1, b),
+        &DMat::from_element(1, 1, q),
+        &DMat::from_element(1, 1, r),
+    )
+    .unwrap();
     let (qa, qb, qc) = (b * b, r * (1.0 - a * a) - q * b * b, -q * r);
     let want = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
     assert!((p[(0, 0)] - want).abs() < 1e-12 * want, "{} vs {want}", p[(0, 0)]);
@@ -204,7 +217,9 @@ fn dare_residual_and_closed_form() {
         let r = DMat::identity(m, m) * 0.2;
         let (k, p) = dlqr_gain(&a, &b, &q, &r).unwrap();
         let s = &r + b.transpose() * &p * &b;
-        let res = a.transpose() * &p * &a - a.transpose() * &p * &b * s.try_inverse().unwrap() * b.transpose() * &p * &a + &q - &p;
+        let res =
+            a.transpose() * &p * &a - a.transpose() * &p * &b * s.try_inverse().unwrap() * b.transpose() * &p * &a + &q
+                - &p;
         assert!(max_abs(&res) < 1e-9 * (1.0 + max_abs(&p)), "n={n}: residual {:.1e}", max_abs(&res));
         let acl = &a - &b * &k;
         assert!(acl.complex_eigenvalues().iter().all(|z| z.norm() < 1.0), "n={n}: not stabilising");

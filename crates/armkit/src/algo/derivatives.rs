@@ -34,8 +34,8 @@
 //! `tau_d = -diag(damping) qd` adds `-H^-1 diag(damping)` to `d qdd / dqd`.
 
 use crate::algo::crba::{cholesky_solve_in_place, inverse_mass_matrix};
-use crate::algo::rnea::{rnea_passes, ExternalWrench};
 use crate::algo::forward_dynamics;
+use crate::algo::rnea::{rnea_passes, ExternalWrench};
 use crate::data::{Data, EAGER_DENSE_MAX_NQ};
 use crate::math::{skew, DMat, DVec, Mat3, Mat6, Real, Vec3, Vec6};
 use crate::model::Model;
@@ -229,10 +229,8 @@ fn derivatives_after_rnea(model: &Model, data: &mut Data, f_ext: &[ExternalWrenc
         let eps = top.tr_mul(&s.lin) + bot.tr_mul(&s.ang);
         // gamma = S_i x* F_i + I^c_i u_i + B^c_i w_i + E_i S_i, eta = B^c_i S_i + 2 I^c_i w_i
         let (ui, wi) = (dd.u[i], dd.w[i]);
-        let gamma = s.cross_force(&dd.f[i])
-            + ic.mul_motion(&ui)
-            + b_times(&am, &h, &wi)
-            + Force::new(top * s.ang, bot * s.ang);
+        let gamma =
+            s.cross_force(&dd.f[i]) + ic.mul_motion(&ui) + b_times(&am, &h, &wi) + Force::new(top * s.ang, bot * s.ang);
         let eta = b_times(&am, &h, &s) + ic.mul_motion(&wi) * 2.0;
         let (ci, mi) = (model.coord[i], model.coord_mult[i]);
         let mut k = i;

@@ -49,7 +49,13 @@ impl Lqr {
     ///
     /// Errors: `Error::Shape` / `NonFinite` for bad inputs, `Error::Invalid` for weights that are not
     /// symmetric / definite, a bad `dt`, or no stabilising solution.
-    pub fn new(model: Arc<Model>, q_ref: Vec<Real>, q_weight: &DMat, r_weight: &DMat, dt: Option<Real>) -> Result<Self> {
+    pub fn new(
+        model: Arc<Model>,
+        q_ref: Vec<Real>,
+        q_weight: &DMat,
+        r_weight: &DMat,
+        dt: Option<Real>,
+    ) -> Result<Self> {
         let nq = model.nq;
         crate::error::check_vector("reference", &q_ref, nq)?;
         if q_weight.shape() != (2 * nq, 2 * nq) {

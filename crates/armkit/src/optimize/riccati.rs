@@ -70,14 +70,17 @@ fn check(a: &DMat, b: &DMat, q: &DMat, r: &DMat) -> Result<()> {
 pub fn solve_care(a: &DMat, b: &DMat, q: &DMat, r: &DMat) -> Result<DMat> {
     check(a, b, q, r)?;
     let n = a.nrows();
-    let r_inv = r.clone().cholesky().map(|c| c.inverse()).ok_or_else(|| Error::invalid("R", "not positive definite"))?;
+    let r_inv =
+        r.clone().cholesky().map(|c| c.inverse()).ok_or_else(|| Error::invalid("R", "not positive definite"))?;
     let g = b * &r_inv * b.transpose();
     let mut z = DMat::zeros(2 * n, 2 * n);
     z.view_mut((0, 0), (n, n)).copy_from(a);
     z.view_mut((0, n), (n, n)).copy_from(&(-&g));
     z.view_mut((n, 0), (n, n)).copy_from(&(-q));
     z.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
-    let no_solution = || Error::invalid("riccati", "no stabilising solution (the Hamiltonian has eigenvalues on the imaginary axis: is (A, B) stabilisable and (A, Q) detectable?)");
+    let no_solution = || {
+        Error::invalid("riccati", "no stabilising solution (the Hamiltonian has eigenvalues on the imaginary axis: is (A, B) stabilisable and (A, Q) detectable?)")
+    };
     let mut converged = false;
     for _ in 0..MAX_ITERATIONS {
         let lu = z.clone().lu();
@@ -161,8 +164,10 @@ pub fn solve_lyapunov(a: &DMat, c: &DMat) -> Option<DMat> {
 pub fn solve_dare(a: &DMat, b: &DMat, q: &DMat, r: &DMat) -> Result<DMat> {
     check(a, b, q, r)?;
     let n = a.nrows();
-    let r_inv = r.clone().cholesky().map(|c| c.inverse()).ok_or_else(|| Error::invalid("R", "not positive definite"))?;
-    let no_solution = || Error::invalid("riccati", "no stabilising solution (is (A, B) stabilisable and (A, Q) detectable?)");
+    let r_inv =
+        r.clone().cholesky().map(|c| c.inverse()).ok_or_else(|| Error::invalid("R", "not positive definite"))?;
+    let no_solution =
+        || Error::invalid("riccati", "no stabilising solution (is (A, B) stabilisable and (A, Q) detectable?)");
     let (mut ak, mut gk, mut hk) = (a.clone(), b * &r_inv * b.transpose(), q.clone());
     let eye = DMat::identity(n, n);
     for _ in 0..MAX_ITERATIONS {
@@ -196,6 +201,9 @@ pub fn lqr_gain(a: &DMat, b: &DMat, q: &DMat, r: &DMat) -> Result<(DMat, DMat)> 
 pub fn dlqr_gain(a: &DMat, b: &DMat, q: &DMat, r: &DMat) -> Result<(DMat, DMat)> {
     let p = solve_dare(a, b, q, r)?;
     let s = r + b.tr_mul(&p) * b;
-    let k = s.cholesky().ok_or_else(|| Error::invalid("riccati", "R + B^T P B is not positive definite"))?.solve(&(b.tr_mul(&p) * a));
+    let k = s
+        .cholesky()
+        .ok_or_else(|| Error::invalid("riccati", "R + B^T P B is not positive definite"))?
+        .solve(&(b.tr_mul(&p) * a));
     Ok((k, p))
 }
