@@ -126,8 +126,9 @@ class Viewer:
                  show_frames=True, package_path=None, verbose=False, geometry="auto"):
         viser = _viser()
         urdf, self.geometry = _geometry_source(robot, urdf, geometry)
-        if package_path is None:
-            package_path = list(getattr(robot, "package_roots", None) or []) or None
+        if package_path is None:  # robot.package_roots: {package name: folder} found next to its URDF
+            roots = getattr(robot, "package_roots", None) or {}
+            package_path = list(roots.values() if isinstance(roots, dict) else roots) or None
         self.robot = robot
         self.host, self.port = host, port
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
