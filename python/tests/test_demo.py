@@ -2,7 +2,6 @@
 reaches it; the phase metrics are what their definitions say (checked on hand-made arrays)."""
 
 import json
-import os
 import subprocess
 import sys
 

@@ -8,7 +8,6 @@ import time
 
 import numpy as np
 
-import armkit
 from armkit.demo import metrics, phases, report, scene as scn
 from armkit.demo.scene import DemoError
 
