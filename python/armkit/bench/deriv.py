@@ -6,7 +6,8 @@ from armkit.bench.common import Case
 def deriv_cases(ctx):
     """Section ``deriv`` (issue 18): the analytical derivatives, ``inverse_dynamics_derivatives`` vs
     ``pin.computeRNEADerivatives`` and ``forward_dynamics_derivatives`` vs ``pin.computeABADerivatives``
-    (both return all their matrices), per call and a batch against a Python loop."""
+    (both return all their matrices), per call and a batch against a Python loop. `ctx` is the run's context
+    (``ctx["arms"]``: the robots in both libraries with their shared random states)."""
     import pinocchio as pin
 
     cases = []
