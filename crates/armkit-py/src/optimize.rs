@@ -13,6 +13,9 @@ use crate::convert;
 use crate::errors::{catch_panic, shape_err, value_err, IntoPyResult};
 use crate::robot::Robot;
 
+/// Two matrices returned together (e.g. a gain and a Riccati solution).
+type MatrixPair<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>);
+
 /// A 2-D float64 matrix argument (finite).
 fn matrix_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<DMat> {
     let a = convert::f64_array(obj, what)?;
@@ -77,10 +80,7 @@ fn _lqr_riccati<'py>(py: Python<'py>, ctrl: &PyController) -> PyResult<Bound<'py
 
 /// `_lqr_linearization(ctrl) -> (A, B)`: the exact linearisation an `armkit.control.LQR` was designed on.
 #[pyfunction]
-fn _lqr_linearization<'py>(
-    py: Python<'py>,
-    ctrl: &PyController,
-) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+fn _lqr_linearization<'py>(py: Python<'py>, ctrl: &PyController) -> PyResult<MatrixPair<'py>> {
     with_lqr(ctrl, |l| {
         let (a, b) = l.linearization();
         (matrix_to_py(py, a), matrix_to_py(py, b))

@@ -217,7 +217,7 @@ impl Transfer {
             return None;
         }
         let root = r.max(0.0).sqrt();
-        let ap = if k % 2 == 0 { root } else { -root };
+        let ap = if k.is_multiple_of(2) { root } else { -root };
         if k % 2 == 1 && root == 0.0 {
             return None;
         }
@@ -294,7 +294,7 @@ impl JointProblem {
     /// moving towards it).
     pub fn new(coord: usize, start: State, target: State, lim: JerkLimits) -> Result<JointProblem> {
         let JerkLimits { v_max, a_max, j_max } = lim;
-        if !(v_max > 0.0 && a_max > 0.0 && j_max > 0.0) || !j_max.is_finite() {
+        if !(v_max > 0.0 && a_max > 0.0 && j_max > 0.0 && j_max.is_finite()) {
             return Err(Error::invalid(
                 "limits",
                 format!("coordinate {coord}: v_max, a_max > 0 and a finite j_max > 0 are needed, got {v_max}, {a_max}, {j_max}"),
