@@ -22,7 +22,7 @@ from armkit._core import (
     get_num_threads,
     set_num_threads,
 )
-from armkit import control, models, optimize, sim, spatial, trajectory
+from armkit import control, identification, models, optimize, sim, spatial, trajectory
 from armkit.sim import Simulation
 
 __all__ = [
@@ -39,6 +39,7 @@ __all__ = [
     "spatial",
     "sim",
     "control",
+    "identification",
     "optimize",
     "trajectory",
     "set_num_threads",
