@@ -18,8 +18,8 @@ use rayon::prelude::*;
 use armkit::control::Controller;
 use armkit::math::{Real, Vec3, Vec6};
 use armkit::sim::{
-    run_batch, BatchFailure, BatchOptions, ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects,
-    Log, LogContent, Phase, Plane, Pulse, SimOptions, Simulation,
+    run_batch, BatchFailure, BatchOptions, ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects, Log,
+    LogContent, Phase, Plane, Pulse, SimOptions, Simulation,
 };
 
 use crate::control::PyController;
@@ -840,9 +840,8 @@ impl PySimulation {
                         Some(l) => l.empty_like(),
                         None => {
                             let views: Vec<&dyn Controller> = ctrls.iter().filter_map(|c| c.as_deref()).collect();
-                            let one: Vec<Phase> = (0..views.len())
-                                .map(|i| Phase { steps: 0, controller: Some(i) })
-                                .collect();
+                            let one: Vec<Phase> =
+                                (0..views.len()).map(|i| Phase { steps: 0, controller: Some(i) }).collect();
                             base.new_phase_log(&one, &views, record_every, content).py()?
                         }
                     };

@@ -239,7 +239,15 @@ impl Acceleration for Plant {
         let a = if self.implicit.is_empty() {
             algo::forward_dynamics(&self.model, &mut self.data, q, qd, tau_total, &self.wrenches)
         } else {
-            algo::forward_dynamics_with_diagonal(&self.model, &mut self.data, q, qd, tau_total, &self.wrenches, &self.implicit)
+            algo::forward_dynamics_with_diagonal(
+                &self.model,
+                &mut self.data,
+                q,
+                qd,
+                tau_total,
+                &self.wrenches,
+                &self.implicit,
+            )
         };
         qdd.copy_from_slice(a.as_slice());
         Ok(())
@@ -541,7 +549,12 @@ impl Simulation {
     }
 
     /// The step pipeline; the controller runs when `control_now`.
-    fn pipeline<'c>(&mut self, controller: Option<&mut (dyn Controller + 'c)>, step: u64, control_now: bool) -> Result<()> {
+    fn pipeline<'c>(
+        &mut self,
+        controller: Option<&mut (dyn Controller + 'c)>,
+        step: u64,
+        control_now: bool,
+    ) -> Result<()> {
         let dt = self.options.dt;
         // 1. forces at the state: passive torques, contacts, disturbances
         if let Err(e) = self.plant.forces(self.t, &self.q, &self.qd) {
