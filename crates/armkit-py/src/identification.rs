@@ -43,6 +43,15 @@ fn table(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<(Vec<Real>, u
     Ok((b.as_slice().to_vec(), b.n))
 }
 
+/// [`table`] with exactly `n` rows (one per time).
+fn table_rows(obj: &Bound<'_, PyAny>, what: &str, k: usize, n: usize) -> PyResult<Vec<Real>> {
+    let (v, rows) = table(obj, what, k)?;
+    if rows != n {
+        return Err(shape_err(format!("{what}: {rows} rows for {n} times (one row per time)")));
+    }
+    Ok(v)
+}
+
 /// A length-3 vector or a 3x3 matrix argument.
 fn fixed<const N: usize>(obj: &Bound<'_, PyAny>, what: &str, shape: &[usize]) -> PyResult<[Real; N]> {
     let b = convert::batch(obj, what, shape)?;
@@ -282,23 +291,9 @@ pub fn _identify<'py>(
     let model = robot.model_arc();
     let nq = model.nq;
     let (t, n) = table(t, "t", 1)?;
-    let (q, nq_rows) = table(q, "q", nq)?;
-    let (tau, ntau) = table(tau, "tau", nq)?;
-    for (what, rows) in [("q", nq_rows), ("tau", ntau)] {
-        if rows != n {
-            return Err(shape_err(format!("{what}: {rows} rows for {n} times (one row per time)")));
-        }
-    }
-    let qd = match qd.filter(|x| !x.is_none()) {
-        Some(x) => {
-            let (v, rows) = table(x, "qd", nq)?;
-            if rows != n {
-                return Err(shape_err(format!("qd: {rows} rows for {n} times (one row per time)")));
-            }
-            Some(v)
-        }
-        None => None,
-    };
+    let q = table_rows(q, "q", nq, n)?;
+    let tau = table_rows(tau, "tau", nq, n)?;
+    let qd = qd.filter(|x| !x.is_none()).map(|x| table_rows(x, "qd", nq, n)).transpose()?;
     let opts = IdentifyOptions {
         columns: columns(friction, armature, friction_velocity)?,
         consistent,
@@ -344,13 +339,8 @@ pub fn _identify_payload<'py>(
     let f = robot.frame_arg(frame)?;
     let model: Arc<Model> = robot.model_arc();
     let (t, n) = table(t, "t", 1)?;
-    let (q, rq) = table(q, "q", model.nq)?;
-    let (w, rw) = table(wrench, "wrench", 6)?;
-    for (what, rows) in [("q", rq), ("wrench", rw)] {
-        if rows != n {
-            return Err(shape_err(format!("{what}: {rows} rows for {n} times (one row per time)")));
-        }
-    }
+    let q = table_rows(q, "q", model.nq, n)?;
+    let w = table_rows(wrench, "wrench", 6, n)?;
     let est = py.detach(|| catch_panic(|| ident::identify_payload(&model, f, &t, &q, &w, cutoff).py()))?;
     let out = PyDict::new(py);
     out.set_item("mass", est.mass)?;

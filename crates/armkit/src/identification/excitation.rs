@@ -202,7 +202,11 @@ pub fn excitation_trajectory(model: &Model, base: &BaseParameters, opts: &Excita
             _ => (0..2 * nq * nh).map(|_| rng.normal()).collect(),
         };
         let cond = ctx.condition(&x);
-        if best.as_ref().map_or(true, |(c, _)| cond < *c) {
+        let better = match &best {
+            Some((c, _)) => cond < *c,
+            None => true,
+        };
+        if better {
             best = Some((cond, x));
         }
     }
