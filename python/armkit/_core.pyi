@@ -27,6 +27,9 @@ __all__ = [
     "unskew", "adjoint", "transform_twist", "transform_wrench", "inverse_transform", "JointTrajectory",
     "CartesianTrajectory", "_joint_profile", "_joint_polynomial", "_joint_spline", "_joint_lspb_via",
     "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "Controller", "pd_equilibrium",
+    "PD", "PDGravity", "PID", "Decentralized", "ComputedTorque", "InverseDynamicsFeedForward", "TaskSpacePD",
+    "OperationalSpace", "IKComputedTorque", "DirectForce", "HybridForceMotion", "Impedance", "Admittance",
+    "_design_gains", "_reflected_inertia",
     "Simulation", "set_num_threads", "get_num_threads",
 ]
 
@@ -311,6 +314,10 @@ def pd_equilibrium(
     max_iter: int = 100,
 ) -> _Array:
     """The configuration where PD control settles: ``g(q) = Kp (q_ref - q)`` (Newton's method)."""
+def _design_gains(omega_n: Sequence[float], zeta: Sequence[float], inertia: Sequence[float]) -> Tuple[List[float], List[float]]:
+    """Per-joint ``(Kp, Kd) = (J omega_n^2, 2 J zeta omega_n)`` (the core's gain design)."""
+def _reflected_inertia(robot: Robot, q: Optional[ArrayLike] = None) -> _Array:
+    """``diag H(q)`` (nq,), armature included."""
 def _robot_from_state(state: Dict[str, Any]) -> Robot:
     """The inverse of ``Robot.__reduce__`` (used by pickle)."""
 
@@ -379,20 +386,21 @@ def nearest_rotation(m: ArrayLike) -> _Array: ...
 # Control half: controllers, trajectories, simulation
 
 class Controller:
-    """The base class of every armkit controller (subclasses in ``armkit.control``). Picklable and
-    copyable with its internal state. Not shareable while running: a call from another thread while a
-    simulation runs it raises ArmkitError."""
+    """The base class of every armkit controller (its laws below, re-exported by ``armkit.control``).
+    Picklable and copyable with its internal state. Not shareable while running: a call while a
+    simulation runs it raises ArmkitError (never waits)."""
 
-    def __new__(cls, kind: str, robot: Robot, params: Dict[str, Any]) -> Controller: ...
     def __call__(
         self, t: float, q: ArrayLike, qd: ArrayLike, ft: Optional[ArrayLike] = None, ft_frame: _Frame = None
     ) -> _Array:
         """One control instant: ``tau`` (nq,) for time ``t`` (s), ``q``, ``qd`` (nq,), F/T ``[f; n]`` (6,)."""
-    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
+    def __reduce__(self) -> Any: ...
     @property
     def name(self) -> str: ...
     @property
     def nq(self) -> int: ...
+    @property
+    def needs_ft_sensor(self) -> bool: ...
     @property
     def reference(self) -> _Array:
         """The reference of the last call ((nq,) for a joint-space law)."""
@@ -410,11 +418,110 @@ class Controller:
     ) -> NDArray[np.complex128]:
         """Eigenvalues of ``closed_loop_matrix`` (1/s), sorted."""
     def task_compute(
-        self, t: float, q: ArrayLike, qd: ArrayLike, wrench: Optional[ArrayLike] = None, sensor_frame: _Frame = None
+        self, t: float, q: ArrayLike, qd: ArrayLike, wrench: Optional[ArrayLike] = None,
+        sensor_frame: Optional[int] = None
     ) -> _Array:
         """A task-space or interaction law's ``tau`` (nq,)."""
     def task_diagnostics(self) -> Dict[str, Any]:
         """The last evaluation of a task-space law (arrays and floats)."""
+
+_Opt = Optional[ArrayLike]
+_JRef = Union[ArrayLike, "JointTrajectory", None]
+_PRef = Union[ArrayLike, "CartesianTrajectory", None]
+
+class PD(Controller):
+    def __new__(cls, robot: Robot, kp: ArrayLike, kd: ArrayLike, reference: _JRef = None) -> PD: ...
+
+class PDGravity(Controller):
+    def __new__(cls, robot: Robot, kp: ArrayLike, kd: ArrayLike, reference: _JRef = None) -> PDGravity: ...
+
+class ComputedTorque(Controller):
+    def __new__(cls, robot: Robot, kp: ArrayLike, kd: ArrayLike, reference: _JRef = None) -> ComputedTorque: ...
+
+class InverseDynamicsFeedForward(Controller):
+    def __new__(
+        cls, robot: Robot, kp: ArrayLike, kd: ArrayLike, reference: _JRef = None
+    ) -> InverseDynamicsFeedForward: ...
+
+class PID(Controller):
+    def __new__(
+        cls, robot: Robot, kp: ArrayLike, ki: _Opt = None, kd: _Opt = None, reference: _JRef = None,
+        anti_windup: str = "none", tau_max: _Opt = None, integral_limit: _Opt = None,
+        derivative_filter: Optional[float] = None, tracking_time: _Opt = None,
+    ) -> PID: ...
+
+class Decentralized(Controller):
+    def __new__(
+        cls, robot: Robot, kp: _Opt = None, kd: _Opt = None, ki: _Opt = None, reference: _JRef = None,
+        omega_n: _Opt = None, zeta: _Opt = None, q_nominal: _Opt = None, feedforward: str = "none",
+        anti_windup: str = "none", tau_max: _Opt = None, integral_limit: _Opt = None,
+        derivative_filter: Optional[float] = None, tracking_time: _Opt = None,
+    ) -> Decentralized: ...
+
+class TaskSpacePD(Controller):
+    def __new__(
+        cls, robot: Robot, kp: ArrayLike, kd: _Opt = None, reference: _PRef = None, frame: _Frame = None,
+        orientation_error: str = "quaternion", posture: _Opt = None, posture_gain: _Opt = None,
+        projector: str = "dynamic", mask: Any = None, posture_damping: _Opt = None,
+        damping_max: Optional[float] = None, damping_threshold: Optional[float] = None,
+        euler_tolerance: Optional[float] = None,
+    ) -> TaskSpacePD: ...
+
+class OperationalSpace(Controller):
+    def __new__(
+        cls, robot: Robot, kp: ArrayLike, kd: _Opt = None, reference: _PRef = None, frame: _Frame = None,
+        orientation_error: str = "quaternion", posture: _Opt = None, posture_gain: _Opt = None,
+        projector: str = "dynamic", mask: Any = None, posture_damping: _Opt = None,
+        damping_max: Optional[float] = None, damping_threshold: Optional[float] = None,
+        euler_tolerance: Optional[float] = None,
+    ) -> OperationalSpace: ...
+
+class IKComputedTorque(Controller):
+    def __new__(
+        cls, robot: Robot, kp: ArrayLike, kd: _Opt = None, reference: _PRef = None, frame: _Frame = None,
+        orientation_error: str = "quaternion", posture: _Opt = None, posture_gain: _Opt = None,
+        projector: str = "dynamic", mask: Any = None, posture_damping: _Opt = None,
+        damping_max: Optional[float] = None, damping_threshold: Optional[float] = None,
+        euler_tolerance: Optional[float] = None,
+    ) -> IKComputedTorque: ...
+
+class DirectForce(Controller):
+    def __new__(
+        cls, robot: Robot, force: float, direction: ArrayLike, reference: _PRef = None, kp: _Opt = None,
+        kd: _Opt = None, frame: _Frame = None, orientation_error: str = "quaternion",
+        force_kp: Optional[float] = None, force_ki: Optional[float] = None, force_damping: Optional[float] = None,
+        integral_limit: Optional[float] = None, force_filter: Optional[float] = None, force_bias: _Opt = None,
+        posture: _Opt = None, posture_gain: _Opt = None, projector: str = "dynamic", mask: Any = None,
+        posture_damping: _Opt = None, decouple: bool = True,
+    ) -> DirectForce: ...
+
+class HybridForceMotion(Controller):
+    def __new__(
+        cls, robot: Robot, force: ArrayLike, reference: _PRef = None, task_frame: _Opt = None,
+        force_axes: Optional[Sequence[Any]] = None, kp: _Opt = None, kd: _Opt = None, frame: _Frame = None,
+        orientation_error: str = "quaternion", force_kp: Optional[float] = None, force_ki: Optional[float] = None,
+        force_damping: Optional[float] = None, integral_limit: Optional[float] = None,
+        force_filter: Optional[float] = None, force_bias: _Opt = None, posture: _Opt = None,
+        posture_gain: _Opt = None, projector: str = "dynamic", mask: Any = None, posture_damping: _Opt = None,
+        decouple: bool = True,
+    ) -> HybridForceMotion: ...
+
+class Impedance(Controller):
+    def __new__(
+        cls, robot: Robot, stiffness: ArrayLike, damping: _Opt, inertia: _Opt = None, reference: _PRef = None,
+        frame: _Frame = None, orientation_error: str = "quaternion", force_filter: Optional[float] = None,
+        force_bias: _Opt = None, posture: _Opt = None, posture_gain: _Opt = None, projector: str = "dynamic",
+        mask: Any = None, posture_damping: _Opt = None,
+    ) -> Impedance: ...
+
+class Admittance(Controller):
+    def __new__(
+        cls, robot: Robot, stiffness: ArrayLike, damping: ArrayLike, inertia: ArrayLike, reference: _PRef = None,
+        kp: _Opt = None, kd: _Opt = None, frame: _Frame = None, orientation_error: str = "quaternion",
+        compensate: bool = True, force_filter: Optional[float] = None, force_bias: _Opt = None,
+        posture: _Opt = None, posture_gain: _Opt = None, projector: str = "dynamic", mask: Any = None,
+        posture_damping: _Opt = None,
+    ) -> Admittance: ...
 
 
 @final

@@ -228,12 +228,13 @@ def test_bad_input(panda):
         ComputedTorque(panda, kp=-1.0, kd=1.0)
     with pytest.raises(armkit.ShapeError):
         PD(panda, kp=1.0, kd=1.0, reference=np.zeros(n + 1))
-    with pytest.raises(armkit.ArmkitError, match="unknown controller kind"):
-        Controller("nope", panda, {})
-    with pytest.raises(armkit.ArmkitError, match="unknown parameter"):
-        Controller("pd", panda, dict(kp=1.0, kd=1.0, kq=2.0))
-    with pytest.raises(armkit.ArmkitError, match="missing parameter 'kp'"):
-        Controller("pd", panda, dict(kd=1.0))
+    # the base class is not constructible; a typo or a missing gain is a TypeError of the typed signature
+    with pytest.raises(TypeError):
+        Controller("pd", panda, {})
+    with pytest.raises(TypeError, match="kq"):
+        PD(panda, kp=1.0, kd=1.0, kq=2.0)
+    with pytest.raises(TypeError, match="kp"):
+        PD(panda, kd=1.0)
     ctrl = PDGravity(panda, kp=1.0, kd=1.0)
     with pytest.raises(armkit.ShapeError):
         ctrl(0.0, np.zeros(n - 1), np.zeros(n))

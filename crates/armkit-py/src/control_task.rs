@@ -1,32 +1,33 @@
-//! Builders of the task-space and interaction controllers (`TaskSpacePD`, `OperationalSpace`,
-//! `IKComputedTorque`, `DirectForce`, `HybridForceMotion`, `Impedance`, `Admittance`) from their Python
-//! parameters, and the `Controller.task_diagnostics()` method that reads their last evaluation.
+//! The task-space and interaction controller classes of `armkit.control` (`TaskSpacePD`,
+//! `OperationalSpace`, `IKComputedTorque`, `DirectForce`, `HybridForceMotion`, `Impedance`, `Admittance`):
+//! one typed subclass of [`PyController`] per law, its signature in `#[pyo3(signature = ...)]`. The
+//! keyword arguments every task-space law shares are read by [`TaskArgs::config`].
 
-use numpy::PyArrayMethods;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
-use armkit::control::admittance::Admittance;
-use armkit::control::force::ForceMotion;
-use armkit::control::ik_computed_torque::IKComputedTorque;
-use armkit::control::impedance::Impedance;
-use armkit::control::task_common::{Damping, ForceFilter, Posture, TaskConfig, TaskCore};
-use armkit::control::task_space::{OperationalSpace, TaskSpacePD};
-use armkit::control::Controller;
+use armkit::control::{
+    Admittance, Damping, ForceFilter, ForceMotion, IKComputedTorque, Impedance, OperationalSpace, Posture, Projector,
+    TaskConfig, TaskSpacePD,
+};
 use armkit::math::{DMat, DVec, Mat3, Mat6, Real, Vec3, Vec6};
 
-use crate::control::{gain_matrix, param, pose_reference, required, PyController};
+use crate::control::{gain_matrix, number, pose_reference, single, Law, PyController};
 use crate::convert;
 use crate::errors::{shape_err, value_err, IntoPyResult};
 use crate::robot::Robot;
 
-/// A float parameter (default when absent), finite.
-fn float_or(params: &Bound<'_, PyDict>, key: &str, default: Real) -> PyResult<Real> {
-    match param(params, key)? {
+/// A vector argument of length `n`.
+fn vector(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<Real>> {
+    Ok(single(obj, n, what)?.as_slice().to_vec())
+}
+
+/// An optional finite number (`default` when absent; `TypeError` for text).
+fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: Real) -> PyResult<Real> {
+    match obj.filter(|v| !v.is_none()) {
         Some(v) => {
-            let x: Real = v.extract().map_err(|_| value_err(format!("{key}: expected a number")))?;
+            let x = number(v, what)?;
             if !x.is_finite() {
-                return Err(value_err(format!("{key}: must be finite")));
+                return Err(value_err(format!("{what}: must be finite")));
             }
             Ok(x)
         }
@@ -34,18 +35,14 @@ fn float_or(params: &Bound<'_, PyDict>, key: &str, default: Real) -> PyResult<Re
     }
 }
 
-/// A vector parameter of length `n`.
-fn vector(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<Real>> {
-    let b = convert::batch(obj, what, &[n])?;
-    if b.batched {
-        return Err(shape_err(format!("{what}: expected shape ({n},)")));
-    }
-    Ok(b.as_slice().to_vec())
+fn vec3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec3> {
+    let v = vector(obj, 3, what)?;
+    Ok(Vec3::new(v[0], v[1], v[2]))
 }
 
 /// The axis mask: `None` (all six), `"position"`, `"orientation"`, or six booleans/0-1 values.
-fn mask(params: &Bound<'_, PyDict>) -> PyResult<[bool; 6]> {
-    let Some(v) = param(params, "mask")? else { return Ok([true; 6]) };
+fn mask(obj: Option<&Bound<'_, PyAny>>) -> PyResult<[bool; 6]> {
+    let Some(v) = obj.filter(|v| !v.is_none()) else { return Ok([true; 6]) };
     if let Ok(s) = v.extract::<String>() {
         return match s.as_str() {
             "position" => Ok([true, true, true, false, false, false]),
@@ -82,11 +79,12 @@ fn task_gain(obj: &Bound<'_, PyAny>, mask: &[bool; 6], what: &str) -> PyResult<M
     }
 }
 
-fn task_gain_or(params: &Bound<'_, PyDict>, key: &str, mask: &[bool; 6], default: Option<Mat6>) -> PyResult<Mat6> {
-    match (param(params, key)?, default) {
-        (Some(v), _) => task_gain(&v, mask, key),
+/// An optional task gain (`default` when absent; an error naming `what` when there is no default).
+fn task_gain_or(obj: Option<&Bound<'_, PyAny>>, mask: &[bool; 6], what: &str, default: Option<Mat6>) -> PyResult<Mat6> {
+    match (obj.filter(|v| !v.is_none()), default) {
+        (Some(v), _) => task_gain(v, mask, what),
         (None, Some(d)) => Ok(d),
-        (None, None) => Err(value_err(format!("missing parameter '{key}'"))),
+        (None, None) => Err(value_err(format!("missing parameter '{what}'"))),
     }
 }
 
@@ -95,259 +93,723 @@ fn critical(k: &Mat6) -> Mat6 {
     Mat6::from_diagonal(&Vec6::from_fn(|r, _| 2.0 * k[(r, r)].max(0.0).sqrt()))
 }
 
-/// The settings every task-space law shares.
-fn config(robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<TaskConfig> {
-    let model = robot.model();
-    let nq = model.nq;
-    let frame = robot.frame_arg(param(params, "frame")?.as_ref())?;
-    let reference = pose_reference(&required(params, "reference")?, "reference")?;
-    let mut cfg = TaskConfig::new(frame, reference);
-    if let Some(o) = param(params, "orientation_error")? {
-        let s: String = o.extract().map_err(|_| value_err("orientation_error: expected a string"))?;
-        cfg.orientation = s.parse().py()?;
-    }
-    cfg.mask = mask(params)?;
-    cfg.damping = Damping {
-        max: float_or(params, "damping_max", Damping::default().max)?,
-        threshold: float_or(params, "damping_threshold", Damping::default().threshold)?,
-    };
-    cfg.euler_tolerance = float_or(params, "euler_tolerance", cfg.euler_tolerance)?;
-    if let Some(p) = param(params, "posture")? {
-        let q0 = vector(&p, nq, "posture")?;
-        let kp = match param(params, "posture_gain")? {
-            Some(g) => gain_matrix(&g, nq, "posture_gain")?,
-            None => DMat::from_diagonal_element(nq, nq, 10.0),
+/// The keyword arguments every task-space law shares (see `armkit.control.task`).
+struct TaskArgs<'a, 'py> {
+    reference: Option<&'a Bound<'py, PyAny>>,
+    frame: Option<&'a Bound<'py, PyAny>>,
+    orientation_error: &'a str,
+    mask: Option<&'a Bound<'py, PyAny>>,
+    posture: Option<&'a Bound<'py, PyAny>>,
+    posture_gain: Option<&'a Bound<'py, PyAny>>,
+    posture_damping: Option<&'a Bound<'py, PyAny>>,
+    projector: &'a str,
+    damping_max: Option<&'a Bound<'py, PyAny>>,
+    damping_threshold: Option<&'a Bound<'py, PyAny>>,
+    euler_tolerance: Option<&'a Bound<'py, PyAny>>,
+    force_filter: Option<&'a Bound<'py, PyAny>>,
+    force_bias: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl<'a, 'py> TaskArgs<'a, 'py> {
+    /// The settings of the law for `robot`.
+    fn config(&self, robot: &Robot) -> PyResult<TaskConfig> {
+        let nq = robot.model().nq;
+        let frame = robot.frame_arg(self.frame.filter(|f| !f.is_none()))?;
+        let reference = self
+            .reference
+            .filter(|r| !r.is_none())
+            .ok_or_else(|| value_err("missing parameter 'reference' (a pose (4, 4) or a Cartesian trajectory)"))?;
+        let mut cfg = TaskConfig::new(frame, pose_reference(reference, "reference")?);
+        cfg.orientation = self.orientation_error.parse().py()?;
+        cfg.mask = mask(self.mask)?;
+        cfg.damping = Damping {
+            max: float_or(self.damping_max, "damping_max", Damping::default().max)?,
+            threshold: float_or(self.damping_threshold, "damping_threshold", Damping::default().threshold)?,
         };
-        let kd = match param(params, "posture_damping")? {
-            Some(g) => gain_matrix(&g, nq, "posture_damping")?,
-            None => DMat::from_diagonal(&DVec::from_fn(nq, |k, _| 2.0 * kp[(k, k)].max(0.0).sqrt())),
-        };
-        let projector = match param(params, "projector")? {
-            Some(s) => s.extract::<String>().map_err(|_| value_err("projector: expected a string"))?.parse().py()?,
-            None => armkit::control::task_common::Projector::Dynamic,
-        };
-        cfg.posture = Some(Posture { q0: DVec::from_vec(q0), kp, kd, projector });
-    } else if let Some(s) = param(params, "projector")? {
-        let _: armkit::control::task_common::Projector =
-            s.extract::<String>().map_err(|_| value_err("projector: expected a string"))?.parse().py()?;
-    }
-    let mut filter = ForceFilter { cutoff: float_or(params, "force_filter", 0.0)?, ..Default::default() };
-    if let Some(b) = param(params, "force_bias")? {
-        filter.bias = Vec6::from_column_slice(&vector(&b, 6, "force_bias")?);
-    }
-    cfg.filter = filter;
-    Ok(cfg)
-}
-
-fn vec3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec3> {
-    let v = vector(obj, 3, what)?;
-    Ok(Vec3::new(v[0], v[1], v[2]))
-}
-
-/// The controller of task-space or interaction family `kind`, or `None` when `kind` is not one.
-pub fn build(kind: &str, robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<Option<Box<dyn Controller>>> {
-    const KINDS: [&str; 7] = [
-        "task_space_pd",
-        "operational_space",
-        "ik_computed_torque",
-        "direct_force",
-        "hybrid_force_motion",
-        "impedance",
-        "admittance",
-    ];
-    if !KINDS.contains(&kind) {
-        return Ok(None);
-    }
-    let model = robot.model_arc();
-    let cfg = config(robot, params)?;
-    let m = cfg.mask;
-    let c: Box<dyn Controller> = match kind {
-        "task_space_pd" | "operational_space" | "ik_computed_torque" => {
-            let kp = task_gain_or(params, "kp", &m, None)?;
-            let kd = task_gain_or(params, "kd", &m, Some(critical(&kp)))?;
-            match kind {
-                "task_space_pd" => Box::new(TaskSpacePD::new(model, cfg, kp, kd).py()?),
-                "operational_space" => Box::new(OperationalSpace::new(model, cfg, kp, kd).py()?),
-                _ => Box::new(IKComputedTorque::new(model, cfg, kp, kd).py()?),
-            }
-        }
-        "direct_force" | "hybrid_force_motion" => {
-            let kp = task_gain_or(params, "kp", &m, Some(Mat6::identity() * 400.0))?;
-            let kd = task_gain_or(params, "kd", &m, Some(critical(&kp)))?;
-            let force = required(params, "force")?;
-            let (sel, f) = if kind == "direct_force" {
-                let f: Real = force.extract().map_err(|_| value_err("force: expected a number (N)"))?;
-                let d = vec3(&required(params, "direction")?, "direction")?;
-                ForceMotion::direction(&d, f).py()?
-            } else {
-                let rot = match param(params, "task_frame")? {
-                    Some(t) => {
-                        let b = convert::batch(&t, "task_frame", &[3, 3])?;
-                        let r = Mat3::from_row_slice(b.as_slice());
-                        if (r.transpose() * r - Mat3::identity()).abs().max() > 1e-6 || r.determinant() < 0.0 {
-                            return Err(value_err("task_frame: not a rotation matrix"));
-                        }
-                        r
-                    }
-                    None => Mat3::identity(),
-                };
-                let axes: Vec<bool> = match param(params, "force_axes")? {
-                    // truthiness of each entry (0/1, bools, numpy bools; the same under the stable ABI)
-                    Some(a) => a
-                        .try_iter()
-                        .and_then(|it| it.map(|x| x.and_then(|x| x.is_truthy())).collect::<PyResult<Vec<bool>>>())
-                        .map_err(|_| value_err("force_axes: expected 3 booleans"))?,
-                    None => vec![false, false, true],
-                };
-                if axes.len() != 3 {
-                    return Err(shape_err(format!("force_axes: expected 3 entries, got {}", axes.len())));
-                }
-                let fv =
-                    if let Ok(x) = force.extract::<Real>() { Vec3::new(0.0, 0.0, x) } else { vec3(&force, "force")? };
-                ForceMotion::task_frame(&rot, [axes[0], axes[1], axes[2]], &fv)
+        cfg.euler_tolerance = float_or(self.euler_tolerance, "euler_tolerance", cfg.euler_tolerance)?;
+        let projector: Projector = self.projector.parse().py()?;
+        if let Some(p) = self.posture.filter(|p| !p.is_none()) {
+            let q0 = vector(p, nq, "posture")?;
+            let kp = match self.posture_gain.filter(|g| !g.is_none()) {
+                Some(g) => gain_matrix(g, nq, "posture_gain")?,
+                None => DMat::from_diagonal_element(nq, nq, 10.0),
             };
-            let gains = [
-                float_or(params, "force_kp", 0.0)?,
-                float_or(params, "force_ki", 20.0)?,
-                float_or(params, "force_damping", 300.0)?,
-                float_or(params, "integral_limit", f.norm().max(1.0))?,
-            ];
-            let name = if kind == "direct_force" { "DirectForce" } else { "HybridForceMotion" };
-            let mut law = ForceMotion::new(name, model, cfg, kp, kd, sel, f, gains).py()?;
-            if let Some(v) = param(params, "decouple")? {
-                law.decouple = v.extract::<bool>().map_err(|_| value_err("decouple: expected a bool"))?;
-            }
-            Box::new(law)
-        }
-        "impedance" => {
-            let k = task_gain_or(params, "stiffness", &m, None)?;
-            let inertia = match param(params, "inertia")? {
-                Some(v) => Some(task_gain(&v, &m, "inertia")?),
-                None => None,
+            let kd = match self.posture_damping.filter(|g| !g.is_none()) {
+                Some(g) => gain_matrix(g, nq, "posture_damping")?,
+                None => DMat::from_diagonal(&DVec::from_fn(nq, |k, _| 2.0 * kp[(k, k)].max(0.0).sqrt())),
             };
-            let d = match param(params, "damping")? {
-                Some(v) => task_gain(&v, &m, "damping")?,
-                None => return Err(value_err("missing parameter 'damping' (see armkit.control.impedance_gains)")),
-            };
-            Box::new(Impedance::new(model, cfg, k, d, inertia).py()?)
+            cfg.posture = Some(Posture { q0: DVec::from_vec(q0), kp, kd, projector });
         }
-        _ => {
-            let k = task_gain_or(params, "stiffness", &m, None)?;
-            let d = task_gain_or(params, "damping", &m, None)?;
-            let inertia = task_gain_or(params, "inertia", &m, None)?;
-            let kp = task_gain_or(params, "kp", &m, Some(Mat6::identity() * 400.0))?;
-            let kd = task_gain_or(params, "kd", &m, Some(critical(&kp)))?;
-            let compensate = match param(params, "compensate")? {
-                Some(v) => v.extract::<bool>().map_err(|_| value_err("compensate: expected a bool"))?,
-                None => true,
-            };
-            Box::new(Admittance::new(model, cfg, k, d, inertia, kp, kd, compensate).py()?)
+        let mut filter =
+            ForceFilter { cutoff: float_or(self.force_filter, "force_filter", 0.0)?, ..Default::default() };
+        if let Some(b) = self.force_bias.filter(|b| !b.is_none()) {
+            filter.bias = Vec6::from_column_slice(&vector(b, 6, "force_bias")?);
         }
-    };
-    Ok(Some(c))
-}
+        cfg.filter = filter;
+        Ok(cfg)
+    }
 
-/// The shared core of a task-space controller, when `c` is one.
-fn core_of(c: &dyn Controller) -> Option<&TaskCore> {
-    let a = c.as_any();
-    if let Some(x) = a.downcast_ref::<OperationalSpace>() {
-        return Some(&x.core);
-    }
-    if let Some(x) = a.downcast_ref::<TaskSpacePD>() {
-        return Some(&x.core);
-    }
-    if let Some(x) = a.downcast_ref::<IKComputedTorque>() {
-        return Some(&x.core);
-    }
-    if let Some(x) = a.downcast_ref::<Impedance>() {
-        return Some(&x.core);
-    }
-    if let Some(x) = a.downcast_ref::<Admittance>() {
-        return Some(&x.core);
-    }
-    a.downcast_ref::<ForceMotion>().map(|x| &x.core)
-}
-
-#[pymethods]
-impl PyController {
-    /// One evaluation of a task-space or interaction controller from Python: `tau` `(nq,)` for time `t`
-    /// (s), `q`, `qd` `(nq,)` and, optionally, a force/torque reading `wrench` `(6,)` `[f; n]` (the wrench
-    /// the environment exerts on the tool, in the axes of `sensor_frame` (default: the controlled frame),
-    /// moment about its origin). The same evaluation as `ctrl(t, q, qd, ft=wrench, ft_frame=sensor_frame)`
-    /// except that the sensor frame defaults to the controlled frame (the simulator calls the controller
-    /// without Python). `ShapeError` for wrong shapes, `ArmkitError` for a failing law (e.g. an Euler-angle
-    /// representation singularity, or a force law without `wrench`).
-    #[pyo3(signature = (t, q, qd, wrench=None, sensor_frame=None))]
-    fn task_compute<'py>(
+    /// The shared keyword arguments for the pickling recipe, plus `extra`.
+    fn kwargs(
         &self,
         py: Python<'py>,
-        t: Real,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        wrench: Option<&Bound<'py, PyAny>>,
-        sensor_frame: Option<usize>,
-    ) -> PyResult<Bound<'py, numpy::PyArray1<Real>>> {
-        let nq = self.with(|c| c.nq());
-        let q = vector(q, nq, "q")?;
-        let qd = vector(qd, nq, "qd")?;
-        let w = match wrench {
-            Some(w) if !w.is_none() => Some(Vec6::from_column_slice(&vector(w, 6, "wrench")?)),
-            _ => None,
-        };
-        let mut tau = vec![0.0; nq];
-        crate::errors::catch_panic(|| {
-            self.with(|c| {
-                let frame = match (sensor_frame, core_of(c.as_ref())) {
-                    (Some(f), _) => f,
-                    (None, Some(core)) => core.cfg.frame,
-                    (None, None) => 0,
-                };
-                let sensors = armkit::control::Sensors {
-                    ft: w.map(|wrench| armkit::control::ForceTorqueReading { frame, wrench }),
-                };
-                let input = armkit::control::ControlInput { t, q: &q, qd: &qd, sensors: &sensors };
-                c.compute(&input, &mut tau).py()
-            })
-        })?;
-        Ok(numpy::PyArray1::from_vec(py, tau))
+        extra: &[(&'static str, Option<&'a Bound<'py, PyAny>>)],
+    ) -> PyResult<Recipe<'py>> {
+        let mut out: Vec<(&'static str, Option<Bound<'py, PyAny>>)> = vec![
+            ("reference", self.reference.cloned()),
+            ("frame", self.frame.cloned()),
+            ("orientation_error", Some(self.orientation_error.into_pyobject(py)?.into_any())),
+            ("mask", self.mask.cloned()),
+            ("posture", self.posture.cloned()),
+            ("posture_gain", self.posture_gain.cloned()),
+            ("posture_damping", self.posture_damping.cloned()),
+            ("projector", Some(self.projector.into_pyobject(py)?.into_any())),
+        ];
+        out.extend(extra.iter().map(|(k, v)| (*k, v.cloned())));
+        Ok(Recipe(out))
     }
+}
 
-    /// The last evaluation of a task-space or interaction controller, as a dict of numpy arrays and floats:
-    /// `pose` (4x4 `world_from_frame`), `twist` (6, world axes), `error` and `error_rate` (6, the pose error
-    /// `[p_d - p; e_O]` in the chosen representation), `task_inertia` (m x m `Lambda`, m = selected axes),
-    /// `damping` (the damping applied to `Lambda` or the pseudo-inverse, 0 away from singularities),
-    /// `sigma_min` (smallest eigenvalue of `J H^-1 J^T`, or its lower bound), `euler_det` (`|det T|` of the
-    /// Euler-angle map, 1 otherwise), `wrench` (6, the filtered external wrench in world axes at the frame's
-    /// origin), and for the force laws `force` (3, measured force the tool applies, world) and
-    /// `force_error` (3); for `Admittance` `offset` (6, the compliant offset `dx`). `ArmkitError` for a
-    /// controller that is not task-space.
-    fn task_diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        self.with(|c| -> PyResult<()> {
-            let core =
-                core_of(c.as_ref()).ok_or_else(|| value_err(format!("{} is not a task-space controller", c.name())))?;
-            let mut pose = [0.0; 16];
-            convert::write_se3(&core.pose, &mut pose);
-            d.set_item("pose", numpy::PyArray1::from_slice(py, &pose).reshape([4, 4])?)?;
-            d.set_item("twist", numpy::PyArray1::from_slice(py, core.twist.as_slice()))?;
-            d.set_item("error", numpy::PyArray1::from_slice(py, core.e.as_slice()))?;
-            d.set_item("error_rate", numpy::PyArray1::from_slice(py, core.edot.as_slice()))?;
-            let m = core.m;
-            let lam: Vec<Real> = (0..m * m).map(|k| core.lambda[(k / m, k % m)]).collect();
-            d.set_item("task_inertia", numpy::PyArray1::from_vec(py, lam).reshape([m, m])?)?;
-            d.set_item("damping", core.damping_applied)?;
-            d.set_item("sigma_min", core.sigma_min)?;
-            d.set_item("euler_det", core.maps.det)?;
-            d.set_item("wrench", numpy::PyArray1::from_slice(py, core.wrench_ext.as_slice()))?;
-            if let Some(f) = c.as_any().downcast_ref::<ForceMotion>() {
-                d.set_item("force", numpy::PyArray1::from_slice(py, f.measured.as_slice()))?;
-                d.set_item("force_error", numpy::PyArray1::from_slice(py, f.force_error.as_slice()))?;
-            }
-            if let Some(a) = c.as_any().downcast_ref::<Admittance>() {
-                d.set_item("offset", numpy::PyArray1::from_slice(py, a.dx.as_slice()))?;
-            }
-            Ok(())
-        })?;
-        Ok(d)
+/// Keyword arguments owned for [`PyController::build`].
+struct Recipe<'py>(Vec<(&'static str, Option<Bound<'py, PyAny>>)>);
+
+impl<'py> Recipe<'py> {
+    fn build(&self, robot: &Bound<'py, Robot>, law: Law) -> PyResult<PyController> {
+        let kw: Vec<(&str, Option<&Bound<'py, PyAny>>)> = self.0.iter().map(|(k, v)| (*k, v.as_ref())).collect();
+        PyController::build(robot, law, &kw)
     }
+}
+
+/// The force-law defaults: motion `kp` 400 1/s^2, `kd` critical.
+fn force_motion_gains(
+    kp: Option<&Bound<'_, PyAny>>,
+    kd: Option<&Bound<'_, PyAny>>,
+    m: &[bool; 6],
+) -> PyResult<(Mat6, Mat6)> {
+    let kp = task_gain_or(kp, m, "kp", Some(Mat6::identity() * 400.0))?;
+    let kd = task_gain_or(kd, m, "kd", Some(critical(&kp)))?;
+    Ok((kp, kd))
+}
+
+/// The force PI gains `[force_kp, force_ki, force_damping, integral_limit]` (defaults 0, 20, 300, `|f|`).
+fn force_gains(
+    f: &Vec3,
+    force_kp: Option<&Bound<'_, PyAny>>,
+    force_ki: Option<&Bound<'_, PyAny>>,
+    force_damping: Option<&Bound<'_, PyAny>>,
+    integral_limit: Option<&Bound<'_, PyAny>>,
+) -> PyResult<[Real; 4]> {
+    Ok([
+        float_or(force_kp, "force_kp", 0.0)?,
+        float_or(force_ki, "force_ki", 20.0)?,
+        float_or(force_damping, "force_damping", 300.0)?,
+        float_or(integral_limit, "integral_limit", f.norm().max(1.0))?,
+    ])
+}
+
+/// Jacobian-transpose PD plus gravity: `u = J^T (Kp e + Kd e_dot) + g(q) + N^T tau_0`.
+///
+/// The common "Cartesian impedance" of industrial controllers, without the task inertia. Parameters:
+/// `robot`, `kp` (N/m and N m/rad) and `kd` (N s/m and N m s/rad, default `2 sqrt(kp)`): scalar, 6-vector or
+/// `(6, 6)` (`(3, 3)` or 3-vectors with `mask="position"`). The tool converges to the reference but, because
+/// the configuration-dependent `Lambda(q)` is not compensated, not along a straight line.
+///
+/// Shared keyword arguments (see `armkit.control.task`): `reference` (a pose `(4, 4)` `world_from_target`
+/// or a Cartesian trajectory, required), `frame` (name or index, default the end effector),
+/// `orientation_error` (`"quaternion"`, `"angle_axis"`, `"rotation_matrix"`, `"euler_rpy"`,
+/// `"euler_zyz"`), `mask` (`None`, `"position"`, `"orientation"` or six booleans), `posture` `(nq,)`,
+/// `posture_gain` (default 10), `posture_damping` (default `2 sqrt(posture_gain)`), `projector`
+/// (`"dynamic"` or `"kinematic"`), `damping_max`, `damping_threshold` (0.01 both: the damping of `Lambda` near singularities),
+/// `euler_tolerance` (0.02).
+#[pyclass(extends = PyController, module = "armkit.control", name = "TaskSpacePD", subclass, frozen)]
+pub struct PyTaskSpacePD;
+
+#[pymethods]
+impl PyTaskSpacePD {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (robot, kp, kd=None, reference=None, frame=None, orientation_error="quaternion",
+                        posture=None, posture_gain=None, projector="dynamic", mask=None, posture_damping=None,
+                        damping_max=None, damping_threshold=None, euler_tolerance=None))]
+    fn new<'py>(
+        robot: &Bound<'py, Robot>,
+        kp: &Bound<'py, PyAny>,
+        kd: Option<&Bound<'py, PyAny>>,
+        reference: Option<&Bound<'py, PyAny>>,
+        frame: Option<&Bound<'py, PyAny>>,
+        orientation_error: &str,
+        posture: Option<&Bound<'py, PyAny>>,
+        posture_gain: Option<&Bound<'py, PyAny>>,
+        projector: &str,
+        mask: Option<&Bound<'py, PyAny>>,
+        posture_damping: Option<&Bound<'py, PyAny>>,
+        damping_max: Option<&Bound<'py, PyAny>>,
+        damping_threshold: Option<&Bound<'py, PyAny>>,
+        euler_tolerance: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let args = TaskArgs {
+            reference,
+            frame,
+            orientation_error,
+            mask,
+            posture,
+            posture_gain,
+            posture_damping,
+            projector,
+            damping_max,
+            damping_threshold,
+            euler_tolerance,
+            force_filter: None,
+            force_bias: None,
+        };
+        let cfg = args.config(&robot.borrow())?;
+        let m = cfg.mask;
+        let kp_m = task_gain(kp, &m, "kp")?;
+        let kd_m = task_gain_or(kd, &m, "kd", Some(critical(&kp_m)))?;
+        let law = TaskSpacePD::new(robot.borrow().model_arc(), cfg, kp_m, kd_m).py()?;
+        let extra = [
+            ("kp", Some(kp)),
+            ("kd", kd),
+            ("damping_max", damping_max),
+            ("damping_threshold", damping_threshold),
+            ("euler_tolerance", euler_tolerance),
+        ];
+        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        Ok(PyClassInitializer::from(base).add_subclass(PyTaskSpacePD))
+    }
+}
+
+/// Operational-space control: `u = J^T [Lambda_hat (xdd_d + Kd e_dot + Kp e) + mu_hat] + N^T tau_0`.
+///
+/// Cartesian computed torque (Khatib 1987): `Lambda_hat` the (damped) task inertia of the believed robot,
+/// `mu_hat = Jbar^T h - Lambda Jdot qd` the Cartesian bias. Parameters: `robot`, `kp` (1/s^2), `kd` (1/s,
+/// default `2 sqrt(kp)`). With an exact model the error obeys `e'' + Kd e' + Kp e = 0` on every axis,
+/// decoupled: a step is followed along a straight line.
+///
+/// Shared keyword arguments (see `armkit.control.task`): `reference` (a pose `(4, 4)` `world_from_target`
+/// or a Cartesian trajectory, required), `frame` (name or index, default the end effector),
+/// `orientation_error` (`"quaternion"`, `"angle_axis"`, `"rotation_matrix"`, `"euler_rpy"`,
+/// `"euler_zyz"`), `mask` (`None`, `"position"`, `"orientation"` or six booleans), `posture` `(nq,)`,
+/// `posture_gain` (default 10), `posture_damping` (default `2 sqrt(posture_gain)`), `projector`
+/// (`"dynamic"` or `"kinematic"`), `damping_max`, `damping_threshold` (0.01 both: the damping of `Lambda` near singularities),
+/// `euler_tolerance` (0.02).
+#[pyclass(extends = PyController, module = "armkit.control", name = "OperationalSpace", subclass, frozen)]
+pub struct PyOperationalSpace;
+
+#[pymethods]
+impl PyOperationalSpace {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (robot, kp, kd=None, reference=None, frame=None, orientation_error="quaternion",
+                        posture=None, posture_gain=None, projector="dynamic", mask=None, posture_damping=None,
+                        damping_max=None, damping_threshold=None, euler_tolerance=None))]
+    fn new<'py>(
+        robot: &Bound<'py, Robot>,
+        kp: &Bound<'py, PyAny>,
+        kd: Option<&Bound<'py, PyAny>>,
+        reference: Option<&Bound<'py, PyAny>>,
+        frame: Option<&Bound<'py, PyAny>>,
+        orientation_error: &str,
+        posture: Option<&Bound<'py, PyAny>>,
+        posture_gain: Option<&Bound<'py, PyAny>>,
+        projector: &str,
+        mask: Option<&Bound<'py, PyAny>>,
+        posture_damping: Option<&Bound<'py, PyAny>>,
+        damping_max: Option<&Bound<'py, PyAny>>,
+        damping_threshold: Option<&Bound<'py, PyAny>>,
+        euler_tolerance: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let args = TaskArgs {
+            reference,
+            frame,
+            orientation_error,
+            mask,
+            posture,
+            posture_gain,
+            posture_damping,
+            projector,
+            damping_max,
+            damping_threshold,
+            euler_tolerance,
+            force_filter: None,
+            force_bias: None,
+        };
+        let cfg = args.config(&robot.borrow())?;
+        let m = cfg.mask;
+        let kp_m = task_gain(kp, &m, "kp")?;
+        let kd_m = task_gain_or(kd, &m, "kd", Some(critical(&kp_m)))?;
+        let law = OperationalSpace::new(robot.borrow().model_arc(), cfg, kp_m, kd_m).py()?;
+        let extra = [
+            ("kp", Some(kp)),
+            ("kd", kd),
+            ("damping_max", damping_max),
+            ("damping_threshold", damping_threshold),
+            ("euler_tolerance", euler_tolerance),
+        ];
+        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        Ok(PyClassInitializer::from(base).add_subclass(PyOperationalSpace))
+    }
+}
+
+/// Second-order IK plus joint computed torque:
+/// `qdd_d = J^# (xdd_d + Kd e_dot + Kp e - Jdot qd) + (I - J^# J) qdd_0`, `u = H qdd_d + h`.
+///
+/// `J^#` is the dynamically consistent inverse `Jbar` (`projector="dynamic"`) or the pseudo-inverse
+/// (`"kinematic"`), damped near singularities, and `qdd_0 = posture_gain (q_0 - q) - posture_damping qd`
+/// a posture *acceleration* (1/s^2, 1/s). Parameters: `robot`, `kp` (1/s^2), `kd` (1/s, default
+/// `2 sqrt(kp)`). The tracking error follows `e'' + Kd e' + Kp e = 0`.
+///
+/// Shared keyword arguments (see `armkit.control.task`): `reference` (a pose `(4, 4)` `world_from_target`
+/// or a Cartesian trajectory, required), `frame` (name or index, default the end effector),
+/// `orientation_error` (`"quaternion"`, `"angle_axis"`, `"rotation_matrix"`, `"euler_rpy"`,
+/// `"euler_zyz"`), `mask` (`None`, `"position"`, `"orientation"` or six booleans), `posture` `(nq,)`,
+/// `posture_gain` (default 10), `posture_damping` (default `2 sqrt(posture_gain)`), `projector`
+/// (`"dynamic"` or `"kinematic"`), `damping_max`, `damping_threshold` (0.01 both: the damping of `Lambda` near singularities),
+/// `euler_tolerance` (0.02).
+#[pyclass(extends = PyController, module = "armkit.control", name = "IKComputedTorque", subclass, frozen)]
+pub struct PyIKComputedTorque;
+
+#[pymethods]
+impl PyIKComputedTorque {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (robot, kp, kd=None, reference=None, frame=None, orientation_error="quaternion",
+                        posture=None, posture_gain=None, projector="dynamic", mask=None, posture_damping=None,
+                        damping_max=None, damping_threshold=None, euler_tolerance=None))]
+    fn new<'py>(
+        robot: &Bound<'py, Robot>,
+        kp: &Bound<'py, PyAny>,
+        kd: Option<&Bound<'py, PyAny>>,
+        reference: Option<&Bound<'py, PyAny>>,
+        frame: Option<&Bound<'py, PyAny>>,
+        orientation_error: &str,
+        posture: Option<&Bound<'py, PyAny>>,
+        posture_gain: Option<&Bound<'py, PyAny>>,
+        projector: &str,
+        mask: Option<&Bound<'py, PyAny>>,
+        posture_damping: Option<&Bound<'py, PyAny>>,
+        damping_max: Option<&Bound<'py, PyAny>>,
+        damping_threshold: Option<&Bound<'py, PyAny>>,
+        euler_tolerance: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let args = TaskArgs {
+            reference,
+            frame,
+            orientation_error,
+            mask,
+            posture,
+            posture_gain,
+            posture_damping,
+            projector,
+            damping_max,
+            damping_threshold,
+            euler_tolerance,
+            force_filter: None,
+            force_bias: None,
+        };
+        let cfg = args.config(&robot.borrow())?;
+        let m = cfg.mask;
+        let kp_m = task_gain(kp, &m, "kp")?;
+        let kd_m = task_gain_or(kd, &m, "kd", Some(critical(&kp_m)))?;
+        let law = IKComputedTorque::new(robot.borrow().model_arc(), cfg, kp_m, kd_m).py()?;
+        let extra = [
+            ("kp", Some(kp)),
+            ("kd", kd),
+            ("damping_max", damping_max),
+            ("damping_threshold", damping_threshold),
+            ("euler_tolerance", euler_tolerance),
+        ];
+        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        Ok(PyClassInitializer::from(base).add_subclass(PyIKComputedTorque))
+    }
+}
+
+/// Explicit force control along one direction with an inner motion loop.
+///
+/// With `f` the measured force the tool applies along `direction` (world axes) and `e_f = force - f`:
+/// `f_c = force + force_kp e_f + force_ki int e_f` ("if f < f_d, push more"; the integral is clamped to
+/// `integral_limit` N, default `|force|`), applied through `J^T` against the velocity damping
+/// `Lambda force_damping v` (1/s) along `direction`; the other directions and the orientation follow
+/// `reference` with operational-space control (`kp` 1/s^2, default 400; `kd` default `2 sqrt(kp)`). At rest in
+/// contact `f = force` for any environment stiffness. `decouple=True` adds
+/// `- Lambda [I - S; I] Lambda^-1 ([S f_c; 0] + F_ext)` so that the force command and the contact do not
+/// accelerate the tool along the motion directions. Needs a force/torque sensor. Parameters: `robot`,
+/// `force` (N), `direction` (3,), `kp`, `kd`, `force_kp` (0), `force_ki` (20), `force_damping` (300),
+/// `integral_limit`, `decouple`.
+///
+/// Shared keyword arguments (see `armkit.control.task`): `reference` (a pose `(4, 4)` `world_from_target`
+/// or a Cartesian trajectory, required), `frame` (name or index, default the end effector),
+/// `orientation_error` (`"quaternion"`, `"angle_axis"`, `"rotation_matrix"`, `"euler_rpy"`,
+/// `"euler_zyz"`), `mask` (`None`, `"position"`, `"orientation"` or six booleans), `posture` `(nq,)`,
+/// `posture_gain` (default 10), `posture_damping` (default `2 sqrt(posture_gain)`), `projector`
+/// (`"dynamic"` or `"kinematic"`), `force_filter` (cut-off of a first-order
+/// low-pass on the reading, Hz; 0 = none), `force_bias` (a known sensor offset `(6,)`, subtracted).
+#[pyclass(extends = PyController, module = "armkit.control", name = "DirectForce", subclass, frozen)]
+pub struct PyDirectForce;
+
+#[pymethods]
+impl PyDirectForce {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (robot, force, direction, reference=None, kp=None, kd=None, frame=None,
+                        orientation_error="quaternion", force_kp=None, force_ki=None, force_damping=None,
+                        integral_limit=None, force_filter=None, force_bias=None, posture=None, posture_gain=None,
+                        projector="dynamic", mask=None, posture_damping=None, decouple=true))]
+    fn new<'py>(
+        robot: &Bound<'py, Robot>,
+        force: &Bound<'py, PyAny>,
+        direction: &Bound<'py, PyAny>,
+        reference: Option<&Bound<'py, PyAny>>,
+        kp: Option<&Bound<'py, PyAny>>,
+        kd: Option<&Bound<'py, PyAny>>,
+        frame: Option<&Bound<'py, PyAny>>,
+        orientation_error: &str,
+        force_kp: Option<&Bound<'py, PyAny>>,
+        force_ki: Option<&Bound<'py, PyAny>>,
+        force_damping: Option<&Bound<'py, PyAny>>,
+        integral_limit: Option<&Bound<'py, PyAny>>,
+        force_filter: Option<&Bound<'py, PyAny>>,
+        force_bias: Option<&Bound<'py, PyAny>>,
+        posture: Option<&Bound<'py, PyAny>>,
+        posture_gain: Option<&Bound<'py, PyAny>>,
+        projector: &str,
+        mask: Option<&Bound<'py, PyAny>>,
+        posture_damping: Option<&Bound<'py, PyAny>>,
+        decouple: bool,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let args = TaskArgs {
+            reference,
+            frame,
+            orientation_error,
+            mask,
+            posture,
+            posture_gain,
+            posture_damping,
+            projector,
+            damping_max: None,
+            damping_threshold: None,
+            euler_tolerance: None,
+            force_filter,
+            force_bias,
+        };
+        let cfg = args.config(&robot.borrow())?;
+        let (kp_m, kd_m) = force_motion_gains(kp, kd, &cfg.mask)?;
+        let (sel, f) = ForceMotion::direction(&vec3(direction, "direction")?, number(force, "force")?).py()?;
+        let gains = force_gains(&f, force_kp, force_ki, force_damping, integral_limit)?;
+        let mut law =
+            ForceMotion::new("DirectForce", robot.borrow().model_arc(), cfg, kp_m, kd_m, sel, f, gains).py()?;
+        law.decouple = decouple;
+        let decouple_obj = pyo3::types::PyBool::new(robot.py(), decouple).to_owned().into_any();
+        let extra = [
+            ("force", Some(force)),
+            ("direction", Some(direction)),
+            ("kp", kp),
+            ("kd", kd),
+            ("force_kp", force_kp),
+            ("force_ki", force_ki),
+            ("force_damping", force_damping),
+            ("integral_limit", integral_limit),
+            ("force_filter", force_filter),
+            ("force_bias", force_bias),
+            ("decouple", Some(&decouple_obj)),
+        ];
+        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        Ok(PyClassInitializer::from(base).add_subclass(PyDirectForce))
+    }
+}
+
+/// Hybrid force/motion control with a selection matrix in a task frame.
+///
+/// `task_frame` (3x3 rotation `world_from_task`, default identity) and `force_axes` (3 booleans, default
+/// `[False, False, True]`: force along the task frame's z, motion along its x and y) define
+/// `S_f = R diag(force_axes) R^T`; `force` is a scalar (along the task z) or a 3-vector in task axes, the
+/// force the tool applies. Force law as `DirectForce` along `S_f`, operational-space motion control of
+/// `reference` along `I - S_f` and the orientation. Needs a force/torque sensor. Parameters: `robot`,
+/// `force`, `reference`, `task_frame`, `force_axes`, `kp`, `kd`, `force_kp`, `force_ki`, `force_damping`,
+/// `integral_limit`, `decouple` (as in `DirectForce`).
+///
+/// Shared keyword arguments (see `armkit.control.task`): `reference` (a pose `(4, 4)` `world_from_target`
+/// or a Cartesian trajectory, required), `frame` (name or index, default the end effector),
+/// `orientation_error` (`"quaternion"`, `"angle_axis"`, `"rotation_matrix"`, `"euler_rpy"`,
+/// `"euler_zyz"`), `mask` (`None`, `"position"`, `"orientation"` or six booleans), `posture` `(nq,)`,
+/// `posture_gain` (default 10), `posture_damping` (default `2 sqrt(posture_gain)`), `projector`
+/// (`"dynamic"` or `"kinematic"`), `force_filter` (cut-off of a first-order
+/// low-pass on the reading, Hz; 0 = none), `force_bias` (a known sensor offset `(6,)`, subtracted).
+#[pyclass(extends = PyController, module = "armkit.control", name = "HybridForceMotion", subclass, frozen)]
+pub struct PyHybridForceMotion;
+
+#[pymethods]
+impl PyHybridForceMotion {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (robot, force, reference=None, task_frame=None, force_axes=None, kp=None, kd=None,
+                        frame=None, orientation_error="quaternion", force_kp=None, force_ki=None, force_damping=None,
+                        integral_limit=None, force_filter=None, force_bias=None, posture=None, posture_gain=None,
+                        projector="dynamic", mask=None, posture_damping=None, decouple=true))]
+    fn new<'py>(
+        robot: &Bound<'py, Robot>,
+        force: &Bound<'py, PyAny>,
+        reference: Option<&Bound<'py, PyAny>>,
+        task_frame: Option<&Bound<'py, PyAny>>,
+        force_axes: Option<&Bound<'py, PyAny>>,
+        kp: Option<&Bound<'py, PyAny>>,
+        kd: Option<&Bound<'py, PyAny>>,
+        frame: Option<&Bound<'py, PyAny>>,
+        orientation_error: &str,
+        force_kp: Option<&Bound<'py, PyAny>>,
+        force_ki: Option<&Bound<'py, PyAny>>,
+        force_damping: Option<&Bound<'py, PyAny>>,
+        integral_limit: Option<&Bound<'py, PyAny>>,
+        force_filter: Option<&Bound<'py, PyAny>>,
+        force_bias: Option<&Bound<'py, PyAny>>,
+        posture: Option<&Bound<'py, PyAny>>,
+        posture_gain: Option<&Bound<'py, PyAny>>,
+        projector: &str,
+        mask: Option<&Bound<'py, PyAny>>,
+        posture_damping: Option<&Bound<'py, PyAny>>,
+        decouple: bool,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let args = TaskArgs {
+            reference,
+            frame,
+            orientation_error,
+            mask,
+            posture,
+            posture_gain,
+            posture_damping,
+            projector,
+            damping_max: None,
+            damping_threshold: None,
+            euler_tolerance: None,
+            force_filter,
+            force_bias,
+        };
+        let cfg = args.config(&robot.borrow())?;
+        let (kp_m, kd_m) = force_motion_gains(kp, kd, &cfg.mask)?;
+        let rot = match task_frame.filter(|t| !t.is_none()) {
+            Some(t) => {
+                let b = convert::batch(t, "task_frame", &[3, 3])?;
+                let r = Mat3::from_row_slice(b.as_slice());
+                if (r.transpose() * r - Mat3::identity()).abs().max() > 1e-6 || r.determinant() < 0.0 {
+                    return Err(value_err("task_frame: not a rotation matrix"));
+                }
+                r
+            }
+            None => Mat3::identity(),
+        };
+        let axes: Vec<bool> = match force_axes.filter(|a| !a.is_none()) {
+            // truthiness of each entry (0/1, bools, numpy bools; the same under the stable ABI)
+            Some(a) => a
+                .try_iter()
+                .and_then(|it| it.map(|x| x.and_then(|x| x.is_truthy())).collect::<PyResult<Vec<bool>>>())
+                .map_err(|_| value_err("force_axes: expected 3 booleans"))?,
+            None => vec![false, false, true],
+        };
+        if axes.len() != 3 {
+            return Err(shape_err(format!("force_axes: expected 3 entries, got {}", axes.len())));
+        }
+        let fv = if force.is_instance_of::<pyo3::types::PyString>() {
+            return Err(pyo3::exceptions::PyTypeError::new_err("force: expected a number or 3 numbers"));
+        } else if let Ok(x) = force.extract::<Real>() {
+            Vec3::new(0.0, 0.0, x)
+        } else {
+            vec3(force, "force")?
+        };
+        let (sel, f) = ForceMotion::task_frame(&rot, [axes[0], axes[1], axes[2]], &fv);
+        let gains = force_gains(&f, force_kp, force_ki, force_damping, integral_limit)?;
+        let model = robot.borrow().model_arc();
+        let mut law = ForceMotion::new("HybridForceMotion", model, cfg, kp_m, kd_m, sel, f, gains).py()?;
+        law.decouple = decouple;
+        let decouple_obj = pyo3::types::PyBool::new(robot.py(), decouple).to_owned().into_any();
+        let extra = [
+            ("force", Some(force)),
+            ("task_frame", task_frame),
+            ("force_axes", force_axes),
+            ("kp", kp),
+            ("kd", kd),
+            ("force_kp", force_kp),
+            ("force_ki", force_ki),
+            ("force_damping", force_damping),
+            ("integral_limit", integral_limit),
+            ("force_filter", force_filter),
+            ("force_bias", force_bias),
+            ("decouple", Some(&decouple_obj)),
+        ];
+        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        Ok(PyClassInitializer::from(base).add_subclass(PyHybridForceMotion))
+    }
+}
+
+/// Cartesian impedance: the tool behaves as `M_d e'' + D e' + K e = -F_ext` around `reference`.
+///
+/// Parameters: `robot`, `stiffness` `K` (N/m, N m/rad), `damping` `D` (N s/m, N m s/rad), `inertia` `M_d`
+/// (kg, kg m^2): scalars, 6-vectors or 6x6. With `inertia` the apparent inertia is shaped by force feedback
+/// (needs the F/T sensor): `u = J^T [Lambda (a - Jdot qd) - F_ext] + h`, `a = xdd_d + M_d^-1 (K e + D e' +
+/// F_ext)`; without (`inertia=None`, `M_d = Lambda(q)`, no sensor needed): `u = J^T [Lambda (xdd_d - Jdot
+/// qd) + K e + D e'] + h`. At rest against a surface of stiffness `k_e` the force is
+/// `predicted_contact_force`. Use `impedance_gains` for `D`.
+///
+/// Shared keyword arguments (see `armkit.control.task`): `reference` (a pose `(4, 4)` `world_from_target`
+/// or a Cartesian trajectory, required), `frame` (name or index, default the end effector),
+/// `orientation_error` (`"quaternion"`, `"angle_axis"`, `"rotation_matrix"`, `"euler_rpy"`,
+/// `"euler_zyz"`), `mask` (`None`, `"position"`, `"orientation"` or six booleans), `posture` `(nq,)`,
+/// `posture_gain` (default 10), `posture_damping` (default `2 sqrt(posture_gain)`), `projector`
+/// (`"dynamic"` or `"kinematic"`), `force_filter` (cut-off of a first-order
+/// low-pass on the reading, Hz; 0 = none), `force_bias` (a known sensor offset `(6,)`, subtracted).
+#[pyclass(extends = PyController, module = "armkit.control", name = "Impedance", subclass, frozen)]
+pub struct PyImpedance;
+
+#[pymethods]
+impl PyImpedance {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (robot, stiffness, damping, inertia=None, reference=None, frame=None,
+                        orientation_error="quaternion", force_filter=None, force_bias=None, posture=None,
+                        posture_gain=None, projector="dynamic", mask=None, posture_damping=None))]
+    fn new<'py>(
+        robot: &Bound<'py, Robot>,
+        stiffness: &Bound<'py, PyAny>,
+        damping: Option<&Bound<'py, PyAny>>,
+        inertia: Option<&Bound<'py, PyAny>>,
+        reference: Option<&Bound<'py, PyAny>>,
+        frame: Option<&Bound<'py, PyAny>>,
+        orientation_error: &str,
+        force_filter: Option<&Bound<'py, PyAny>>,
+        force_bias: Option<&Bound<'py, PyAny>>,
+        posture: Option<&Bound<'py, PyAny>>,
+        posture_gain: Option<&Bound<'py, PyAny>>,
+        projector: &str,
+        mask: Option<&Bound<'py, PyAny>>,
+        posture_damping: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let args = TaskArgs {
+            reference,
+            frame,
+            orientation_error,
+            mask,
+            posture,
+            posture_gain,
+            posture_damping,
+            projector,
+            damping_max: None,
+            damping_threshold: None,
+            euler_tolerance: None,
+            force_filter,
+            force_bias,
+        };
+        let cfg = args.config(&robot.borrow())?;
+        let m = cfg.mask;
+        let k = task_gain(stiffness, &m, "stiffness")?;
+        let d = match damping.filter(|v| !v.is_none()) {
+            Some(v) => task_gain(v, &m, "damping")?,
+            None => return Err(value_err("missing parameter 'damping' (see armkit.control.impedance_gains)")),
+        };
+        let md = inertia.filter(|v| !v.is_none()).map(|v| task_gain(v, &m, "inertia")).transpose()?;
+        let law = Impedance::new(robot.borrow().model_arc(), cfg, k, d, md).py()?;
+        let extra = [
+            ("stiffness", Some(stiffness)),
+            ("damping", damping),
+            ("inertia", inertia),
+            ("force_filter", force_filter),
+            ("force_bias", force_bias),
+        ];
+        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        Ok(PyClassInitializer::from(base).add_subclass(PyImpedance))
+    }
+}
+
+/// Admittance control for position-controlled robots: `M dx'' + D dx' + K dx = F_ext` drives the
+/// reference `x_d (+) dx` of an inner Cartesian computed-torque loop.
+///
+/// The measured wrench drives the compliant offset (world axes, integrated between control instants), and
+/// the inner loop (`kp`, default 400 1/s^2, `kd` default `2 sqrt(kp)`) tracks it; with `compensate=True`
+/// (default) it cancels the measured wrench like an ideal position controller: at rest the tool is
+/// displaced by `K^-1 F_ext`. Needs a force/torque sensor. Parameters: `robot`, `stiffness` `K`, `damping`
+/// `D`, `inertia` `M` (scalars, 6-vectors or 6x6; `M` SPD), `kp`, `kd`, `compensate`.
+///
+/// Shared keyword arguments (see `armkit.control.task`): `reference` (a pose `(4, 4)` `world_from_target`
+/// or a Cartesian trajectory, required), `frame` (name or index, default the end effector),
+/// `orientation_error` (`"quaternion"`, `"angle_axis"`, `"rotation_matrix"`, `"euler_rpy"`,
+/// `"euler_zyz"`), `mask` (`None`, `"position"`, `"orientation"` or six booleans), `posture` `(nq,)`,
+/// `posture_gain` (default 10), `posture_damping` (default `2 sqrt(posture_gain)`), `projector`
+/// (`"dynamic"` or `"kinematic"`), `force_filter` (cut-off of a first-order
+/// low-pass on the reading, Hz; 0 = none), `force_bias` (a known sensor offset `(6,)`, subtracted).
+#[pyclass(extends = PyController, module = "armkit.control", name = "Admittance", subclass, frozen)]
+pub struct PyAdmittance;
+
+#[pymethods]
+impl PyAdmittance {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (robot, stiffness, damping, inertia, reference=None, kp=None, kd=None, frame=None,
+                        orientation_error="quaternion", compensate=true, force_filter=None, force_bias=None,
+                        posture=None, posture_gain=None, projector="dynamic", mask=None, posture_damping=None))]
+    fn new<'py>(
+        robot: &Bound<'py, Robot>,
+        stiffness: &Bound<'py, PyAny>,
+        damping: &Bound<'py, PyAny>,
+        inertia: &Bound<'py, PyAny>,
+        reference: Option<&Bound<'py, PyAny>>,
+        kp: Option<&Bound<'py, PyAny>>,
+        kd: Option<&Bound<'py, PyAny>>,
+        frame: Option<&Bound<'py, PyAny>>,
+        orientation_error: &str,
+        compensate: bool,
+        force_filter: Option<&Bound<'py, PyAny>>,
+        force_bias: Option<&Bound<'py, PyAny>>,
+        posture: Option<&Bound<'py, PyAny>>,
+        posture_gain: Option<&Bound<'py, PyAny>>,
+        projector: &str,
+        mask: Option<&Bound<'py, PyAny>>,
+        posture_damping: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let args = TaskArgs {
+            reference,
+            frame,
+            orientation_error,
+            mask,
+            posture,
+            posture_gain,
+            posture_damping,
+            projector,
+            damping_max: None,
+            damping_threshold: None,
+            euler_tolerance: None,
+            force_filter,
+            force_bias,
+        };
+        let cfg = args.config(&robot.borrow())?;
+        let m = cfg.mask;
+        let k = task_gain(stiffness, &m, "stiffness")?;
+        let d = task_gain(damping, &m, "damping")?;
+        let mm = task_gain(inertia, &m, "inertia")?;
+        let (kp_m, kd_m) = force_motion_gains(kp, kd, &m)?;
+        let comp = compensate;
+        let compensate_obj = pyo3::types::PyBool::new(robot.py(), compensate).to_owned().into_any();
+        let law = Admittance::new(robot.borrow().model_arc(), cfg, k, d, mm, kp_m, kd_m, comp).py()?;
+        let extra = [
+            ("stiffness", Some(stiffness)),
+            ("damping", Some(damping)),
+            ("inertia", Some(inertia)),
+            ("kp", kp),
+            ("kd", kd),
+            ("compensate", Some(&compensate_obj)),
+            ("force_filter", force_filter),
+            ("force_bias", force_bias),
+        ];
+        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        Ok(PyClassInitializer::from(base).add_subclass(PyAdmittance))
+    }
+}
+
+/// Registers the task-space and interaction classes on `armkit._core`.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyTaskSpacePD>()?;
+    m.add_class::<PyOperationalSpace>()?;
+    m.add_class::<PyIKComputedTorque>()?;
+    m.add_class::<PyDirectForce>()?;
+    m.add_class::<PyHybridForceMotion>()?;
+    m.add_class::<PyImpedance>()?;
+    m.add_class::<PyAdmittance>()?;
+    Ok(())
 }

@@ -18,6 +18,7 @@ pub mod convert;
 pub mod dynamics;
 pub mod errors;
 pub mod ik;
+pub mod lock;
 pub mod pickle;
 pub mod robot;
 pub mod robot_control;
@@ -40,7 +41,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     spatial::register(m)?;
     trajectory::register(m)?;
     control::register(m)?;
-    m.add_function(wrap_pyfunction!(control_joint::pd_equilibrium, m)?)?;
+    control_joint::register(m)?;
+    control_task::register(m)?;
     sim::register(m)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;

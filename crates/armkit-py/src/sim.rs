@@ -523,8 +523,7 @@ impl PySimulation {
                 }
                 Ctrl::BuiltIn(c) => {
                     let c = c.borrow();
-                    let mut g =
-                        c.inner.try_lock().map_err(|_| value_err("the controller is in use by another thread"))?;
+                    let mut g = c.lock()?;
                     let ctl: &mut dyn Controller = &mut **g;
                     let mut log = sim.new_log_with(nsteps, record_every, Some(&*ctl), content).py()?;
                     let r = py.detach(|| sim.run_into(&mut log, nsteps, Some(ctl), record_every));
@@ -594,7 +593,7 @@ impl PySimulation {
                     for it in &items {
                         match controller_arg(Some(it), nq)? {
                             Ctrl::None => ctrls.push(None),
-                            Ctrl::BuiltIn(c) => ctrls.push(Some(c.borrow().with(|x| x.box_clone()))),
+                            Ctrl::BuiltIn(c) => ctrls.push(Some(c.get().lock()?.box_clone())),
                             Ctrl::Callable(c) => {
                                 python = true;
                                 ctrls.push(Some(Box::new(c)))
@@ -604,7 +603,7 @@ impl PySimulation {
                 }
                 Some(o) => {
                     let one: Box<dyn Controller> = match controller_arg(Some(&o), nq)? {
-                        Ctrl::BuiltIn(c) => c.borrow().with(|x| x.box_clone()),
+                        Ctrl::BuiltIn(c) => c.get().lock()?.box_clone(),
                         Ctrl::Callable(c) => {
                             python = true;
                             Box::new(c)
@@ -612,7 +611,7 @@ impl PySimulation {
                         Ctrl::None => unreachable!("filtered above"),
                     };
                     for _ in 0..b {
-                        ctrls.push(Some(one.box_clone()));
+                        ctrls.push(Some(one.clone()));
                     }
                 }
             }

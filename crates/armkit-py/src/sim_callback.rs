@@ -9,7 +9,7 @@ use numpy::PyArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use armkit::control::{ControlInput, Controller};
+use armkit::control::{ControlInput, Controller, Diagnostics};
 use armkit::math::{Real, Vec6};
 use armkit::sim::WrenchProfile;
 use armkit::Error;
@@ -95,18 +95,15 @@ impl Controller for CallableController {
         })
     }
     fn reset(&mut self) {}
-    fn reference(&self) -> &[Real] {
-        &[]
+    fn diagnostics(&self) -> Diagnostics<'_> {
+        Diagnostics::default()
     }
-    fn error(&self) -> &[Real] {
-        &[]
-    }
-    fn box_clone(&self) -> Box<dyn Controller> {
+}
+
+impl Clone for CallableController {
+    fn clone(&self) -> Self {
         let f = Python::attach(|py| self.f.clone_ref(py));
-        Box::new(CallableController { f, nq: self.nq, error: self.error.clone() })
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
+        CallableController { f, nq: self.nq, error: self.error.clone() }
     }
 }
 

@@ -23,6 +23,7 @@ pub mod data;
 pub mod error;
 pub mod ik;
 pub mod io;
+pub mod linalg;
 pub mod math;
 pub mod model;
 pub mod models;

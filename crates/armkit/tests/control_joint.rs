@@ -220,7 +220,7 @@ fn pd_gravity_settles_at_the_reference() {
         let run = simulate(&model, &mut ctrl, &q0, 12.0, 1e-3, None, None, None);
         let dev = max_abs_diff(&run.q, &q_ref);
         assert!(dev < 1e-6, "{name}: PD + gravity settled {dev:.2e} rad from the reference");
-        assert!(ctrl.error().iter().all(|e| e.abs() < 1e-6));
+        assert!(ctrl.diagnostics().error.iter().all(|e| e.abs() < 1e-6));
     }
 }
 
@@ -422,7 +422,7 @@ fn decentralized_gains_come_from_the_reflected_inertia_and_pd_settles_at_its_equ
     let mut dec =
         Decentralized::new(model.clone(), gains.clone(), reference.clone(), None, false, false, PidOptions::default())
             .unwrap();
-    assert!(max_abs_diff(dec.inertia(), &inertia) < 1e-12);
+    assert!(max_abs_diff(dec.law().inertia(), &inertia) < 1e-12);
     let run = simulate(&model, &mut dec, &q_ref, 12.0, 1e-3, None, None, None);
     let eq = pd_equilibrium(&model, &diag(&gains.kp), &q_ref, None, 1e-11, 100).unwrap();
     assert!(max_abs_diff(&run.q, &eq.q) < 1e-6);
@@ -449,7 +449,7 @@ fn closed_loop_poles_match_the_linear_algebra() {
         Some(JointReference::Constant(q_ref.clone())),
     )
     .unwrap();
-    let poles = closed_loop_poles(&model, &ct, 0.0, &q_ref).unwrap();
+    let poles = closed_loop_poles(&model, &ct, 0.0, &q_ref, None).unwrap();
     let (re, im) = (-z * w, w * (1.0 - z * z).sqrt());
     assert_eq!(poles.len(), 2 * nq);
     for p in &poles {
@@ -466,7 +466,7 @@ fn closed_loop_poles_match_the_linear_algebra() {
     a.view_mut((nq, 0), (nq, nq)).copy_from(&(-&hinv * &kp));
     a.view_mut((nq, nq), (nq, nq)).copy_from(&(-&hinv * &kd));
     let mut expected: Vec<(Real, Real)> = a.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect();
-    let mut got = closed_loop_poles(&model, &pdg, 0.0, &q_ref).unwrap();
+    let mut got = closed_loop_poles(&model, &pdg, 0.0, &q_ref, None).unwrap();
     let key = |p: &(Real, Real)| (p.0 * 1e6).round() as i64 * 1_000_000_000 + (p.1 * 1e3).round() as i64;
     expected.sort_by_key(key);
     got.sort_by_key(key);

@@ -8,11 +8,12 @@ mod control_task_sim;
 
 use std::sync::Arc;
 
-use armkit::control::ik_computed_torque::IKComputedTorque;
 use armkit::control::orientation::{orientation_error, OrientationError};
-use armkit::control::task_common::{Posture, Projector, TaskConfig};
-use armkit::control::task_space::{OperationalSpace, TaskSpacePD};
+use armkit::control::task::{Bias, Needs, WrenchUse};
+use armkit::control::IKComputedTorque;
 use armkit::control::{ControlInput, Controller, PoseReference, Sensors};
+use armkit::control::{OperationalSpace, TaskSpacePD};
+use armkit::control::{Posture, Projector, TaskConfig};
 use armkit::math::{DMat, DVec, Mat3, Mat6, Real, Vec3, Vec6};
 use armkit::spatial::rotation::{axis_angle_to_matrix, log_so3, matrix_to_rpy, matrix_to_zyz, rpy_to_matrix};
 use armkit::spatial::Se3;
@@ -62,7 +63,7 @@ fn osc_moves_along_a_straight_line_to_a_30cm_step_and_pd_does_not() {
         "OSC: start {:?}, end error {:.2e} m, deviation {dev:.2e} m, damping {}",
         p0.trans,
         (end.pose.trans - target.trans).norm(),
-        osc.core.damping_applied
+        osc.core.state().damping_applied
     );
     assert!((end.pose.trans - target.trans).norm() < 1e-3, "OSC did not reach the target");
     assert!(dev <= 1e-3, "OSC deviates from the line by {dev} m");
@@ -81,9 +82,10 @@ fn osc_moves_along_a_straight_line_to_a_30cm_step_and_pd_does_not() {
 
     // Jacobian-transpose PD: the same stiffness seen through Lambda(q) gives a curved path
     let lambda = {
-        osc.core.kinematics(&PANDA_Q0, &[0.0; 7], false);
-        osc.core.task_inertia();
-        osc.core.lambda
+        let needs = Needs { bias: Bias::Gravity, inertia: true, wrench: WrenchUse::Ignore };
+        let input = ControlInput { t: 0.0, q: &PANDA_Q0, qd: &[0.0; 7], sensors: &Sensors::default() };
+        osc.core.evaluate("test", &input, needs).unwrap();
+        osc.core.state().lambda
     };
     let m = lambda[(0, 0)];
     let kp = Mat6::from_diagonal(&Vec6::new(100.0 * m, 100.0 * m, 100.0 * m, 60.0, 60.0, 60.0));

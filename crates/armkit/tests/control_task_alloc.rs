@@ -8,14 +8,14 @@ use common::alloc::{allocations, Counting};
 
 use std::sync::Arc;
 
-use armkit::control::admittance::Admittance;
-use armkit::control::force::ForceMotion;
-use armkit::control::ik_computed_torque::IKComputedTorque;
-use armkit::control::impedance::Impedance;
 use armkit::control::orientation::OrientationError;
-use armkit::control::task_common::{Posture, Projector, TaskConfig};
-use armkit::control::task_space::{OperationalSpace, TaskSpacePD};
+use armkit::control::Admittance;
+use armkit::control::ForceMotion;
+use armkit::control::IKComputedTorque;
+use armkit::control::Impedance;
 use armkit::control::{ControlInput, Controller, ForceTorqueReading, PoseReference, Sensors};
+use armkit::control::{OperationalSpace, TaskSpacePD};
+use armkit::control::{Posture, Projector, TaskConfig};
 use armkit::math::{DMat, DVec, Mat6, Vec3, Vec6};
 use armkit::spatial::Se3;
 

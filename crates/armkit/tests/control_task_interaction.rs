@@ -9,11 +9,11 @@ mod control_task_sim;
 
 use std::sync::Arc;
 
-use armkit::control::admittance::Admittance;
-use armkit::control::force::ForceMotion;
-use armkit::control::impedance::Impedance;
-use armkit::control::task_common::{Posture, Projector, TaskConfig};
+use armkit::control::Admittance;
+use armkit::control::ForceMotion;
+use armkit::control::Impedance;
 use armkit::control::{ControlInput, Controller, PoseReference, Sensors};
+use armkit::control::{Posture, Projector, TaskConfig};
 use armkit::math::{DMat, DVec, Mat3, Mat6, Real, Vec3, Vec6};
 use armkit::spatial::Se3;
 use armkit::trajectory::{CartesianSample, CartesianTrajectory};
@@ -73,7 +73,12 @@ fn impedance_settles_at_the_predicted_contact_force_for_three_environment_stiffn
             let recs = sim.run(&mut ctrl, 4.0, 1);
             let f = mean_force_z(&recs, 3.5);
             eprintln!("k_e = {k_e:.0e}, inertia {with_inertia}: force {f:.4} N, predicted {predicted:.4} N");
-            assert!((f - predicted).abs() < 0.02 * predicted, "k_e = {k_e}: {f} N vs {predicted} N");
+            let rel = (f - predicted).abs() / predicted;
+            eprintln!("  relative error {rel:.2e}");
+            // measured (mean over 3.5-4 s): <= 4.1e-13 relative with the inertia shaping, <= 4.9e-6 without
+            // (the slow mode of Lambda-inertia still settling); a stiffness scaled by 0.985 is off by ~1.5e-2
+            let bound = if with_inertia { 4e-12 } else { 5e-5 };
+            assert!(rel < bound, "k_e = {k_e}: {f} N vs {predicted} N (relative {rel:.2e})");
         }
     }
 }

@@ -1,14 +1,15 @@
 //! The shortcuts of the task-space controllers' hot path against independent evaluations:
-//! `TaskCore::kinematics_after_bias` (pose, `J`, `Jdot qd` from the RNEA pass of `bias`) against a central
-//! finite difference of the twist `J(q + s qd) qd` and against `TaskCore::kinematics` (its own forward
+//! `TaskCore::evaluate` with `Bias::Full` (pose, `J`, `Jdot qd` from the RNEA pass of `h`) against a central
+//! finite difference of the twist `J(q + s qd) qd` and against `TaskCore::evaluate` with `Bias::None` (its own forward
 //! pass); `IKComputedTorque`'s `u = H qdd + h` against `inverse_dynamics` of its `qdd`.
 
 use std::sync::Arc;
 
 use armkit::algo::jacobian::{frame_velocity, Reference};
-use armkit::control::ik_computed_torque::IKComputedTorque;
-use armkit::control::task_common::{Posture, Projector, TaskConfig, TaskCore};
+use armkit::control::task::{Bias, Needs, WrenchUse};
+use armkit::control::IKComputedTorque;
 use armkit::control::{ControlInput, Controller, PoseReference, Sensors};
+use armkit::control::{Posture, Projector, TaskConfig, TaskCore};
 use armkit::math::{DMat, DVec, Mat6, Vec3};
 use armkit::spatial::Se3;
 
@@ -31,9 +32,10 @@ fn kinematics_after_bias_matches_a_finite_difference_and_the_own_pass() {
     let mut b = TaskCore::new(model.clone(), cfg).unwrap();
     let mut data = armkit::Data::new(&model);
     for (q, qd) in STATES {
-        a.bias(&q, &qd, true);
-        a.kinematics_after_bias(&qd);
-        b.kinematics(&q, &qd, true);
+        let input = ControlInput { t: 0.0, q: &q, qd: &qd, sensors: &Sensors::default() };
+        a.evaluate("test", &input, Needs { bias: Bias::Full, inertia: false, wrench: WrenchUse::Ignore }).unwrap();
+        b.evaluate("test", &input, Needs { bias: Bias::None, inertia: false, wrench: WrenchUse::Ignore }).unwrap();
+        let (a, b) = (a.state(), b.state());
         assert!((a.pose.trans - b.pose.trans).norm() < 1e-14);
         assert!((a.pose.rot - b.pose.rot).norm() < 1e-14);
         assert!((&a.jac - &b.jac).norm() < 1e-13);
@@ -70,7 +72,7 @@ fn ik_computed_torque_dynamic_equals_inverse_dynamics_of_its_acceleration() {
     for (q, qd) in STATES {
         let mut tau = [0.0; 7];
         law.compute(&ControlInput { t: 0.0, q: &q, qd: &qd, sensors: &Sensors::default() }, &mut tau).unwrap();
-        let id = armkit::algo::inverse_dynamics(&model, &mut data, &q, &qd, law.qdd.as_slice(), &[]);
+        let id = armkit::algo::inverse_dynamics(&model, &mut data, &q, &qd, law.acceleration().as_slice(), &[]);
         for k in 0..7 {
             assert!((tau[k] - id[k]).abs() < 1e-9 * (1.0 + id[k].abs()), "joint {k}: {} vs {}", tau[k], id[k]);
         }

@@ -155,17 +155,8 @@ impl armkit::control::Controller for Wobble {
         Ok(())
     }
     fn reset(&mut self) {}
-    fn reference(&self) -> &[f64] {
-        &[]
-    }
-    fn error(&self) -> &[f64] {
-        &[]
-    }
-    fn box_clone(&self) -> Box<dyn armkit::control::Controller> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
+    fn diagnostics(&self) -> armkit::control::Diagnostics<'_> {
+        armkit::control::Diagnostics { reference: &[], error: &[], ..Default::default() }
     }
 }
 

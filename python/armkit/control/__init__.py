@@ -4,7 +4,10 @@
 Every controller takes, as its first argument, the robot model it *believes* (it may differ from the
 simulated one), gains as scalars, per-joint vectors or matrices, and a reference (a constant or a
 trajectory). It runs inside `armkit.Simulation.run` with no Python in the loop, and on its own as
-``tau = ctrl(t, q, qd)``.
+``tau = ctrl(t, q, qd)``. Each law is one class of the compiled core (`armkit._core`), re-exported here:
+its signature, docstring and checks come from one place. `Simulation` runs the built-in law: a Python
+subclass that overrides ``__call__`` changes calls from Python only (pass a plain callable to
+`Simulation.run` to simulate a Python law).
 """
 
 from armkit._core import Controller
@@ -18,9 +21,10 @@ from armkit.control.interaction import __all__ as _interaction_all
 __all__ = ["Controller", *_joint_all, *_task_all, *_interaction_all]
 
 
-def _rebuild(cls, kind, robot, params, state):
-    """The inverse of `Controller.__reduce__`: the controller of class `cls` built from `kind`, `robot` and
-    `params`, with its internal state set to `state` (used by `pickle` and `copy.deepcopy`)."""
-    obj = Controller.__new__(cls, kind, robot, params)
+def _rebuild(cls, robot, kwargs, state):
+    """The inverse of `Controller.__reduce__`: ``cls(robot, **kwargs)`` (the class, robot and snapshot of the
+    keyword arguments it was built from) with its internal state set to `state` (used by `pickle`, `copy`
+    and `copy.deepcopy`)."""
+    obj = cls(robot, **kwargs)
     obj.set_state(state)
     return obj

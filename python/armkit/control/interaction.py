@@ -25,105 +25,10 @@ All controllers take the task-space keyword arguments of `armkit.control.task` (
 
 import numpy as np
 
-from armkit._core import Controller
-from armkit.control.task import task_params
+from armkit._core import Admittance, DirectForce, HybridForceMotion, Impedance  # noqa: F401  (re-exported)
 
 __all__ = ["DirectForce", "HybridForceMotion", "Impedance", "Admittance", "impedance_gains",
            "predicted_contact_force"]
-
-
-def _interaction(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector,
-                 force_filter, force_bias, **extra):
-    return task_params(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
-                       projector, None, None, None, force_filter=force_filter, force_bias=force_bias, **extra)
-
-
-class DirectForce(Controller):
-    """Explicit force control along one direction with an inner motion loop.
-
-    With ``f`` the measured force the tool applies along ``direction`` (world axes) and ``e_f = force - f``:
-    ``f_c = force + force_kp e_f + force_ki int e_f`` ("if f < f_d, push more"; the integral is clamped to
-    ``integral_limit`` N, default ``|force|``), applied through ``J^T`` against the velocity damping
-    ``Lambda force_damping v`` (1/s) along ``direction``; the other directions and the orientation follow
-    ``reference`` with operational-space control (``kp`` 1/s^2, default 400; ``kd`` default ``2 sqrt(kp)``).
-    At rest in contact ``f = force`` for any environment stiffness; after a loss of contact the tool moves
-    back at about ``f_c / (Lambda force_damping)``. ``decouple=True`` adds
-    ``- Lambda [I - S; I] Lambda^-1 ([S f_c; 0] + F_ext)`` so that the force command and the contact do not
-    accelerate the tool along the motion directions (zero at rest in contact). Needs a force/torque sensor. Defaults: ``force_kp=0``,
-    ``force_ki=20``, ``force_damping=300`` (about critical on a 1e5 N/m surface; keep ``force_ki <
-    force_damping``).
-    """
-
-    def __new__(cls, robot, force, direction, reference=None, kp=None, kd=None, frame=None,
-                orientation_error="quaternion", force_kp=None, force_ki=None, force_damping=None,
-                integral_limit=None, force_filter=None, force_bias=None, posture=None, posture_gain=None,
-                projector="dynamic", mask=None, posture_damping=None, decouple=True):
-        p = _interaction(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
-                         projector, force_filter, force_bias, kp=kp, kd=kd, force=force, direction=direction,
-                         force_kp=force_kp, force_ki=force_ki, force_damping=force_damping,
-                         integral_limit=integral_limit, decouple=bool(decouple))
-        return super().__new__(cls, "direct_force", robot, p)
-
-
-class HybridForceMotion(Controller):
-    """Hybrid force/motion control with a selection matrix in a task frame.
-
-    ``task_frame`` (3x3 rotation ``world_from_task``, default identity) and ``force_axes`` (3 booleans, default
-    ``[False, False, True]``: force along the task frame's z, motion along its x and y) define
-    ``S_f = R diag(force_axes) R^T``; ``force`` is a scalar (along the task z) or a 3-vector in task axes,
-    the force the tool applies. Force law as `DirectForce` along ``S_f``, operational-space motion control of
-    ``reference`` along ``I - S_f`` and the orientation. Needs a force/torque sensor.
-    """
-
-    def __new__(cls, robot, force, reference=None, task_frame=None, force_axes=None, kp=None, kd=None,
-                frame=None, orientation_error="quaternion", force_kp=None, force_ki=None, force_damping=None,
-                integral_limit=None, force_filter=None, force_bias=None, posture=None, posture_gain=None,
-                projector="dynamic", mask=None, posture_damping=None, decouple=True):
-        p = _interaction(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
-                         projector, force_filter, force_bias, kp=kp, kd=kd, force=force, task_frame=task_frame,
-                         decouple=bool(decouple),
-                         force_axes=None if force_axes is None else [bool(x) for x in force_axes], force_kp=force_kp, force_ki=force_ki,
-                         force_damping=force_damping, integral_limit=integral_limit)
-        return super().__new__(cls, "hybrid_force_motion", robot, p)
-
-
-class Impedance(Controller):
-    """Cartesian impedance: the tool behaves as ``M_d e'' + D e' + K e = -F_ext`` around ``reference``.
-
-    ``stiffness`` ``K`` (N/m, N m/rad), ``damping`` ``D`` (N s/m, N m s/rad), ``inertia`` ``M_d`` (kg, kg m^2):
-    scalars, 6-vectors or 6x6. With ``inertia`` the apparent inertia is shaped by force feedback (needs the
-    F/T sensor): ``u = J^T [Lambda (a - Jdot qd) - F_ext] + h``, ``a = xdd_d + M_d^-1 (K e + D e' + F_ext)``;
-    without (``inertia=None``, ``M_d = Lambda(q)``, no sensor needed): ``u = J^T [Lambda (xdd_d - Jdot qd)
-    + K e + D e'] + h``. At rest against a surface of stiffness ``k_e`` the force is
-    `predicted_contact_force`. Use `impedance_gains` for ``D``.
-    """
-
-    def __new__(cls, robot, stiffness, damping, inertia=None, reference=None, frame=None,
-                orientation_error="quaternion", force_filter=None, force_bias=None, posture=None,
-                posture_gain=None, projector="dynamic", mask=None, posture_damping=None):
-        p = _interaction(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
-                         projector, force_filter, force_bias, stiffness=stiffness, damping=damping,
-                         inertia=inertia)
-        return super().__new__(cls, "impedance", robot, p)
-
-
-class Admittance(Controller):
-    """Admittance control for position-controlled robots.
-
-    The measured wrench drives the compliant offset ``M dx'' + D dx' + K dx = F_ext`` (world axes,
-    integrated between control instants), and the compliant reference ``x_d (+) dx`` feeds an inner
-    Cartesian computed-torque loop (``kp``, default 400 1/s^2, ``kd`` default ``2 sqrt(kp)``) that, with
-    ``compensate=True`` (default), cancels the measured wrench like an ideal position controller: at rest
-    the tool is displaced by ``K^-1 F_ext``. Needs a force/torque sensor.
-    """
-
-    def __new__(cls, robot, stiffness, damping, inertia, reference=None, kp=None, kd=None, frame=None,
-                orientation_error="quaternion", compensate=True, force_filter=None, force_bias=None,
-                posture=None, posture_gain=None, projector="dynamic", mask=None, posture_damping=None):
-        p = _interaction(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
-                         projector, force_filter, force_bias, stiffness=stiffness, damping=damping,
-                         inertia=inertia, kp=kp, kd=kd, compensate=compensate)
-        return super().__new__(cls, "admittance", robot, p)
 
 
 def _as_matrix(x, n, what):

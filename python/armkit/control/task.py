@@ -24,67 +24,6 @@ Common keyword arguments:
   reports the damping applied.
 """
 
-from armkit._core import Controller
+from armkit._core import IKComputedTorque, OperationalSpace, TaskSpacePD  # noqa: F401  (re-exported)
 
 __all__ = ["TaskSpacePD", "OperationalSpace", "IKComputedTorque"]
-
-
-def task_params(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector,
-                damping_max, damping_threshold, euler_tolerance, **extra):
-    """The parameter dict shared by every task-space controller (``None`` entries are defaults)."""
-    if mask is not None and not isinstance(mask, str):
-        mask = [bool(x) for x in mask]
-    return dict(reference=reference, frame=frame, orientation_error=orientation_error, mask=mask,
-                posture=posture, posture_gain=posture_gain, posture_damping=posture_damping,
-                projector=projector, damping_max=damping_max, damping_threshold=damping_threshold,
-                euler_tolerance=euler_tolerance, **extra)
-
-
-class TaskSpacePD(Controller):
-    """Jacobian-transpose PD plus gravity: ``u = J^T (Kp e + Kd e_dot) + g(q) + N^T tau_0``.
-
-    The common "Cartesian impedance" of industrial controllers, without the task inertia: ``kp`` in N/m and
-    N m/rad, ``kd`` in N s/m and N m s/rad. The tool converges to the reference but, because the
-    configuration-dependent ``Lambda(q)`` is not compensated, not along a straight line.
-    """
-
-    def __new__(cls, robot, kp, kd=None, reference=None, frame=None, orientation_error="quaternion",
-                posture=None, posture_gain=None, projector="dynamic", mask=None, posture_damping=None,
-                damping_max=None, damping_threshold=None, euler_tolerance=None):
-        p = task_params(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
-                        projector, damping_max, damping_threshold, euler_tolerance, kp=kp, kd=kd)
-        return super().__new__(cls, "task_space_pd", robot, p)
-
-
-class OperationalSpace(Controller):
-    """Operational-space control: ``u = J^T [Lambda_hat (xdd_d + Kd e_dot + Kp e) + mu_hat] + N^T tau_0``.
-
-    Cartesian computed torque (Khatib 1987): ``Lambda_hat`` the (damped) task inertia of the believed robot,
-    ``mu_hat = Jbar^T h - Lambda Jdot qd`` the Cartesian bias (the null-space part of ``h = C qd + g`` is
-    compensated too). With an exact model the error obeys ``e'' + Kd e' + Kp e = 0`` on every axis,
-    decoupled: a step is followed along a straight line. ``kp`` in 1/s^2, ``kd`` in 1/s.
-    """
-
-    def __new__(cls, robot, kp, kd=None, reference=None, frame=None, orientation_error="quaternion",
-                posture=None, posture_gain=None, projector="dynamic", mask=None, posture_damping=None,
-                damping_max=None, damping_threshold=None, euler_tolerance=None):
-        p = task_params(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
-                        projector, damping_max, damping_threshold, euler_tolerance, kp=kp, kd=kd)
-        return super().__new__(cls, "operational_space", robot, p)
-
-
-class IKComputedTorque(Controller):
-    """Second-order IK plus joint computed torque.
-
-    ``qdd_d = J^# (xdd_d + Kd e_dot + Kp e - Jdot qd) + (I - J^# J) qdd_0``, ``u = H qdd_d + h`` (RNEA), with
-    ``J^#`` the dynamically consistent inverse ``Jbar`` (``projector="dynamic"``) or the pseudo-inverse
-    (``"kinematic"``), damped near singularities, and ``qdd_0 = posture_gain (q_0 - q) - posture_damping qd``
-    a posture *acceleration* (1/s^2, 1/s). The tracking error follows ``e'' + Kd e' + Kp e = 0``.
-    """
-
-    def __new__(cls, robot, kp, kd=None, reference=None, frame=None, orientation_error="quaternion",
-                posture=None, posture_gain=None, projector="dynamic", mask=None, posture_damping=None,
-                damping_max=None, damping_threshold=None, euler_tolerance=None):
-        p = task_params(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping,
-                        projector, damping_max, damping_threshold, euler_tolerance, kp=kp, kd=kd)
-        return super().__new__(cls, "ik_computed_torque", robot, p)

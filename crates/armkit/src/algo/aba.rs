@@ -4,10 +4,11 @@
 //! with mimic joints is not a tree of independent joints, so for it [`forward_dynamics`] solves
 //! `H qdd = tau - C qd - g + J^T F` with a Cholesky factorisation of the CRBA mass matrix instead.
 
-use crate::algo::crba::{cholesky_in_place, cholesky_solve_in_place, mass_matrix, s_transpose};
+use crate::algo::crba::{mass_matrix, s_transpose};
 use crate::algo::kinematics::{joint_positions, joint_rates};
 use crate::algo::rnea::{rnea_passes, subtract_external_wrenches, ExternalWrench};
 use crate::data::Data;
+use crate::linalg::{cholesky_mat, cholesky_solve};
 use crate::math::{skew, DVec, Mat3, Real, Vec3};
 use crate::model::{JointKind, Model};
 use crate::spatial::{Force, Inertia, Motion, Se3};
@@ -264,8 +265,8 @@ fn forward_dynamics_cholesky<'a>(
     mass_matrix(model, data, q);
     Data::ensure_square(&mut data.scratch_qq, model.nq);
     data.scratch_qq.copy_from(&data.mass_matrix);
-    if cholesky_in_place(&mut data.scratch_qq) {
-        cholesky_solve_in_place(&data.scratch_qq, data.qdd.as_mut_slice());
+    if cholesky_mat(&mut data.scratch_qq) {
+        cholesky_solve(&data.scratch_qq, data.qdd.as_mut_slice());
     } else {
         data.qdd.fill(Real::NAN);
     }

@@ -267,7 +267,7 @@ pub fn inverse_mass_matrix<'a>(model: &Model, data: &'a mut Data, q: &[Real]) ->
     Data::ensure_square(&mut data.scratch_qq, nq);
     Data::ensure_square(&mut data.mass_matrix_inv, nq);
     data.scratch_qq.copy_from(&data.mass_matrix);
-    if !cholesky_in_place(&mut data.scratch_qq) {
+    if !crate::linalg::cholesky_mat(&mut data.scratch_qq) {
         data.mass_matrix_inv.fill(Real::NAN);
         return &data.mass_matrix_inv;
     }
@@ -275,68 +275,11 @@ pub fn inverse_mass_matrix<'a>(model: &Model, data: &'a mut Data, q: &[Real]) ->
     for k in 0..nq {
         data.mass_matrix_inv[(k, k)] = 1.0;
         let col = &mut data.mass_matrix_inv.as_mut_slice()[k * nq..(k + 1) * nq];
-        cholesky_solve_in_place(&data.scratch_qq, col);
+        crate::linalg::cholesky_solve(&data.scratch_qq, col);
     }
     &data.mass_matrix_inv
 }
 
-/// Cholesky factorisation `A = L L^T` in place: the lower triangle of `a` becomes `L` (the strict upper
-/// triangle is left as it was). Returns false when `a` is not positive definite.
-pub(crate) fn cholesky_in_place(a: &mut DMat) -> bool {
-    let n = a.nrows();
-    for j in 0..n {
-        // L_jj = sqrt(A_jj - sum_k L_jk^2)
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        // (also false for NaN)
-        if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-            return false;
-        }
-        let ljj = d.sqrt();
-        a[(j, j)] = ljj;
-        // L_ij = (A_ij - sum_k L_ik L_jk) / L_jj
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / ljj;
-        }
-    }
-    true
-}
-
-/// Solves `L y = b` in place (`b` becomes `y`), `L` the lower triangle of `l`.
-pub(crate) fn forward_substitute(l: &DMat, b: &mut [Real]) {
-    let n = l.nrows();
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
-}
-
-/// Solves `L^T x = y` in place (`y` becomes `x`), `L` the lower triangle of `l`.
-pub(crate) fn back_substitute(l: &DMat, y: &mut [Real]) {
-    let n = l.nrows();
-    for i in (0..n).rev() {
-        let mut s = y[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * y[k];
-        }
-        y[i] = s / l[(i, i)];
-    }
-}
-
-/// Solves `L L^T x = b` in place.
-pub(crate) fn cholesky_solve_in_place(l: &DMat, b: &mut [Real]) {
-    forward_substitute(l, b);
-    back_substitute(l, b);
-}
 #[cfg(test)]
 mod tests {
     use super::*;

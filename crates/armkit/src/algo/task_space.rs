@@ -3,10 +3,11 @@
 //! `J-bar = H^-1 J^T Lambda` (Khatib, "A unified approach for motion and force control of robot
 //! manipulators: the operational space formulation", IEEE J. Robot. Autom. 3(1), 1987).
 
-use crate::algo::crba::{back_substitute, cholesky_in_place, forward_substitute, mass_matrix_after_placements};
+use crate::algo::crba::mass_matrix_after_placements;
 use crate::algo::jacobian::{frame_jacobian_after_fk, Reference};
 use crate::algo::kinematics::forward_kinematics;
 use crate::data::Data;
+use crate::linalg::{cholesky_mat, solve_lower, solve_lower_transposed};
 use crate::math::{Mat6, Real};
 use crate::model::Model;
 
@@ -79,7 +80,7 @@ pub fn task_space_inertia(
     // H = L L^T
     Data::ensure_square(&mut data.scratch_qq, nq);
     data.scratch_qq.copy_from(&data.mass_matrix);
-    if !cholesky_in_place(&mut data.scratch_qq) {
+    if !cholesky_mat(&mut data.scratch_qq) {
         data.task_inertia.fill(Real::NAN);
         data.jacobian_bar.fill(Real::NAN);
         return m;
@@ -90,7 +91,7 @@ pub fn task_space_inertia(
         for k in 0..nq {
             col[k] = data.jacobian[(rows[c], k)];
         }
-        forward_substitute(&data.scratch_qq, col);
+        solve_lower(data.scratch_qq.as_slice(), nq, col);
     }
     // A padded to 6x6 with the identity (its unselected block decouples and is discarded below)
     let mut a = Mat6::identity();
@@ -126,7 +127,7 @@ pub fn task_space_inertia(
             data.jacobian_bar[(k, c)] = s;
         }
         let col = &mut data.jacobian_bar.as_mut_slice()[c * nq..(c + 1) * nq];
-        back_substitute(&data.scratch_qq, col);
+        solve_lower_transposed(data.scratch_qq.as_slice(), nq, col);
     }
     m
 }

@@ -2,41 +2,40 @@
 //! path: no Python per step) and on their own, so the same object drives a real robot's loop.
 //!
 //! A controller owns the robot model it *believes* (an `Arc<Model>` that may differ from the simulated
-//! one: the "hats" of the course notes, `H_hat`, `h_hat`) and its own scratch [`Data`]. Each call sees
-//! only a [`ControlInput`] (time, measured `q`, `qd` and the sensor readings) and writes the commanded
-//! joint torques; its internal state (a PID's integral, an admittance loop's compliant pose) lives in the
-//! controller and [`Controller::reset`] clears it. A controller never reaches into the simulator.
+//! one: the "hats" of the course notes, `H_hat`, `h_hat`) and its own scratch [`Data`](crate::Data). Each
+//! call sees only a [`ControlInput`] (time, measured `q`, `qd` and the sensor readings) and writes the
+//! commanded joint torques; its internal state (a PID's integral, an admittance loop's compliant pose)
+//! lives in the controller and [`Controller::reset`] clears it. A controller never reaches into the
+//! simulator. What it computed last is read through [`Controller::diagnostics`] (borrowed, no allocation).
 //!
 //! References are a constant or a trajectory: [`JointReference`] in joint space, [`PoseReference`] in
 //! task space.
 //!
-//! Joint-space laws: [`Pd`], [`PdGravity`], [`Pid`], [`Decentralized`], [`ComputedTorque`],
-//! [`InverseDynamicsFeedForward`]; their analysis: [`pd_equilibrium`], [`state_space`],
-//! [`closed_loop_matrix`].
+//! Layout:
+//! - [`joint`]: one generic [`JointController`] over a [`JointLaw`]: [`Pd`], [`PdGravity`], [`Pid`],
+//!   [`Decentralized`], [`ComputedTorque`], [`InverseDynamicsFeedForward`]; gain design ([`gains`]) and the
+//!   analysis of the loop ([`pd_equilibrium`], [`state_space`], [`closed_loop_matrix`]).
+//! - [`task`]: the frame quantities of one controlled frame ([`TaskCore`] evaluating a [`TaskState`]), the
+//!   task inertia, the null-space posture, the orientation errors, and the motion laws [`TaskSpacePD`],
+//!   [`OperationalSpace`], [`IKComputedTorque`].
+//! - [`interaction`]: [`ForceMotion`] (direct and hybrid force control), [`Impedance`], [`Admittance`].
 
-pub mod admittance;
-pub mod force;
-pub mod ik_computed_torque;
-pub mod impedance;
-pub mod orientation;
-pub mod task_common;
-pub mod task_space;
+pub mod interaction;
+pub mod joint;
+pub mod task;
 
 use std::sync::Arc;
 
-pub mod computed_torque;
-pub mod decentralized;
-pub mod equilibrium;
-pub mod gains;
-pub mod joint;
-pub mod pd;
-pub mod pid;
-
-pub use computed_torque::{ComputedTorque, InverseDynamicsFeedForward};
-pub use decentralized::{Decentralized, JointGains};
-pub use equilibrium::{closed_loop_matrix, closed_loop_poles, pd_equilibrium, state_space, Equilibrium};
-pub use pd::{Pd, PdGravity};
-pub use pid::{AntiWindup, Pid, PidLaw, PidOptions};
+pub use interaction::{Admittance, ForceMotion, Impedance};
+pub use joint::decentralized::{Decentralized, JointGains};
+pub use joint::equilibrium::{closed_loop_matrix, closed_loop_poles, pd_equilibrium, state_space, Equilibrium};
+pub use joint::pid::{AntiWindup, Pid, PidLaw, PidOptions};
+pub use joint::{gains, ComputedTorque, InverseDynamicsFeedForward, JointController, JointLaw, Pd, PdGravity};
+pub use task::orientation::{self, OrientationError};
+pub use task::{
+    Damping, ForceFilter, IKComputedTorque, OperationalSpace, Posture, Projector, TaskConfig, TaskCore, TaskExtras,
+    TaskLaw, TaskSpacePD, TaskState,
+};
 
 use crate::math::{Real, Vec6};
 use crate::spatial::Se3;
@@ -73,34 +72,49 @@ pub struct ControlInput<'a> {
     pub sensors: &'a Sensors,
 }
 
+/// What a controller computed at its last [`Controller::compute`] (before the first call: its value at
+/// `t = 0` or zeros), borrowed from the controller, for the simulator's log and for Python.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Diagnostics<'a> {
+    /// The reference (e.g. `q_d(t)`, `nq` entries; or a pose as position and quaternion
+    /// `[x, y, z, qw, qx, qy, qz]`). Its length is fixed for the controller's life.
+    pub reference: &'a [Real],
+    /// The tracking error (e.g. `q_d - q`, `nq`; or the 6-D pose error `[p_d - p; e_O]`). Fixed length.
+    pub error: &'a [Real],
+    /// The damping `d` applied to the task inertia or the pseudo-inverse near a singularity (0 away from
+    /// one); `None` for a law without a task inertia.
+    pub lambda_damping: Option<Real>,
+    /// The smallest eigenvalue of the inverted `J H^-1 J^T` (or `J J^T`), or its lower bound; `None` for a
+    /// law without one.
+    pub sigma_min: Option<Real>,
+    /// The (filtered) external wrench `[f; n]` on the controlled frame, world axes, moment about the frame's
+    /// origin (N, N m); `None` for a law that reads no force/torque sensor.
+    pub wrench: Option<Vec6>,
+}
+
 /// A feedback law `tau = f(t, q, qd, sensors; internal state)`.
 ///
-/// Implementations allocate nothing in [`Controller::compute`].
-pub trait Controller: Send + std::fmt::Debug {
+/// Implementations allocate nothing in [`Controller::compute`]. Cloning a `Box<dyn Controller>` copies
+/// the parameters and the internal state (`dyn-clone`), for batches of simulations.
+pub trait Controller: Send + std::fmt::Debug + dyn_clone::DynClone {
     /// A short name of the law (e.g. `"PDGravity"`).
     fn name(&self) -> &'static str;
     /// Number of coordinates of the robot it controls (the length of `q`, `qd`, `tau`).
     fn nq(&self) -> usize;
     /// Writes the commanded joint torques `tau` (`nq`, N m or N) for `input`, updating the internal state.
-    /// Errors are bad input (wrong lengths are checked by the caller; a non-finite result is reported by
-    /// the simulator).
+    /// Errors: bad input (wrong lengths), a missing sensor reading, and a non-finite torque from finite
+    /// inputs (`Error::NonFinite`, e.g. gains of 1e308).
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()>;
     /// Clears the internal state (integrals, filters, compliant references) to its initial value.
     fn reset(&mut self);
-    /// The reference of the last `compute` (e.g. `q_d`, `nq` entries; or a pose as position and
-    /// quaternion `[x, y, z, qw, qx, qy, qz]`). Its length is fixed for the controller's life.
-    fn reference(&self) -> &[Real];
-    /// The tracking error of the last `compute` (e.g. `q_d - q`, `nq`; or a 6-D pose error). Fixed length.
-    fn error(&self) -> &[Real];
-    /// A copy with the same parameters and the same internal state (for batches of simulations).
-    fn box_clone(&self) -> Box<dyn Controller>;
     /// The internal state as numbers (a PID's integral and filtered derivative, an admittance loop's
     /// compliant pose and velocity, the time of the last call, ...), for pickling and checkpoints;
     /// empty for a stateless law. `set_state(state())` restores it exactly.
     fn state(&self) -> Vec<Real> {
         Vec::new()
     }
-    /// Restores a state written by [`Controller::state`] (an `Error::Shape` when its length is wrong).
+    /// Restores a state written by [`Controller::state`] (`Error::Shape` when its length is wrong,
+    /// `Error::NonFinite` for non-finite entries where the state must be finite).
     fn set_state(&mut self, state: &[Real]) -> Result<()> {
         if state.is_empty() {
             Ok(())
@@ -108,15 +122,16 @@ pub trait Controller: Send + std::fmt::Debug {
             Err(crate::Error::length("controller state", 0, state.len()))
         }
     }
-    /// For downcasting to the concrete type (the bindings read controller-specific diagnostics).
-    fn as_any(&self) -> &dyn std::any::Any;
-}
-
-impl Clone for Box<dyn Controller> {
-    fn clone(&self) -> Self {
-        self.box_clone()
+    /// The reference, error and singularity/wrench figures of the last `compute` (see [`Diagnostics`]).
+    fn diagnostics(&self) -> Diagnostics<'_>;
+    /// Whether `compute` needs a force/torque reading in [`Sensors::ft`] (a simulator without a sensor
+    /// refuses such a controller up front).
+    fn needs_ft_sensor(&self) -> bool {
+        false
     }
 }
+
+dyn_clone::clone_trait_object!(Controller);
 
 /// A joint-space reference: a constant configuration or a joint trajectory.
 #[derive(Clone, Debug)]

@@ -485,6 +485,12 @@ impl Simulation {
                 got: format!("{} coordinates", controller.nq()),
             });
         }
+        if controller.needs_ft_sensor() && self.sensor.is_none() {
+            return Err(Error::invalid(
+                "controller",
+                format!("'{}' needs a force/torque sensor: build the simulation with one", controller.name()),
+            ));
+        }
         Ok(())
     }
 
@@ -602,7 +608,8 @@ impl Simulation {
         if record_every == 0 {
             return Err(Error::invalid("record_every", "must be >= 1"));
         }
-        let (nref, nerr) = controller.map_or((0, 0), |c| (c.reference().len(), c.error().len()));
+        let (nref, nerr) =
+            controller.map_or((0, 0), |c| (c.diagnostics().reference.len(), c.diagnostics().error.len()));
         Ok(Log::with_content(self.plant.model.nq, nsteps.div_ceil(record_every), nref, nerr, content))
     }
 
@@ -637,7 +644,8 @@ impl Simulation {
         if let Some(c) = controller.as_deref_mut() {
             self.check_controller(c)?;
             c.reset();
-            if c.reference().len() != log.nref || c.error().len() != log.nerr {
+            let d = c.diagnostics();
+            if d.reference.len() != log.nref || d.error.len() != log.nerr {
                 return Err(Error::invalid("log", "made for another controller"));
             }
         } else {
@@ -673,7 +681,8 @@ impl Simulation {
                 let ft = self.sensors.ft.map_or(Vec6::zeros(), |r| r.wrench);
                 Log::row_mut(&mut log.ft, 6, row).copy_from_slice(ft.as_slice());
                 if let Some(c) = controller.as_deref() {
-                    let (r, e) = (c.reference(), c.error());
+                    let d = c.diagnostics();
+                    let (r, e) = (d.reference, d.error);
                     if r.len() == log.nref && e.len() == log.nerr {
                         Log::row_mut(&mut log.reference, log.nref, row).copy_from_slice(r);
                         Log::row_mut(&mut log.error, log.nerr, row).copy_from_slice(e);

@@ -34,16 +34,7 @@ impl Controller for Pd {
         Ok(())
     }
     fn reset(&mut self) {}
-    fn reference(&self) -> &[f64] {
-        &self.q_ref
-    }
-    fn error(&self) -> &[f64] {
-        &self.err
-    }
-    fn box_clone(&self) -> Box<dyn Controller> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
+    fn diagnostics(&self) -> armkit::control::Diagnostics<'_> {
+        armkit::control::Diagnostics { reference: &self.q_ref, error: &self.err, ..Default::default() }
     }
 }

@@ -166,7 +166,13 @@ impl<'a> Sim<'a> {
             self.step(ctrl);
             if k % every == 0 {
                 let pose = self.pose();
-                out.push(Rec { t: self.t, q: self.q.clone(), pose, force: self.force, error: ctrl.error().to_vec() });
+                out.push(Rec {
+                    t: self.t,
+                    q: self.q.clone(),
+                    pose,
+                    force: self.force,
+                    error: ctrl.diagnostics().error.to_vec(),
+                });
             }
             k += 1;
         }

@@ -3,14 +3,14 @@
 
 use std::sync::Arc;
 
-use crate::control::task_common::{check_gain, TaskConfig, TaskCore};
-use crate::control::task_space::task_controller_common;
-use crate::control::{ControlInput, Controller};
+use crate::control::joint::check_output;
+use crate::control::task::{check_gain, Bias, Needs, TaskConfig, TaskCore, TaskLaw, TaskState, WrenchUse};
+use crate::control::{ControlInput, Controller, Diagnostics};
 use crate::math::{Mat6, Real, Vec6};
 use crate::model::Model;
 use crate::{Error, Result};
 
-/// Impedance control with or without force feedback.
+/// Impedance control, the tool as `M_d e'' + D e' + K e = -F_ext`, with or without force feedback.
 ///
 /// With `e = x_d - x` (pose error, see [`crate::control::orientation`]) and `F_ext` the wrench the
 /// environment exerts on the tool (world axes, at the frame's origin; from the F/T sensor):
@@ -66,36 +66,48 @@ impl Impedance {
 }
 
 impl Controller for Impedance {
-    task_controller_common!("Impedance");
+    fn name(&self) -> &'static str {
+        "Impedance"
+    }
+    fn nq(&self) -> usize {
+        self.core.model().nq
+    }
+    fn needs_ft_sensor(&self) -> bool {
+        self.inertia.is_some()
+    }
+    fn diagnostics(&self) -> Diagnostics<'_> {
+        self.core.diagnostics(true, true)
+    }
 
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         let c = &mut self.core;
-        c.bias(input.q, input.qd, true);
-        c.kinematics_after_bias(input.qd);
-        let has_ft = c.read_wrench(input.t, input.sensors)?;
-        let s = c.cfg.reference.eval(input.t);
-        c.errors(&s)?;
-        c.task_inertia();
-        tau.copy_from_slice(c.h.as_slice());
-        let spring = self.stiffness * c.e + self.damping * c.edot;
+        let wrench = if self.inertia.is_some() { WrenchUse::Required } else { WrenchUse::Optional };
+        let needs = Needs { bias: Bias::Full, inertia: true, wrench };
+        c.evaluate("Impedance", input, needs).map_err(|e| match e {
+            Error::Invalid { what, .. } if what == "Impedance" && self.inertia.is_some() => Error::invalid(
+                "Impedance",
+                "a desired inertia needs a force/torque sensor reading (mount one, or use inertia=None)",
+            ),
+            e => e,
+        })?;
+        c.track(&c.reference_at(input.t))?;
+        let st = c.state();
+        c.start_torque(tau);
+        let spring = self.stiffness * st.e + self.damping * st.edot;
         if self.inertia.is_some() {
-            if !has_ft {
-                return Err(Error::invalid(
-                    "Impedance",
-                    "a desired inertia needs a force/torque sensor reading (mount one, or use inertia=None)",
-                ));
-            }
-            let fe = c.wrench_to_error_space(&c.wrench_ext);
+            // u = h + J^T [Lambda (a - Jdot qd) - F_ext], a = x''_d + M_d^-1 (K e + D e' + F_ext)
+            let fe = c.wrench_to_error_space(&st.wrench_ext);
             let a = c.accel_command(&(self.inertia_inv * (spring + fe)));
             c.add_jt_lambda(&a, tau);
-            c.add_jt(&(-c.wrench_ext), tau);
+            c.add_jt(&(-st.wrench_ext), tau);
         } else {
+            // u = h + J^T [Lambda (x''_d - Jdot qd) + W (K e + D e')]
             let a = c.accel_command(&Vec6::zeros());
             c.add_jt_lambda(&a, tau);
             c.add_jt(&c.wrench_to_world(&spring), tau);
         }
         c.add_posture(input.q, input.qd, tau);
-        Ok(())
+        check_output("Impedance", tau)
     }
 
     fn reset(&mut self) {
@@ -103,10 +115,16 @@ impl Controller for Impedance {
     }
 
     fn state(&self) -> Vec<Real> {
-        self.core.state()
+        self.core.filter_state().to_vec()
     }
 
     fn set_state(&mut self, state: &[Real]) -> Result<()> {
-        self.core.set_state(state)
+        self.core.set_filter_state(state)
+    }
+}
+
+impl TaskLaw for Impedance {
+    fn task(&self) -> &TaskState {
+        self.core.state()
     }
 }

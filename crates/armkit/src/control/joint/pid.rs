@@ -9,8 +9,8 @@
 
 use std::sync::Arc;
 
-use crate::control::joint::{check_positive, joint_loop_items, Gain, JointLoop};
-use crate::control::{ControlInput, Controller, JointReference};
+use crate::control::joint::{check_positive, Gain, JointController, JointLaw, JointLoop};
+use crate::control::{ControlInput, JointReference};
 use crate::math::{DMat, Real};
 use crate::{Error, Model, Result};
 
@@ -250,11 +250,16 @@ impl PidLaw {
         s
     }
 
-    /// Restores [`PidLaw::state`] (`Error::Shape` for a wrong length).
+    /// Restores [`PidLaw::state`] (`Error::Shape` for a wrong length, `Error::NonFinite` for a non-finite
+    /// integral or rate, `Error::Invalid` for an infinite `t_last`; NaN `t_last` means "no call yet").
     pub fn set_state(&mut self, state: &[Real]) -> Result<()> {
         let n = self.z.len();
         if state.len() != 2 * n + 1 {
             return Err(Error::length("controller state", 2 * n + 1, state.len()));
+        }
+        crate::error::check_finite("controller state (integral and rate)", &state[..2 * n])?;
+        if state[2 * n].is_infinite() {
+            return Err(Error::invalid("controller state", "the time of the last call must be finite (or NaN)"));
         }
         self.z.copy_from_slice(&state[..n]);
         self.d.copy_from_slice(&state[n..2 * n]);
@@ -266,8 +271,7 @@ impl PidLaw {
 /// PID control `u = Kp e + Ki int e dt + Kd e_dot` (see the module documentation for the options).
 #[derive(Clone, Debug)]
 pub struct Pid {
-    lp: JointLoop,
-    law: PidLaw,
+    pid: PidLaw,
     zeros: Vec<Real>,
 }
 
@@ -281,26 +285,39 @@ impl Pid {
         kd: DMat,
         reference: Option<JointReference>,
         options: PidOptions,
-    ) -> Result<Self> {
-        let law = PidLaw::new(&model, kp, ki, kd, options)?;
+    ) -> Result<JointController<Self>> {
+        let pid = PidLaw::new(&model, kp, ki, kd, options)?;
         let zeros = vec![0.0; model.nq];
-        Ok(Pid { lp: JointLoop::new(model, reference)?, law, zeros })
+        Ok(JointController::from_parts(JointLoop::new(model, reference)?, Pid { pid, zeros }))
     }
-    /// The law (gains, options, integral).
-    pub fn law(&self) -> &PidLaw {
-        &self.law
+    /// The PID law (gains, options, integral).
+    pub fn pid(&self) -> &PidLaw {
+        &self.pid
     }
-    /// The model the controller believes.
-    pub fn model(&self) -> &Arc<Model> {
-        &self.lp.model
+    /// `Ki` (`nq x nq`).
+    pub fn ki(&self) -> &DMat {
+        self.pid.ki()
+    }
+    /// The integral `z = int e dt` (`nq`, rad s).
+    pub fn integral(&self) -> &[Real] {
+        self.pid.integral()
     }
 }
 
-impl Controller for Pid {
-    joint_loop_items!("PID", pid_law);
+impl JointLaw for Pid {
+    const NAME: &'static str = "PID";
 
-    fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
-        self.lp.update(input, tau)?;
-        self.law.step(input.t, &self.lp.e, &self.lp.e_dot, &self.zeros, tau)
+    fn torque(&mut self, lp: &mut JointLoop, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
+        // u = Kp e + Ki z + Kd d
+        self.pid.step(input.t, &lp.e, &lp.e_dot, &self.zeros, tau)
+    }
+    fn reset(&mut self) {
+        self.pid.reset();
+    }
+    fn state(&self) -> Vec<Real> {
+        self.pid.state()
+    }
+    fn set_state(&mut self, state: &[Real]) -> Result<()> {
+        self.pid.set_state(state)
     }
 }

@@ -3,14 +3,19 @@
 
 use std::sync::Arc;
 
-use crate::control::task_common::{check_gain, displaced_sample, TaskConfig, TaskCore};
-use crate::control::task_space::task_controller_common;
-use crate::control::{ControlInput, Controller};
-use crate::math::{Mat6, Real, Vec6};
+use crate::control::joint::check_output;
+use crate::control::task::{check_gain, Bias, Needs, TaskConfig, TaskCore, TaskExtras, TaskLaw, TaskState, WrenchUse};
+use crate::control::{ControlInput, Controller, Diagnostics};
+use crate::math::{Mat3, Mat6, Real, Vec3, Vec6};
 use crate::model::Model;
+use crate::spatial::rotation::exp_so3;
+use crate::spatial::Se3;
+use crate::trajectory::CartesianSample;
 use crate::{Error, Result};
 
-/// Admittance control: the compliant offset `dx = [dp; dtheta]` (world axes; the rotation part a rotation
+/// Admittance control, `M dx'' + D dx' + K dx = F_ext` driving the reference of an inner motion loop.
+///
+/// The compliant offset `dx = [dp; dtheta]` (world axes; the rotation part a rotation
 /// vector, `R_c = exp(dtheta) R_d`) obeys
 ///
 /// `M dx'' + D dx' + K dx = F_ext`
@@ -87,18 +92,25 @@ impl Admittance {
 }
 
 impl Controller for Admittance {
-    task_controller_common!("Admittance");
+    fn name(&self) -> &'static str {
+        "Admittance"
+    }
+    fn nq(&self) -> usize {
+        self.core.model().nq
+    }
+    fn needs_ft_sensor(&self) -> bool {
+        true
+    }
+    fn diagnostics(&self) -> Diagnostics<'_> {
+        self.core.diagnostics(true, true)
+    }
 
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         let c = &mut self.core;
-        c.bias(input.q, input.qd, true);
-        c.kinematics_after_bias(input.qd);
-        if !c.read_wrench(input.t, input.sensors)? {
-            return Err(Error::invalid("Admittance", "needs a force/torque sensor reading (mount one)"));
-        }
-        let mut f = c.wrench_ext;
+        c.evaluate("Admittance", input, Needs { bias: Bias::Full, inertia: true, wrench: WrenchUse::Required })?;
+        let mut f = c.state().wrench_ext;
         for r in 0..6 {
-            if !c.cfg.mask[r] {
+            if !c.config().mask[r] {
                 f[r] = 0.0;
             }
         }
@@ -112,17 +124,18 @@ impl Controller for Admittance {
         if !(self.t_prev >= input.t) {
             self.t_prev = input.t;
         }
-        let s = displaced_sample(&c.cfg.reference.eval(input.t), &self.dx, &self.dxd, &self.dxdd);
-        c.errors(&s)?;
-        c.task_inertia();
-        let a = c.accel_command(&(self.kp * c.e + self.kd * c.edot));
-        tau.copy_from_slice(c.h.as_slice());
+        let s = displaced_sample(&c.reference_at(input.t), &self.dx, &self.dxd, &self.dxdd);
+        c.track(&s)?;
+        // u = h + J^T [Lambda (a - Jdot qd) - F_ext], a = x''_c + Kd e_c' + Kp e_c
+        let st = c.state();
+        let a = c.accel_command(&(self.kp * st.e + self.kd * st.edot));
+        c.start_torque(tau);
         c.add_jt_lambda(&a, tau);
         if self.compensate {
-            c.add_jt(&(-c.wrench_ext), tau);
+            c.add_jt(&(-st.wrench_ext), tau);
         }
         c.add_posture(input.q, input.qd, tau);
-        Ok(())
+        check_output("Admittance", tau)
     }
 
     fn reset(&mut self) {
@@ -134,7 +147,7 @@ impl Controller for Admittance {
     }
 
     fn state(&self) -> Vec<Real> {
-        let mut s = self.core.state();
+        let mut s = self.core.filter_state().to_vec();
         s.extend_from_slice(self.dx.as_slice());
         s.extend_from_slice(self.dxd.as_slice());
         s.push(self.t_prev);
@@ -146,10 +159,31 @@ impl Controller for Admittance {
         if state.len() != n + 13 {
             return Err(Error::length("controller state", n + 13, state.len()));
         }
-        self.core.set_state(&state[..n])?;
+        crate::error::check_finite("controller state (compliant offset and rate)", &state[n..n + 12])?;
+        if state[n + 12].is_infinite() {
+            return Err(Error::invalid("controller state", "the time of the last call must be finite (or NaN)"));
+        }
+        self.core.set_filter_state(&state[..n])?;
         self.dx.copy_from_slice(&state[n..n + 6]);
         self.dxd.copy_from_slice(&state[n + 6..n + 12]);
         self.t_prev = state[n + 12];
         Ok(())
     }
+}
+
+impl TaskLaw for Admittance {
+    fn task(&self) -> &TaskState {
+        self.core.state()
+    }
+    fn extras(&self) -> TaskExtras<'_> {
+        TaskExtras { offset: Some(&self.dx), ..TaskExtras::default() }
+    }
+}
+
+/// A sample displaced by a compliant offset: position `p_d + dx_lin`, rotation `exp(dx_ang) R_d` (world
+/// axes), twist and acceleration plus `dx'` and `dx''`.
+pub fn displaced_sample(s: &CartesianSample, dx: &Vec6, dxd: &Vec6, dxdd: &Vec6) -> CartesianSample {
+    let rot: Mat3 = exp_so3(&Vec3::new(dx[3], dx[4], dx[5])) * s.pose.rot;
+    let trans = s.pose.trans + Vec3::new(dx[0], dx[1], dx[2]);
+    CartesianSample { pose: Se3::new(rot, trans), twist: s.twist + dxd, acc: s.acc + dxdd }
 }

@@ -9,7 +9,7 @@
 use crate::algo;
 use crate::control::joint::check_gain;
 use crate::control::ControlInput;
-use crate::control::{Controller, Decentralized, Pid, Sensors};
+use crate::control::{Controller, Sensors};
 use crate::math::{DMat, DVec, Real};
 use crate::{Data, Error, Model, Result};
 
@@ -163,22 +163,9 @@ pub fn state_space(model: &Model, q: &[Real], qd: &[Real], tau: &[Real]) -> Resu
     Ok((a, b))
 }
 
-/// The integral gain of a controller with integral action (`Pid`, `Decentralized`), if any is nonzero.
-fn integral_gain(ctrl: &dyn Controller) -> Option<DMat> {
-    let any = ctrl.as_any();
-    let ki = if let Some(p) = any.downcast_ref::<Pid>() {
-        p.law().ki().clone()
-    } else if let Some(d) = any.downcast_ref::<Decentralized>() {
-        d.law().ki().clone()
-    } else {
-        return None;
-    };
-    (ki.amax() > 0.0).then_some(ki)
-}
-
 /// The commanded torque of a fresh copy of `ctrl` (its state reset) at `(t, q, qd)`.
 fn fresh_torque(ctrl: &dyn Controller, t: Real, q: &[Real], qd: &[Real], tau: &mut [Real]) -> Result<()> {
-    let mut c = ctrl.box_clone();
+    let mut c = dyn_clone::clone_box(ctrl);
     c.reset();
     let sensors = Sensors::default();
     c.compute(&ControlInput { t, q, qd, sensors: &sensors }, tau)
@@ -188,21 +175,32 @@ fn fresh_torque(ctrl: &dyn Controller, t: Real, q: &[Real], qd: &[Real], tau: &m
 /// time `t`: `x_dot = A_cl x`, with `A_cl = A + B K` (`2nq x 2nq`) where `(A, B)` = [`state_space`] at
 /// `(q, 0, tau_0)` and `K = du/dx` (`nq x 2nq`) by central differences of a fresh copy of `ctrl` (its
 /// state reset, so a derivative filter counts as an ideal derivative). For a law with integral action
-/// (`Pid`, `Decentralized` with `Ki != 0`) the state is `x = [q; qd; z]` (`3nq`), `z_dot = q_d - q`,
-/// the integral supplies `tau_0 = g(q)`; otherwise `tau_0 = u(t, q, 0)`.
+/// (`integral_gain = Some(Ki)`, the `Ki` of a `Pid` or `Decentralized`, `nq x nq`; ignored when zero) the
+/// state is `x = [q; qd; z]` (`3nq`), `z_dot = q_d - q`, the integral supplies `tau_0 = g(q)`; otherwise
+/// `tau_0 = u(t, q, 0)`.
 ///
 /// The eigenvalues of `A_cl` are the closed-loop poles; `q` should be an equilibrium of the loop (the
 /// reference for PD + gravity or computed torque, [`pd_equilibrium`] for PD), otherwise this is the
 /// linearisation about a non-stationary point. Errors: `Error::Shape` when `ctrl` and `plant` differ in
-/// `nq`, bad `q`, or the controller's own errors.
-pub fn closed_loop_matrix(plant: &Model, ctrl: &dyn Controller, t: Real, q: &[Real]) -> Result<DMat> {
+/// `nq`, bad `q`, or the controller's own errors; `Error::NonFinite` when the linearisation overflows
+/// (e.g. `q` near 1e308), so the eigenvalues are never sought on a non-finite matrix.
+pub fn closed_loop_matrix(
+    plant: &Model,
+    ctrl: &dyn Controller,
+    t: Real,
+    q: &[Real],
+    integral_gain: Option<&DMat>,
+) -> Result<DMat> {
     let nq = plant.nq;
     if ctrl.nq() != nq {
         return Err(Error::length("controller coordinates", nq, ctrl.nq()));
     }
     crate::error::check_vector("q", q, nq)?;
     let zero = vec![0.0; nq];
-    let ki = integral_gain(ctrl);
+    let ki = integral_gain.filter(|k| k.amax() > 0.0);
+    if let Some(k) = ki {
+        check_gain("integral gain", k, nq)?;
+    }
     let mut tau0 = vec![0.0; nq];
     match &ki {
         Some(_) => {
@@ -236,11 +234,12 @@ pub fn closed_loop_matrix(plant: &Model, ctrl: &dyn Controller, t: Real, q: &[Re
         }
     }
     let acl = &a + &b * &kmat;
+    crate::error::check_finite("closed-loop matrix", acl.as_slice())?;
     let Some(ki) = ki else { return Ok(acl) };
     // x = [q; qd; z]: z_dot = q_d - q, u += Ki z
     let mut aug = DMat::zeros(3 * nq, 3 * nq);
     aug.view_mut((0, 0), (2 * nq, 2 * nq)).copy_from(&acl);
-    aug.view_mut((0, 2 * nq), (2 * nq, nq)).copy_from(&(&b * &ki));
+    aug.view_mut((0, 2 * nq), (2 * nq, nq)).copy_from(&(&b * ki));
     for k in 0..nq {
         aug[(2 * nq + k, k)] = -1.0;
     }
@@ -248,7 +247,14 @@ pub fn closed_loop_matrix(plant: &Model, ctrl: &dyn Controller, t: Real, q: &[Re
 }
 
 /// The eigenvalues of [`closed_loop_matrix`] as `(re, im)` pairs (1/s), in nalgebra's Schur order.
-pub fn closed_loop_poles(plant: &Model, ctrl: &dyn Controller, t: Real, q: &[Real]) -> Result<Vec<(Real, Real)>> {
-    let acl = closed_loop_matrix(plant, ctrl, t, q)?;
+pub fn closed_loop_poles(
+    plant: &Model,
+    ctrl: &dyn Controller,
+    t: Real,
+    q: &[Real],
+    integral_gain: Option<&DMat>,
+) -> Result<Vec<(Real, Real)>> {
+    let acl = closed_loop_matrix(plant, ctrl, t, q, integral_gain)?;
+    crate::error::check_finite("closed-loop matrix", acl.as_slice())?;
     Ok(acl.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect())
 }

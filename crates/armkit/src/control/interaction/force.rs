@@ -1,11 +1,13 @@
 //! Explicit force control: [`ForceMotion`], behind the Python classes `DirectForce` (force PI along one
 //! direction, motion held in the others) and `HybridForceMotion` (a selection matrix in a task frame),
-//! on top of operational-space motion control.
+//! on top of operational-space motion control:
+//! `u = J^T [Lambda (a - Jdot qd) + [S_f f_c; 0]] + h + N^T tau_0`, `f_c = f_d + k_p,f e_f + k_i,f int e_f`.
 
 use std::sync::Arc;
 
-use crate::control::task_common::{check_gain, TaskConfig, TaskCore};
-use crate::control::{ControlInput, Controller};
+use crate::control::joint::check_output;
+use crate::control::task::{check_gain, Bias, Needs, TaskConfig, TaskCore, TaskExtras, TaskLaw, TaskState, WrenchUse};
+use crate::control::{ControlInput, Controller, Diagnostics};
 use crate::math::{Mat3, Mat6, Real, Vec3, Vec6};
 use crate::model::Model;
 use crate::{Error, Result};
@@ -30,7 +32,7 @@ use crate::{Error, Result};
 /// "If f < f_d, push more": along the force directions the tool is driven by `f_c` against the damping
 /// `Lambda k_v v`; at rest in contact `f = f_c`, so the integral gives `f = f_d` for any environment
 /// stiffness, and after a loss of contact `f_c` drives the tool back (approach speed `~ f_c /
-/// (Lambda k_v)`). `error()` is the 6-D motion error (zero along `S_f`); the force error is a diagnostic.
+/// (Lambda k_v)`). The diagnostics' error is the 6-D motion error (zero along `S_f`); the force error is a diagnostic.
 #[derive(Clone, Debug)]
 pub struct ForceMotion {
     /// `"DirectForce"` or `"HybridForceMotion"`.
@@ -141,47 +143,33 @@ impl Controller for ForceMotion {
         self.name
     }
     fn nq(&self) -> usize {
-        self.core.model.nq
+        self.core.model().nq
     }
-    fn reference(&self) -> &[Real] {
-        &self.core.reference_buf
+    fn needs_ft_sensor(&self) -> bool {
+        true
     }
-    fn error(&self) -> &[Real] {
-        self.core.e.as_slice()
-    }
-    fn box_clone(&self) -> Box<dyn Controller> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
+    fn diagnostics(&self) -> Diagnostics<'_> {
+        self.core.diagnostics(true, true)
     }
 
     fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         let c = &mut self.core;
-        c.bias(input.q, input.qd, true);
-        c.kinematics_after_bias(input.qd);
-        if !c.read_wrench(input.t, input.sensors)? {
-            return Err(Error::invalid(self.name, "needs a force/torque sensor reading (mount one)"));
-        }
-        let s = c.cfg.reference.eval(input.t);
-        c.errors(&s)?;
-        c.task_inertia();
-        let omega = Mat3::identity() - self.selection;
+        c.evaluate(self.name, input, Needs { bias: Bias::Full, inertia: true, wrench: WrenchUse::Required })?;
+        c.track(&c.reference_at(input.t))?;
         // the motion error without its force-direction part
-        let el = omega * Vec3::new(c.e[0], c.e[1], c.e[2]);
-        let edl = omega * Vec3::new(c.edot[0], c.edot[1], c.edot[2]);
-        for r in 0..3 {
-            c.e[r] = el[r];
-            c.edot[r] = edl[r];
-        }
-        let mut a = c.accel_command(&(self.kp * c.e + self.kd * c.edot));
-        let v = Vec3::new(c.twist[0], c.twist[1], c.twist[2]);
+        let omega = Mat3::identity() - self.selection;
+        c.project_linear_error(&omega);
+        let st = c.state();
+        let mut a = c.accel_command(&(self.kp * st.e + self.kd * st.edot));
+        // a_lin = Omega a_m,lin - S_f k_v v_lin
+        let v = Vec3::new(st.twist[0], st.twist[1], st.twist[2]);
         let al = omega * Vec3::new(a[0], a[1], a[2]) - self.selection * v * self.force_damping;
         a[0] = al.x;
         a[1] = al.y;
         a[2] = al.z;
         // force PI: e_f = S_f (f_d - f)
-        self.measured = -Vec3::new(c.wrench_ext[0], c.wrench_ext[1], c.wrench_ext[2]);
+        let wrench = st.wrench_ext;
+        self.measured = -Vec3::new(wrench[0], wrench[1], wrench[2]);
         self.force_error = self.selection * (self.force - self.measured);
         if self.t_prev.is_finite() && input.t > self.t_prev {
             self.integral += self.force_error * (input.t - self.t_prev);
@@ -193,30 +181,32 @@ impl Controller for ForceMotion {
         if !(self.t_prev >= input.t) {
             self.t_prev = input.t;
         }
+        // f_c = S_f (f_d + k_p,f e_f + k_i,f int e_f)
         let fc = self.selection * (self.force + self.force_error * self.force_kp + self.integral * self.force_ki);
-        tau.copy_from_slice(c.h.as_slice());
+        c.start_torque(tau);
         c.add_jt_lambda(&a, tau);
         let w_f = Vec6::new(fc.x, fc.y, fc.z, 0.0, 0.0, 0.0);
         c.add_jt(&w_f, tau);
         if self.decouple {
             // the force command and the measured wrench accelerate the tool by Lambda^-1 (S f_c + F_ext);
             // cancel the part of that acceleration along the motion directions: F -= Lambda (I - S) A (.)
-            let w = w_f + c.wrench_ext;
+            let st = c.state();
+            let w = w_f + wrench;
             let mut ws = Vec6::zeros();
-            for i in 0..c.m {
-                ws[i] = w[c.rows[i]];
+            for i in 0..st.m {
+                ws[i] = w[st.rows[i]];
             }
-            let xs = c.a * ws;
+            let xs = st.a * ws;
             let mut x = Vec6::zeros();
-            for i in 0..c.m {
-                x[c.rows[i]] = xs[i];
+            for i in 0..st.m {
+                x[st.rows[i]] = xs[i];
             }
             let xl = omega * Vec3::new(x[0], x[1], x[2]);
             let y = Vec6::new(xl.x, xl.y, xl.z, x[3], x[4], x[5]);
             c.add_jt_lambda_raw(&(-y), tau);
         }
         c.add_posture(input.q, input.qd, tau);
-        Ok(())
+        check_output(self.name, tau)
     }
 
     fn reset(&mut self) {
@@ -228,7 +218,7 @@ impl Controller for ForceMotion {
     }
 
     fn state(&self) -> Vec<Real> {
-        let mut s = self.core.state();
+        let mut s = self.core.filter_state().to_vec();
         s.extend_from_slice(self.integral.as_slice());
         s.push(self.t_prev);
         s
@@ -239,9 +229,22 @@ impl Controller for ForceMotion {
         if state.len() != n + 4 {
             return Err(Error::length("controller state", n + 4, state.len()));
         }
-        self.core.set_state(&state[..n])?;
+        crate::error::check_finite("controller state (force integral)", &state[n..n + 3])?;
+        if state[n + 3].is_infinite() {
+            return Err(Error::invalid("controller state", "the time of the last call must be finite (or NaN)"));
+        }
+        self.core.set_filter_state(&state[..n])?;
         self.integral.copy_from_slice(&state[n..n + 3]);
         self.t_prev = state[n + 3];
         Ok(())
+    }
+}
+
+impl TaskLaw for ForceMotion {
+    fn task(&self) -> &TaskState {
+        self.core.state()
+    }
+    fn extras(&self) -> TaskExtras<'_> {
+        TaskExtras { force: Some(&self.measured), force_error: Some(&self.force_error), offset: None }
     }
 }

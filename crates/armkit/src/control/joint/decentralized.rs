@@ -9,10 +9,10 @@
 
 use std::sync::Arc;
 
-use crate::control::gains::{reflected_inertia, second_order_gains};
-use crate::control::joint::{check_positive, joint_loop_items, JointLoop};
-use crate::control::pid::{PidLaw, PidOptions};
-use crate::control::{ControlInput, Controller, JointReference};
+use crate::control::joint::gains::{reflected_inertia, second_order_gains};
+use crate::control::joint::pid::{PidLaw, PidOptions};
+use crate::control::joint::{check_positive, JointController, JointLaw, JointLoop};
+use crate::control::{ControlInput, JointReference};
 use crate::math::{DMat, DVec, Real};
 use crate::{Error, Model, Result};
 
@@ -42,9 +42,9 @@ impl JointGains {
 /// Independent joint PD/PID control with per-joint gains and feed-forward (module documentation).
 #[derive(Clone, Debug)]
 pub struct Decentralized {
-    lp: JointLoop,
-    law: PidLaw,
+    pid: PidLaw,
     inertia: Vec<Real>,
+    damping: Vec<Real>,
     velocity_ff: bool,
     acceleration_ff: bool,
     ff: Vec<Real>,
@@ -63,7 +63,7 @@ impl Decentralized {
         velocity_ff: bool,
         acceleration_ff: bool,
         options: PidOptions,
-    ) -> Result<Self> {
+    ) -> Result<JointController<Self>> {
         let nq = model.nq;
         check_positive("kp", &gains.kp, nq, true)?;
         check_positive("kd", &gains.kd, nq, true)?;
@@ -74,43 +74,54 @@ impl Decentralized {
             None => reflected_inertia(&lp.model, &lp.q_d)?,
         };
         let diag = |v: &[Real]| DMat::from_diagonal(&DVec::from_column_slice(v));
-        let law = PidLaw::new(&lp.model, diag(&gains.kp), diag(&gains.ki), diag(&gains.kd), options)?;
+        let pid = PidLaw::new(&lp.model, diag(&gains.kp), diag(&gains.ki), diag(&gains.kd), options)?;
         if lp.model.damping.len() != nq {
             return Err(Error::length("model damping", nq, lp.model.damping.len()));
         }
-        Ok(Decentralized { lp, law, inertia, velocity_ff, acceleration_ff, ff: vec![0.0; nq] })
+        let damping = lp.model.damping.clone();
+        let law = Decentralized { pid, inertia, damping, velocity_ff, acceleration_ff, ff: vec![0.0; nq] };
+        Ok(JointController::from_parts(lp, law))
     }
 
     /// The reflected inertias `J_k = H_kk(q_nominal)` (`nq`).
     pub fn inertia(&self) -> &[Real] {
         &self.inertia
     }
-    /// The law (gains as diagonal matrices, options, integral).
-    pub fn law(&self) -> &PidLaw {
-        &self.law
+    /// The PID law (gains as diagonal matrices, options, integral).
+    pub fn pid(&self) -> &PidLaw {
+        &self.pid
     }
-    /// The model the controller believes.
-    pub fn model(&self) -> &Arc<Model> {
-        &self.lp.model
+    /// `Ki` (`nq x nq`, diagonal).
+    pub fn ki(&self) -> &DMat {
+        self.pid.ki()
     }
 }
 
-impl Controller for Decentralized {
-    joint_loop_items!("Decentralized", pid_law);
+impl JointLaw for Decentralized {
+    const NAME: &'static str = "Decentralized";
 
-    fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
-        self.lp.update(input, tau)?;
+    fn torque(&mut self, lp: &mut JointLoop, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
         // u_ff,k = J_k qdd_d,k + F_k qd_d,k (each optional)
         for k in 0..self.ff.len() {
             let mut u = 0.0;
             if self.acceleration_ff {
-                u += self.inertia[k] * self.lp.qdd_d[k];
+                u += self.inertia[k] * lp.qdd_d[k];
             }
             if self.velocity_ff {
-                u += self.lp.model.damping[k] * self.lp.qd_d[k];
+                u += self.damping[k] * lp.qd_d[k];
             }
             self.ff[k] = u;
         }
-        self.law.step(input.t, &self.lp.e, &self.lp.e_dot, &self.ff, tau)
+        // u = u_ff + Kp e + Ki z + Kd d
+        self.pid.step(input.t, &lp.e, &lp.e_dot, &self.ff, tau)
+    }
+    fn reset(&mut self) {
+        self.pid.reset();
+    }
+    fn state(&self) -> Vec<Real> {
+        self.pid.state()
+    }
+    fn set_state(&mut self, state: &[Real]) -> Result<()> {
+        self.pid.set_state(state)
     }
 }

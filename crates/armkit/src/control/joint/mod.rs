@@ -1,12 +1,122 @@
-//! What every joint-space controller shares: the model it believes, its scratch [`Data`], the reference
-//! and the tracking errors `e = q_d - q`, `e_dot = qd_d - qd` of the last call ([`JointLoop`]), and the
-//! gain checks and allocation-free matrix-vector products the laws are written with.
+//! Joint-space control: one generic controller, [`JointController<L>`](JointController), over a law
+//! `L:` [`JointLaw`]. The controller holds what every joint-space law shares ([`JointLoop`]: the model it
+//! believes, its scratch [`Data`], the reference and the tracking errors `e = q_d - q`,
+//! `e_dot = qd_d - qd` of the last call); the law holds its gains and internal state and writes
+//! `tau = u(e, e_dot, q, qd, ...)`. The laws:
+//!
+//! - [`Pd`]: `u = Kp e + Kd e_dot`;
+//! - [`PdGravity`]: `u = Kp e + Kd e_dot + g_hat(q)`;
+//! - [`Pid`]: `u = Kp e + Ki int e dt + Kd e_dot` (anti-windup, limits, derivative filter);
+//! - [`Decentralized`]: `u_k = [J_k qdd_d,k] + [F_k qd_d,k] + Kp_k e_k + Ki_k int e_k + Kd_k e_dot_k`;
+//! - [`ComputedTorque`]: `u = H_hat(q) (qdd_d + Kd e_dot + Kp e) + h_hat(q, qd)`;
+//! - [`InverseDynamicsFeedForward`]: `u = RNEA_hat(q_d, qd_d, qdd_d) + Kp e + Kd e_dot`.
+//!
+//! Each law's constructor (`Pd::new(model, kp, kd, reference)`, ...) returns its `JointController`.
+//! Also here: the gain checks and the allocation-free matrix-vector products the laws are written with.
+
+pub mod computed_torque;
+pub mod decentralized;
+pub mod equilibrium;
+pub mod gains;
+pub mod pd;
+pub mod pid;
 
 use std::sync::Arc;
 
-use crate::control::{ControlInput, JointReference};
+pub use computed_torque::{ComputedTorque, InverseDynamicsFeedForward};
+pub use pd::{Pd, PdGravity};
+
+use crate::control::{ControlInput, Controller, Diagnostics, JointReference};
 use crate::math::{DMat, Real};
 use crate::{Data, Error, Model, Result};
+
+/// A joint-space feedback law run by [`JointController`]: its gains, options and internal state.
+pub trait JointLaw: Clone + Send + std::fmt::Debug + 'static {
+    /// The law's name (e.g. `"PDGravity"`), [`Controller::name`].
+    const NAME: &'static str;
+    /// Writes `tau` (`nq`) from the loop's reference and errors of this call (`lp`, already updated at
+    /// `input.t`) and the measurement `input`. Allocates nothing.
+    fn torque(&mut self, lp: &mut JointLoop, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()>;
+    /// Clears the internal state (nothing for a stateless law).
+    fn reset(&mut self) {}
+    /// The internal state (see [`Controller::state`]; empty for a stateless law).
+    fn state(&self) -> Vec<Real> {
+        Vec::new()
+    }
+    /// Restores [`JointLaw::state`] (see [`Controller::set_state`]).
+    fn set_state(&mut self, state: &[Real]) -> Result<()> {
+        if state.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::length("controller state", 0, state.len()))
+        }
+    }
+}
+
+/// A joint-space controller: the shared [`JointLoop`] and a law `L` (see the module documentation).
+/// `diagnostics()` reports the reference `q_d` and the error `e = q_d - q` of the last call (`nq` each).
+#[derive(Clone, Debug)]
+pub struct JointController<L: JointLaw> {
+    lp: JointLoop,
+    law: L,
+}
+
+impl<L: JointLaw> JointController<L> {
+    /// The controller of `law` on the loop `lp`.
+    pub fn from_parts(lp: JointLoop, law: L) -> Self {
+        JointController { lp, law }
+    }
+    /// The law (gains, options, internal state).
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+    /// The shared loop state (model, reference, errors of the last call).
+    pub fn joint_loop(&self) -> &JointLoop {
+        &self.lp
+    }
+    /// The model the controller believes.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.lp.model
+    }
+}
+
+impl<L: JointLaw> Controller for JointController<L> {
+    fn name(&self) -> &'static str {
+        L::NAME
+    }
+    fn nq(&self) -> usize {
+        self.lp.nq()
+    }
+    fn compute(&mut self, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
+        self.lp.update(input, tau)?;
+        self.law.torque(&mut self.lp, input, tau)?;
+        check_output(L::NAME, tau)
+    }
+    fn reset(&mut self) {
+        self.law.reset();
+    }
+    fn state(&self) -> Vec<Real> {
+        self.law.state()
+    }
+    fn set_state(&mut self, state: &[Real]) -> Result<()> {
+        self.law.set_state(state)
+    }
+    fn diagnostics(&self) -> Diagnostics<'_> {
+        Diagnostics { reference: &self.lp.q_d, error: &self.lp.e, ..Diagnostics::default() }
+    }
+}
+
+/// A controller's output check: a non-finite torque (from finite inputs: gains or references so large that
+/// the law overflows) is an `Error::NonFinite` naming the law, never a silent inf/NaN.
+pub fn check_output(law: &str, tau: &[Real]) -> Result<()> {
+    match tau.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(Error::NonFinite {
+            what: format!("{law} torque from finite inputs (the law overflowed: check the gains and the reference)"),
+            index,
+        }),
+    }
+}
 
 /// The state a joint-space law reads at each call: the believed model, its scratch `Data`, the reference
 /// sample `(q_d, qd_d, qdd_d)` and the errors `e = q_d - q`, `e_dot = qd_d - qd` (all `nq`).
@@ -168,99 +278,3 @@ pub fn check_positive(what: &str, x: &[Real], nq: usize, allow_zero: bool) -> Re
     }
     Ok(())
 }
-
-/// The common [`crate::control::Controller`] items of a joint-space law holding its [`JointLoop`] in
-/// `self.lp`: `name`, `nq`, `reference` (`q_d` of the last call), `error` (`e` of the last call),
-/// `box_clone`, `as_any`, and then either `reset` with nothing to clear (`stateless`) or `reset`,
-/// `state`, `set_state` delegated to the [`crate::control::pid::PidLaw`] in `self.law` (`pid_law`).
-macro_rules! joint_loop_items {
-    ($name:literal, stateless) => {
-        $crate::control::joint::joint_loop_items!($name);
-        fn reset(&mut self) {}
-    };
-    ($name:literal, pid_law) => {
-        $crate::control::joint::joint_loop_items!($name);
-        fn reset(&mut self) {
-            self.law.reset();
-        }
-        fn state(&self) -> Vec<$crate::math::Real> {
-            self.law.state()
-        }
-        fn set_state(&mut self, state: &[$crate::math::Real]) -> $crate::Result<()> {
-            self.law.set_state(state)
-        }
-    };
-    ($name:literal) => {
-        fn name(&self) -> &'static str {
-            $name
-        }
-        fn nq(&self) -> usize {
-            self.lp.nq()
-        }
-        fn reference(&self) -> &[$crate::math::Real] {
-            &self.lp.q_d
-        }
-        fn error(&self) -> &[$crate::math::Real] {
-            &self.lp.e
-        }
-        fn box_clone(&self) -> Box<dyn $crate::control::Controller> {
-            Box::new(self.clone())
-        }
-        fn as_any(&self) -> &dyn std::any::Any {
-            self
-        }
-    };
-}
-pub(crate) use joint_loop_items;
-
-/// Declares a PD-shaped joint-space law: the struct `{ lp: JointLoop, kp: Gain, kd: Gain }` (with the
-/// given docs), its constructor `new(model, kp, kd, reference)` (`Kp`, `Kd` checked by [`Gain::new`],
-/// then [`JointLoop::new`]; errors `Error::Shape` / `NonFinite` / `Invalid`) and the accessors `kp()`,
-/// `kd()` (`nq x nq`, documented by the given strings) and `model()`. The caller writes the
-/// `Controller` impl with the law itself.
-macro_rules! pd_shaped_law {
-    (
-        $(#[$struct_doc:meta])*
-        struct $name:ident;
-        $(#[$new_doc:meta])*
-        fn new;
-        kp: $kp_doc:literal,
-        kd: $kd_doc:literal $(,)?
-    ) => {
-        $(#[$struct_doc])*
-        #[derive(Clone, Debug)]
-        pub struct $name {
-            lp: $crate::control::joint::JointLoop,
-            kp: $crate::control::joint::Gain,
-            kd: $crate::control::joint::Gain,
-        }
-
-        impl $name {
-            $(#[$new_doc])*
-            pub fn new(
-                model: std::sync::Arc<$crate::Model>,
-                kp: $crate::math::DMat,
-                kd: $crate::math::DMat,
-                reference: Option<$crate::control::JointReference>,
-            ) -> $crate::Result<Self> {
-                use $crate::control::joint::{Gain, JointLoop};
-                let nq = model.nq;
-                let (kp, kd) = (Gain::new("kp", kp, nq)?, Gain::new("kd", kd, nq)?);
-                Ok($name { lp: JointLoop::new(model, reference)?, kp, kd })
-            }
-            #[doc = $kp_doc]
-            pub fn kp(&self) -> &$crate::math::DMat {
-                self.kp.matrix()
-            }
-            #[doc = $kd_doc]
-            pub fn kd(&self) -> &$crate::math::DMat {
-                self.kd.matrix()
-            }
-            /// The model the controller believes.
-            pub fn model(&self) -> &std::sync::Arc<$crate::Model> {
-                &self.lp.model
-            }
-        }
-    };
-}
-pub(crate) use pd_shaped_law;
