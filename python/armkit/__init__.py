@@ -12,6 +12,7 @@ float64 arrays with the same leading axis. Errors are `ArmkitError` (a ValueErro
 from armkit._core import (
     ArmkitError,
     ModelError,
+    NonFiniteError,
     Robot,
     ShapeError,
     SimulationError,
@@ -21,7 +22,7 @@ from armkit._core import (
     get_num_threads,
     set_num_threads,
 )
-from armkit import control, models, sim, spatial, trajectory
+from armkit import control, models, optimize, sim, spatial, trajectory
 from armkit.sim import Simulation
 
 __all__ = [
@@ -31,12 +32,14 @@ __all__ = [
     "UrdfError",
     "ModelError",
     "ShapeError",
+    "NonFiniteError",
     "SimulationError",
     "UnknownNameError",
     "models",
     "spatial",
     "sim",
     "control",
+    "optimize",
     "trajectory",
     "set_num_threads",
     "get_num_threads",

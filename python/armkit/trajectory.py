@@ -8,7 +8,9 @@ Every constructor returns a `JointTrajectory` or a `CartesianTrajectory`:
 - ``traj.sample(ts)``: the same at every time of ``ts`` (``(n,)``), stacked on a leading axis;
 - ``traj.duration`` (s) and, for joint trajectories, ``traj.dof``.
 
-A trajectory is held outside ``[0, duration]``: the start before 0, the end after ``duration``, both with
+On the closed interval ``[0, duration]`` a trajectory is its motion: ``traj(duration)`` is the end position,
+velocity and acceleration of the profile (``quintic(1, 2, 10, qd1=1)(10)[1] == 1``, a trapezoid ends with
+``qdd = -a``). Outside it the trajectory is held: the start before 0, the end after ``duration``, both with
 zero velocity and acceleration. Trajectories are evaluated in the Rust core, so a controller given one
 (``armkit.control.PD(robot, reference=traj)``, ...) follows it inside the simulation loop without Python.
 They pickle (the constructor call is replayed).
@@ -53,6 +55,8 @@ __all__ = [
     "line",
     "arc",
     "via_poses",
+    "state_to_state",
+    "retime",
 ]
 
 
@@ -109,8 +113,9 @@ def cubic(q0, q1, duration=None, qd0=None, qd1=None, *, v_max=None, a_max=None, 
     ``qd(T) = qd1`` (zeros by default). The acceleration is linear in t and jumps at the ends.
 
     q0, q1, qd0, qd1: ``(dof,)``; duration ``T`` (s). Without a duration (rest to rest only) the shortest
-    cubic within the limits: ``T = max(1.5 |h_j| / v_max_j, sqrt(6 |h_j| / a_max_j))`` over j.
-    After ``T`` it holds ``q1`` at rest (also when ``qd1 != 0``).
+    cubic within the limits v_max, a_max (scalars or ``(dof,)``; robot: supplies ``v_max =
+    robot.velocity_limits``): ``T = max(1.5 |h_j| / v_max_j, sqrt(6 |h_j| / a_max_j))`` over j.
+    At ``T`` it returns ``(q1, qd1, qdd(T))``; after ``T`` it holds ``q1`` at rest (also when ``qd1 != 0``).
     """
     if _nonzero(qd0) or _nonzero(qd1):
         if duration is None:
@@ -132,7 +137,8 @@ def quintic(q0, q1, duration=None, qd0=None, qd1=None, qdd0=None, qdd1=None, *, 
     ``a4 = (-30 h + (14 qd1 + 16 qd0) T + (3 qdd0 - 2 qdd1) T^2) / (2 T^4)``,
     ``a5 = (12 h - 6 (qd1 + qd0) T + (qdd1 - qdd0) T^2) / (2 T^5)``.
     Rest to rest (the default) it is ``q0 + h (10 tau^3 - 15 tau^4 + 6 tau^5)``, ``tau = t / T``; then,
-    without a duration, the shortest one within the limits:
+    without a duration, the shortest one within the limits v_max, a_max (robot: supplies ``v_max =
+    robot.velocity_limits``):
     ``T = max(1.875 |h_j| / v_max_j, sqrt(5.774 |h_j| / a_max_j))``.
 
     All vectors ``(dof,)``; duration ``T`` (s). After ``T`` it holds ``q1`` at rest.
@@ -152,7 +158,7 @@ def minimum_jerk(q0, q1, duration=None, *, v_max=None, a_max=None, robot=None):
 
     ``tau = t / T``. Among motions from rest to rest in time ``T`` it minimises ``int |dddq|^2 dt``
     (Flash & Hogan 1985), and equals the rest-to-rest quintic. q0, q1: ``(dof,)``; duration ``T`` (s) or
-    None with limits (see `quintic`).
+    None with the limits v_max, a_max or robot (see `quintic`).
     """
     t = _core._joint_profile(q0, q1, "minimum_jerk", duration, _limits(robot, v_max), a_max, None)
     return _recorded(t, "minimum_jerk", q0=q0, q1=q1, duration=duration, v_max=_limits(robot, v_max),
@@ -253,7 +259,7 @@ def line(T0, T1, duration=None, profile="quintic", *, v_max=None, a_max=None, j_
     ("cubic", "quintic", "minimum_jerk", "trapezoidal", "double_s"). Twist (world axes)
     ``[v; w] = [(p1 - p0) sd; R0 log(R0^T R1) sd]``, acceleration the same with ``sdd``.
 
-    """ + _LIMIT_DOC + """
+    {limits}
 
     Returns a `CartesianTrajectory`. Errors: ``ArmkitError`` (a non-rigid transform, a bad duration or
     limit), ``ShapeError`` (not ``(4, 4)``, NaN).
@@ -273,7 +279,7 @@ def arc(T0, T1, duration=None, *, centre=None, via=None, axis=None, profile="qui
     ``p1`` in that order. ``p(s) = c + Rot(n, s phi) (p0 - c)``; ``v = phi sd n x r``,
     ``a = phi sdd n x r + (phi sd)^2 n x (n x r)``, ``r = p - c``; ``w = R0 log(R0^T R1) sd``.
 
-    """ + _LIMIT_DOC + """ ``a_max`` bounds the tangential acceleration.
+    profile: the time law along the arc (as in `line`). {limits} ``a_max`` bounds the tangential acceleration.
 
     Errors: ``ArmkitError`` (unequal radii, collinear points, neither or both of centre and via, ...).
     """
@@ -288,10 +294,101 @@ def via_poses(poses, times=None, profile="quintic", *, v_max=None, a_max=None, j
 
     With ``times`` (``(n,)``, ``t_0 >= 0``, strictly increasing) segment ``k`` runs on
     ``[t_k, t_{k+1}]``; without, each segment takes the shortest time within the limits, one after the
-    other from ``t = 0``. """ + _LIMIT_DOC + """
+    other from ``t = 0``; profile: each segment's time law (as in `line`). {limits}
 
     Errors: ``ArmkitError`` (fewer than 2 poses, bad times, a non-rigid pose), ``ShapeError``.
     """
     t = _core._cartesian_via_poses(poses, times, profile, v_max, a_max, j_max, w_max, dw_max)
     return _recorded(t, "via_poses", poses=poses, times=times, profile=profile, v_max=v_max, a_max=a_max,
                      j_max=j_max, w_max=w_max, dw_max=dw_max)
+
+
+def state_to_state(q0, q1, qd0=None, qdd0=None, qd1=None, qdd1=None, *, v_max, a_max, j_max, synchronize="time",
+                   duration=None):
+    """The time-optimal jerk-limited motion from ``(q0, qd0, qdd0)`` to ``(q1, qd1, qdd1)``.
+
+    Per coordinate the jerk is piecewise constant in ``{-j_max, 0, +j_max}`` with ``|qd| <= v_max`` and
+    ``|qdd| <= a_max`` throughout (exactly: the velocity and acceleration extremes are analytic). The profile
+    is a brake when the start state is beyond the limits (``|qdd0| > a_max``, or ``qd0 + qdd0 |qdd0| / (2
+    j_max)`` beyond ``+-v_max``: braking first, as Ruckig does), then the fastest change of ``(qd, qdd)`` to a
+    peak velocity ``vp`` at zero acceleration, a cruise at ``vp``, and the fastest change to ``(qd1, qdd1)``
+    (the seven-phase profiles of Berscheid & Kroeger, RSS 2021). Its duration is the minimum over ``vp``.
+
+    q0, q1: ``(dof,)`` start and target positions (rad or m); qd0, qdd0, qd1, qdd1: ``(dof,)`` or scalars
+    (default 0). v_max, a_max, j_max: scalars or ``(dof,)``, ``> 0`` (``v_max``, ``a_max`` may be ``inf``;
+    ``j_max`` finite). synchronize: ``"time"`` (every coordinate re-planned, not scaled, to end with the
+    slowest at the smallest common duration, skipping each one's blocked intervals of durations),
+    ``"phase"`` (as ``"time"``, but when every boundary velocity and acceleration is parallel to ``q1 - q0``
+    one profile scaled per coordinate: a straight line in joint space) or ``"none"`` (each coordinate on
+    its own minimum time, then holding its end acceleration). duration: a minimum duration (s).
+
+    Returns a `JointTrajectory`: ``traj.duration`` (s), ``traj.sample(ts) -> (Q, QD, QDD)``; at
+    ``t = duration`` it is in the target state, after it holds ``q1`` at rest.
+
+    Errors: ``ShapeError`` (lengths, NaN), ``ArmkitError`` (limits ``<= 0``, a target velocity or
+    acceleration beyond the limits, an unknown ``synchronize``).
+    """
+    t = _core._state_to_state(q0, q1, qd0, qdd0, qd1, qdd1, v_max=v_max, a_max=a_max, j_max=j_max,
+                              synchronize=synchronize, duration=duration)
+    return _recorded(t, "state_to_state", q0=q0, q1=q1, qd0=qd0, qdd0=qdd0, qd1=qd1, qdd1=qdd1, v_max=v_max,
+                     a_max=a_max, j_max=j_max, synchronize=synchronize, duration=duration)
+
+
+def _joint_path_of(path, robot, grid):
+    """A `JointTrajectory` for `path`: itself, or for a `CartesianTrajectory` the clamped cubic spline
+    through IK solutions of its poses at ``grid + 1`` evenly spaced times (each seeded with the last)."""
+    if isinstance(path, JointTrajectory):
+        return path
+    if not isinstance(path, CartesianTrajectory):
+        raise _core.ArmkitError("retime: path must be a JointTrajectory or a CartesianTrajectory")
+    if robot is None:
+        raise _core.ArmkitError("retime: a Cartesian path needs robot= (its IK gives the joint path)")
+    ts = np.linspace(0.0, path.duration, grid + 1)
+    poses, _, _ = path.sample(ts)
+    seed = None
+    qs = []
+    for T in poses:
+        r = robot.ik(T, seed=seed)
+        if not r.success:
+            raise _core.ArmkitError(f"retime: no IK solution for the pose at t = {ts[len(qs)]:.4g} s")
+        qs.append(r.q)
+        seed = r.q
+    return spline(ts, np.array(qs), "clamped")
+
+
+def retime(path, *, robot=None, v_max=None, a_max=None, tau_max=None, j_max=None, grid=None):
+    """The time-optimal timing of a path under joint velocity, acceleration and torque limits (TOPP-RA).
+
+    path: a `JointTrajectory`, its time read as the path parameter ``s`` (only its geometry ``q(s)`` is
+    kept), or a `CartesianTrajectory` (then ``robot`` is required: its poses at ``grid + 1`` times are
+    solved by ``robot.ik`` and joined by a clamped cubic spline). With ``x = sd^2`` and ``u = sdd`` the
+    limits are linear in ``(x, u)``: ``|q'(s)| sqrt(x) <= v_max``, ``|q' u + q'' x| <= a_max``,
+    ``|m(s) u + c(s) x + g(s)| <= tau_max`` with ``m = H q'``, ``c = H q'' + C(q, q') q'`` and ``g`` from
+    armkit's RNEA on ``robot``. Reachability analysis (Pham & Pham, IEEE T-RO 2018) on ``grid`` intervals of
+    ``s`` (default 100): a backward pass of controllable sets, then the greedy forward pass, from rest to
+    rest. The result is checked between grid points (16 times per interval, with the exact RNEA torque) and
+    the bounds backed off where a check exceeds a limit, so that no sample exceeds them.
+
+    v_max, a_max, tau_max: scalars or ``(dof,)`` (``inf`` = none); robot: an `armkit.Robot` (needed for
+    tau_max; ``v_max`` defaults to ``robot.velocity_limits`` when a robot is given and no limit is).
+    j_max: not supported yet (raises). Returns a `JointTrajectory` (``.duration``, ``.sample``).
+
+    Errors: ``ArmkitError`` (a statically infeasible path: gravity alone beyond ``tau_max`` somewhere; no
+    limit given; IK failure on a Cartesian path), ``ShapeError`` (limit lengths, NaN).
+    """
+    if j_max is not None:
+        raise _core.ArmkitError("retime: a jerk limit is not supported yet (use state_to_state for jerk limits)")
+    n_grid = 100 if grid is None else int(grid)
+    jpath = _joint_path_of(path, robot, n_grid)
+    if v_max is None and a_max is None and tau_max is None:
+        if robot is None:
+            raise _core.ArmkitError("retime: give at least one of v_max, a_max, tau_max")
+        v_max = np.asarray(robot.velocity_limits, dtype=float)
+    t = _core._retime(jpath, robot, v_max, a_max, tau_max, n_grid)
+    return _recorded(t, "retime", path=path, robot=robot, v_max=v_max, a_max=a_max, tau_max=tau_max, grid=grid)
+
+
+# The Cartesian constructors share the paragraph on limits (a docstring cannot be an expression).
+for _f in (line, arc, via_poses):
+    _f.__doc__ = _f.__doc__.replace("{limits}", _LIMIT_DOC)
+del _f

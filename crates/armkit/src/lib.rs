@@ -18,15 +18,18 @@
 //! ```
 
 pub mod algo;
+pub mod checked;
 pub mod control;
 pub mod data;
 pub mod error;
+pub mod identification;
 pub mod ik;
 pub mod io;
 pub mod linalg;
 pub mod math;
 pub mod model;
 pub mod models;
+pub mod optimize;
 pub mod sim;
 pub mod spatial;
 pub mod trajectory;

@@ -22,6 +22,7 @@
 
 pub mod interaction;
 pub mod joint;
+pub mod lqr;
 pub mod task;
 
 use std::sync::Arc;
@@ -31,6 +32,7 @@ pub use joint::decentralized::{Decentralized, JointGains};
 pub use joint::equilibrium::{closed_loop_matrix, closed_loop_poles, pd_equilibrium, state_space, Equilibrium};
 pub use joint::pid::{AntiWindup, Pid, PidLaw, PidOptions};
 pub use joint::{gains, ComputedTorque, InverseDynamicsFeedForward, JointController, JointLaw, Pd, PdGravity};
+pub use lqr::Lqr;
 pub use task::orientation::{self, OrientationError};
 pub use task::{
     Damping, ForceFilter, IKComputedTorque, OperationalSpace, Posture, Projector, TaskConfig, TaskCore, TaskExtras,
