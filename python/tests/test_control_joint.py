@@ -221,7 +221,7 @@ def test_bad_input(panda):
     n = panda.nq
     with pytest.raises(armkit.ShapeError):
         PD(panda, kp=np.ones(3), kd=1.0)
-    with pytest.raises(armkit.ShapeError):
+    with pytest.raises(armkit.NonFiniteError):
         PDGravity(panda, kp=np.nan, kd=1.0)
     with pytest.raises(armkit.ArmkitError):
         ComputedTorque(panda, kp=-1.0, kd=1.0)
@@ -237,7 +237,7 @@ def test_bad_input(panda):
     ctrl = PDGravity(panda, kp=1.0, kd=1.0)
     with pytest.raises(armkit.ShapeError):
         ctrl(0.0, np.zeros(n - 1), np.zeros(n))
-    with pytest.raises(armkit.ShapeError):
+    with pytest.raises(armkit.NonFiniteError):
         ctrl(0.0, np.full(n, np.nan), np.zeros(n))
     with pytest.raises(armkit.ShapeError):
         ctrl(0.0, np.zeros((2, n)), np.zeros((2, n)))
