@@ -20,6 +20,7 @@ pub mod dynamics;
 pub mod errors;
 pub mod identification;
 pub mod ik;
+pub mod lock;
 pub mod optimize;
 pub mod pickle;
 pub mod robot;
@@ -45,7 +46,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     trajectory::register(m)?;
     trajgen::register(m)?;
     control::register(m)?;
-    m.add_function(wrap_pyfunction!(control_joint::pd_equilibrium, m)?)?;
+    control_joint::register(m)?;
+    control_task::register(m)?;
     sim::register(m)?;
     identification::register(m)?;
     optimize::register(m)?;

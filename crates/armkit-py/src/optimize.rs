@@ -1,16 +1,14 @@
 //! Optimal control in `armkit._core` (issue 18): the Riccati solvers (`solve_continuous_are`,
-//! `solve_discrete_are`) and the `"lqr"` kind of `armkit.control.Controller` (`armkit.control.LQR`).
+//! `solve_discrete_are`) and the typed LQR controller class (`_LQR`, the base of `armkit.control.LQR`).
 
+use armkit::control::Lqr;
+use armkit::math::DMat;
 use numpy::{PyArray1, PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
-use armkit::control::{Controller, Lqr};
-use armkit::math::{DMat, Real};
-
-use crate::control::{gain_matrix, matrix_to_py, param, required, PyController};
+use crate::control::{gain_matrix, matrix_to_py, number, single, Law, PyController};
 use crate::convert;
-use crate::errors::{catch_panic, shape_err, value_err, IntoPyResult};
+use crate::errors::{catch_panic, shape_err, IntoPyResult};
 use crate::robot::Robot;
 
 /// Two matrices returned together (e.g. a gain and a Riccati solution).
@@ -29,58 +27,63 @@ fn matrix_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<DMat> {
     Ok(DMat::from_row_slice(r, c, x))
 }
 
-/// The keyword parameters of `LQR`.
-const LQR_KEYS: &[&str] = &["reference", "Q", "R", "dt"];
-
-/// Builds the controllers of this family (`"lqr"`) from `Controller.__new__`'s parameters; `None` for
-/// another kind.
-pub fn build(kind: &str, robot: &Robot, params: &Bound<'_, PyDict>) -> PyResult<Option<Box<dyn Controller>>> {
-    if kind != "lqr" {
-        return Ok(None);
-    }
-    for (key, _) in params.iter() {
-        let key: String = key.extract()?;
-        if !LQR_KEYS.contains(&key.as_str()) {
-            return Err(value_err(format!("LQR: unknown parameter '{key}' (expected one of {LQR_KEYS:?})")));
-        }
-    }
-    let model = robot.model_arc();
-    let nq = model.nq;
-    let reference = convert::batch(&required(params, "reference")?, "reference", &[nq])?;
-    if reference.batched {
-        return Err(shape_err(format!("reference: expected shape ({nq},)")));
-    }
-    let q_weight = gain_matrix(&required(params, "Q")?, 2 * nq, "Q")?;
-    let r_weight = gain_matrix(&required(params, "R")?, nq, "R")?;
-    let dt: Option<Real> = match param(params, "dt")? {
-        Some(v) => Some(v.extract()?),
-        None => None,
-    };
-    let q_ref = reference.as_slice().to_vec();
-    let lqr = catch_panic(|| Lqr::new(model, q_ref, &q_weight, &r_weight, dt).py())?;
-    Ok(Some(Box::new(lqr)))
+/// The linear-quadratic regulator `u = u_eq - K (x - x_ref)`, `x = [q; qd]`, about `(q_ref, 0, g(q_ref))`.
+///
+/// Parameters: `robot` (the believed model), `reference` (`q_ref`, `(nq,)`), `Q` (scalar, `(2 nq,)` or
+/// `(2 nq, 2 nq)`, PSD), `R` (scalar, `(nq,)` or `(nq, nq)`, PD), `dt` (`None`: continuous design, else the
+/// sampling period in s). `armkit.control.LQR` adds the design's read-outs (`gain`, `riccati`,
+/// `linearization`, `closed_loop_poles`).
+#[pyclass(extends = PyController, module = "armkit.control", name = "_LQR", subclass, frozen)]
+pub struct PyLqr {
+    /// The design (immutable after construction; the law in the base holds the running copy).
+    design: Lqr,
 }
 
-/// Runs `f` on the `Lqr` inside an `armkit.control.LQR` (an `ArmkitError` for another controller).
-fn with_lqr<R>(ctrl: &PyController, f: impl FnOnce(&Lqr) -> R) -> PyResult<R> {
-    ctrl.try_with(|c| c.as_any().downcast_ref::<Lqr>().map(f))?.ok_or_else(|| value_err("not an LQR controller"))
+#[pymethods]
+impl PyLqr {
+    #[new]
+    #[pyo3(signature = (robot, reference, Q, R, dt=None))]
+    #[allow(non_snake_case)]
+    fn new<'py>(
+        robot: &Bound<'py, Robot>,
+        reference: &Bound<'py, PyAny>,
+        Q: &Bound<'py, PyAny>,
+        R: &Bound<'py, PyAny>,
+        dt: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let model = robot.borrow().model_arc();
+        let nq = model.nq;
+        let q_ref = single(reference, nq, "reference")?.as_slice().to_vec();
+        let q_weight = gain_matrix(Q, 2 * nq, "Q")?;
+        let r_weight = gain_matrix(R, nq, "R")?;
+        let period = dt.filter(|v| !v.is_none()).map(|v| number(v, "dt")).transpose()?;
+        let lqr = catch_panic(|| Lqr::new(model, q_ref, &q_weight, &r_weight, period).py())?;
+        let kwargs = [("reference", Some(reference)), ("Q", Some(Q)), ("R", Some(R)), ("dt", dt)];
+        let base = PyController::build(robot, Law::Joint(Box::new(lqr.clone())), &kwargs)?;
+        Ok(PyClassInitializer::from(base).add_subclass(PyLqr { design: lqr }))
+    }
+}
+
+/// Runs `f` on the design of an `armkit.control.LQR`.
+fn with_lqr<R>(ctrl: &Bound<'_, PyLqr>, f: impl FnOnce(&Lqr) -> R) -> PyResult<R> {
+    Ok(f(&ctrl.get().design))
 }
 
 /// `_lqr_gain(ctrl) -> K`: the gain `(nq, 2 nq)` of an `armkit.control.LQR`.
 #[pyfunction]
-fn _lqr_gain<'py>(py: Python<'py>, ctrl: &PyController) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+fn _lqr_gain<'py>(py: Python<'py>, ctrl: &Bound<'py, PyLqr>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     with_lqr(ctrl, |l| matrix_to_py(py, l.gain()))
 }
 
 /// `_lqr_riccati(ctrl) -> P`: the Riccati solution `(2 nq, 2 nq)` of an `armkit.control.LQR`.
 #[pyfunction]
-fn _lqr_riccati<'py>(py: Python<'py>, ctrl: &PyController) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+fn _lqr_riccati<'py>(py: Python<'py>, ctrl: &Bound<'py, PyLqr>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     with_lqr(ctrl, |l| matrix_to_py(py, l.riccati()))
 }
 
 /// `_lqr_linearization(ctrl) -> (A, B)`: the exact linearisation an `armkit.control.LQR` was designed on.
 #[pyfunction]
-fn _lqr_linearization<'py>(py: Python<'py>, ctrl: &PyController) -> PyResult<MatrixPair<'py>> {
+fn _lqr_linearization<'py>(py: Python<'py>, ctrl: &Bound<'py, PyLqr>) -> PyResult<MatrixPair<'py>> {
     with_lqr(ctrl, |l| {
         let (a, b) = l.linearization();
         (matrix_to_py(py, a), matrix_to_py(py, b))
@@ -89,7 +92,7 @@ fn _lqr_linearization<'py>(py: Python<'py>, ctrl: &PyController) -> PyResult<Mat
 
 /// `_lqr_poles(ctrl) -> poles`: the closed-loop poles of an `armkit.control.LQR`, complex `(2 nq,)`.
 #[pyfunction]
-fn _lqr_poles<'py>(py: Python<'py>, ctrl: &PyController) -> PyResult<Bound<'py, PyArray1<numpy::Complex64>>> {
+fn _lqr_poles<'py>(py: Python<'py>, ctrl: &Bound<'py, PyLqr>) -> PyResult<Bound<'py, PyArray1<numpy::Complex64>>> {
     let z = with_lqr(ctrl, |l| {
         l.closed_loop_poles().iter().map(|&(re, im)| numpy::Complex64::new(re, im)).collect::<Vec<_>>()
     })?;
@@ -134,6 +137,7 @@ pub fn solve_discrete_are<'py>(
 
 /// Registers the functions of this file.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyLqr>()?;
     m.add_function(wrap_pyfunction!(solve_continuous_are, m)?)?;
     m.add_function(wrap_pyfunction!(solve_discrete_are, m)?)?;
     m.add_function(wrap_pyfunction!(_lqr_gain, m)?)?;

@@ -719,7 +719,7 @@ impl PySimulation {
             for o in owned.iter_mut() {
                 held.push(match o {
                     Owned::BuiltIn(b) => Held::Guard(
-                        b.inner.try_lock().map_err(|_| value_err("the controller is in use by another thread"))?,
+                        b.inner.lock_or("controller", |c| c.reset())?,
                     ),
                     Owned::Callable(c) => Held::Callable(c),
                 });

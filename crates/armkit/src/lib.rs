@@ -25,6 +25,7 @@ pub mod error;
 pub mod identification;
 pub mod ik;
 pub mod io;
+pub mod linalg;
 pub mod math;
 pub mod model;
 pub mod models;

@@ -1,12 +1,12 @@
 """Optimal controllers (issue 18): the linear-quadratic regulator about a joint-space equilibrium."""
 
 from armkit import _core
-from armkit._core import Controller
+from armkit._core import _LQR
 
 __all__ = ["LQR"]
 
 
-class LQR(Controller):
+class LQR(_LQR):
     """The linear-quadratic regulator ``u = u_eq - K (x - x_ref)`` (N m), ``x = [q; qd]``.
 
     The believed `robot`'s dynamics are linearised exactly (the analytical derivatives of
@@ -24,9 +24,6 @@ class LQR(Controller):
 
     Raises `ArmkitError` for bad weights or when no stabilising gain exists.
     """
-
-    def __new__(cls, robot, reference, Q, R, dt=None):
-        return super().__new__(cls, "lqr", robot, dict(reference=reference, Q=Q, R=R, dt=dt))
 
     @property
     def gain(self):

@@ -33,10 +33,11 @@
 //! are not part of these dynamics (the simulator adds them); the simulated plant's viscous damping
 //! `tau_d = -diag(damping) qd` adds `-H^-1 diag(damping)` to `d qdd / dqd`.
 
-use crate::algo::crba::{cholesky_solve_in_place, inverse_mass_matrix};
+use crate::algo::crba::inverse_mass_matrix;
 use crate::algo::forward_dynamics;
 use crate::algo::rnea::{rnea_passes, ExternalWrench};
 use crate::data::{Data, EAGER_DENSE_MAX_NQ};
+use crate::linalg::cholesky_solve;
 use crate::math::{skew, DMat, DVec, Mat3, Mat6, Real, Vec3, Vec6};
 use crate::model::Model;
 use crate::spatial::{Force, Inertia, Motion};
@@ -299,7 +300,7 @@ pub fn forward_dynamics_derivatives<'a>(
             out.copy_from(src);
             *out *= -1.0;
             for col in out.as_mut_slice().chunks_exact_mut(nq.max(1)) {
-                cholesky_solve_in_place(&data.scratch_qq, col);
+                cholesky_solve(&data.scratch_qq, col);
             }
         }
     }

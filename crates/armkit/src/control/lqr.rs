@@ -10,7 +10,7 @@
 use std::sync::Arc;
 
 use crate::algo;
-use crate::control::{state_space, ControlInput, Controller};
+use crate::control::{state_space, ControlInput, Controller, Diagnostics};
 use crate::math::{DMat, Real};
 use crate::optimize::{dlqr_gain, lqr_gain};
 use crate::{Data, Error, Model, Result};
@@ -156,19 +156,7 @@ impl Controller for Lqr {
         self.error.fill(0.0);
     }
 
-    fn reference(&self) -> &[Real] {
-        &self.q_ref
-    }
-
-    fn error(&self) -> &[Real] {
-        &self.error
-    }
-
-    fn box_clone(&self) -> Box<dyn Controller> {
-        Box::new(self.clone())
-    }
-
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
+    fn diagnostics(&self) -> Diagnostics<'_> {
+        Diagnostics { reference: &self.q_ref, error: &self.error, ..Diagnostics::default() }
     }
 }

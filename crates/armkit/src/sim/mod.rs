@@ -532,6 +532,12 @@ impl Simulation {
                 got: format!("{} coordinates", controller.nq()),
             });
         }
+        if controller.needs_ft_sensor() && self.sensor.is_none() {
+            return Err(Error::invalid(
+                "controller",
+                format!("'{}' needs a force/torque sensor: build the simulation with one", controller.name()),
+            ));
+        }
         Ok(())
     }
 
@@ -713,8 +719,8 @@ impl Simulation {
         for p in phases {
             if let Some(i) = p.controller {
                 let c = controllers.get(i).ok_or_else(|| Error::invalid("phase", format!("no controller {i}")))?;
-                nref = nref.max(c.reference().len());
-                nerr = nerr.max(c.error().len());
+                nref = nref.max(c.diagnostics().reference.len());
+                nerr = nerr.max(c.diagnostics().error.len());
             }
         }
         Log::with_content(self.plant.model.nq, nsteps.div_ceil(record_every), nref, nerr, content)
@@ -778,7 +784,7 @@ impl Simulation {
             if let Some(i) = p.controller {
                 let c = controllers.get(i).ok_or_else(|| Error::invalid("phase", format!("no controller {i}")))?;
                 self.check_controller(&**c)?;
-                if c.reference().len() > log.nref || c.error().len() > log.nerr {
+                if c.diagnostics().reference.len() > log.nref || c.diagnostics().error.len() > log.nerr {
                     return Err(Error::invalid("log", "made for another controller"));
                 }
             }
@@ -831,7 +837,10 @@ impl Simulation {
                     let ft = self.sensors.ft.map_or(Vec6::zeros(), |r| r.wrench);
                     Log::row_mut(&mut log.ft, 6, row).copy_from_slice(ft.as_slice());
                     let (r, e): (&[Real], &[Real]) = match controller.as_deref() {
-                        Some(c) => (c.reference(), c.error()),
+                        Some(c) => {
+                            let d = c.diagnostics();
+                            (d.reference, d.error)
+                        }
                         None => (&[], &[]),
                     };
                     // the controller's reference and error, NaN beyond its width
