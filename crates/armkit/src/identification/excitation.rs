@@ -202,7 +202,7 @@ pub fn excitation_trajectory(model: &Model, base: &BaseParameters, opts: &Excita
             _ => (0..2 * nq * nh).map(|_| rng.normal()).collect(),
         };
         let cond = ctx.condition(&x);
-        if best.as_ref().map_or(true, |(c, _)| cond < *c) {
+        if best.as_ref().is_none_or(|(c, _)| cond < *c) {
             best = Some((cond, x));
         }
     }

@@ -228,7 +228,7 @@ impl JointProblem {
     /// moving towards it).
     pub fn new(coord: usize, start: State, target: State, lim: JerkLimits) -> Result<JointProblem> {
         let JerkLimits { v_max, a_max, j_max } = lim;
-        if !(v_max > 0.0 && a_max > 0.0 && j_max > 0.0) || !j_max.is_finite() {
+        if !(v_max > 0.0 && a_max > 0.0 && j_max > 0.0 && j_max.is_finite()) {
             return Err(Error::invalid(
                 "limits",
                 format!("coordinate {coord}: v_max, a_max > 0 and a finite j_max > 0 are needed, got {v_max}, {a_max}, {j_max}"),
