@@ -49,7 +49,13 @@ impl Lqr {
     ///
     /// Errors: `Error::Shape` / `NonFinite` for bad inputs, `Error::Invalid` for weights that are not
     /// symmetric / definite, a bad `dt`, or no stabilising solution.
-    pub fn new(model: Arc<Model>, q_ref: Vec<Real>, q_weight: &DMat, r_weight: &DMat, dt: Option<Real>) -> Result<Self> {
+    pub fn new(
+        model: Arc<Model>,
+        q_ref: Vec<Real>,
+        q_weight: &DMat,
+        r_weight: &DMat,
+        dt: Option<Real>,
+    ) -> Result<Self> {
         let nq = model.nq;
         crate::error::check_vector("reference", &q_ref, nq)?;
         if q_weight.shape() != (2 * nq, 2 * nq) {
@@ -79,7 +85,8 @@ impl Lqr {
                 (k, p, acl)
             }
         };
-        let mut poles: Vec<(Real, Real)> = acl.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect();
+        let eigenvalues = crate::checked::complex_eigenvalues("closed-loop matrix", acl)?;
+        let mut poles: Vec<(Real, Real)> = eigenvalues.iter().map(|c| (c.re, c.im)).collect();
         poles.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
         Ok(Lqr { model, q_ref, u_eq, k, p, a, b, dt, poles, error: vec![0.0; nq] })
     }

@@ -76,7 +76,11 @@ pub fn theta_of(inertia: &Inertia) -> [Real; 10] {
     if j.iter().any(|v| !v.is_finite()) {
         j = Mat4::identity();
     }
-    let eig = j.symmetric_eigen();
+    // a pseudo-inertia the bounded solver cannot decompose is replaced like a non-finite one
+    let eig = crate::checked::symmetric_eigen("pseudo-inertia", j).unwrap_or_else(|_| nalgebra::SymmetricEigen {
+        eigenvectors: Mat4::identity(),
+        eigenvalues: nalgebra::Vector4::repeat(1.0),
+    });
     let floor = (1e-6 * eig.eigenvalues.max()).max(1e-9);
     let vals = eig.eigenvalues.map(|v| v.max(floor));
     j = eig.eigenvectors * Mat4::from_diagonal(&vals) * eig.eigenvectors.transpose();

@@ -28,7 +28,7 @@ pub mod filter;
 pub mod payload;
 
 pub use base::{base_parameters, BaseParameters};
-pub use estimate::{identify, IdentifyOptions, Identification};
+pub use estimate::{identify, Identification, IdentifyOptions};
 pub use excitation::{excitation_trajectory, ExcitationOptions, FourierTrajectory};
 pub use payload::{identify_payload, with_payload, PayloadEstimate};
 
