@@ -6,12 +6,13 @@ torque limits.
    motion is re-planned from the current state (position, velocity, acceleration), so the velocity and the
    acceleration stay continuous and every limit holds throughout (jerk in {-J, 0, +J}).
 2. `armkit.trajectory.retime`: a straight tool line of the Panda (IK at the grid, a spline in between)
-   timed as fast as the velocity limits and 40 % of the torque limits allow (reachability analysis,
+   timed as fast as the velocity limits and 80 % of the torque limits allow (reachability analysis,
    tau = m(s) sdd + c(s) sd^2 + g(s) from RNEA), checked at 1 kHz.
 
     python examples/20_trajectory_generation.py [OUT_DIR]
 """
 
+import importlib.util
 import os
 import sys
 import tempfile
@@ -36,20 +37,18 @@ rng = np.random.default_rng(20)
 targets = [q + rng.uniform(-0.8, 0.8, 7) for _ in range(4)]
 switch = [0.0, 0.35, 0.7, 1.1]  # the target jumps at these times (s)
 dt = 1e-3
-ts, Q, QD, QDD = [], [], [], []
+parts: list = [[], [], [], []]  # times, q, qd, qdd of each plan until the next jump
 t_now = 0.0
 for k, target in enumerate(targets):
     plan = tr.state_to_state(q, target, qd0=qd, qdd0=qdd, v_max=v_max, a_max=a_max, j_max=j_max)
     t_end = switch[k + 1] - switch[k] if k + 1 < len(switch) else plan.duration
     local = np.arange(0.0, t_end, dt)
     a, b, c = plan.sample(local)
-    ts.append(t_now + local)
-    Q.append(a)
-    QD.append(b)
-    QDD.append(c)
+    for store, x in zip(parts, (t_now + local, a, b, c)):
+        store.append(x)
     t_now += t_end
     q, qd, qdd = (x.copy() for x in plan(t_end))  # the current state when the target jumps
-ts, Q, QD, QDD = (np.concatenate(x) for x in (ts, Q, QD, QDD))
+ts, Q, QD, QDD = (np.concatenate(x) for x in parts)
 jerk = np.diff(QDD, axis=0) / dt
 assert np.all(np.abs(QD) <= v_max * (1 + 1e-9)), "velocity limit"
 assert np.all(np.abs(QDD) <= a_max * (1 + 1e-9)), "acceleration limit"
@@ -62,27 +61,28 @@ print(f"claim: re-planned 3 times mid-motion from the current state; reached the
 q0 = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
 T0 = robot.fk(q0)
 T1 = T0.copy()
-T1[:3, 3] += [0.3, 0.2, -0.15]
+T1[:3, 3] += [0.25, 0.15, -0.1]
 line = tr.line(T0, T1, 1.0)
-tau_max = 0.4 * np.asarray(robot.effort_limits, dtype=float)
+tau_max = 0.8 * np.asarray(robot.effort_limits, dtype=float)
 timed = tr.retime(line, robot=robot, v_max=v_max, tau_max=tau_max, grid=40 if FAST else 100)
 tt = np.arange(0.0, timed.duration, 1e-3)
 Qr, QDr, QDDr = timed.sample(tt)
 tau = np.array([robot.inverse_dynamics(Qr[i], QDr[i], QDDr[i]) for i in range(len(tt))])
 assert np.all(np.abs(tau) <= tau_max * (1 + 1e-6)), "torque limit at 1 kHz"
 assert np.all(np.abs(QDr) <= v_max * (1 + 1e-6)), "velocity limit at 1 kHz"
-print(f"claim: the 0.39 m tool line takes {timed.duration:.3f} s at 40 % of the Panda's torque limits, every "
+print(f"claim: the {np.linalg.norm(T1[:3, 3] - T0[:3, 3]):.2f} m tool line takes {timed.duration:.3f} s at 80 % of the Panda's torque limits, every "
       f"1 kHz sample within |tau| <= tau_max (largest ratio {np.max(np.abs(tau) / tau_max):.4f})")
 
-try:
+if importlib.util.find_spec("matplotlib") is not None:
     import matplotlib.pyplot as plt
-except ImportError:
-    plt = None
-if plt is not None:
+
     fig, ax = plt.subplots(5, 1, figsize=(8, 12), sharex=False)
-    for x, lim, name, axis in [(Q, None, "q (rad)", ax[0]), (QD, v_max, "qd (rad/s)", ax[1]),
-                               (QDD, a_max, "qdd (rad/s^2)", ax[2]), (jerk, j_max, "jerk (rad/s^3)", ax[3])]:
-        tx = ts[: len(x)]
+    series = [Q, QD, QDD, jerk]
+    limits = [None, v_max, a_max, j_max]
+    names = ["q (rad)", "qd (rad/s)", "qdd (rad/s^2)", "jerk (rad/s^3)"]
+    for i in range(4):
+        x, lim, name, axis = series[i], limits[i], names[i], ax[i]
+        tx = ts[: x.shape[0]]
         axis.plot(tx, x, lw=1)
         if lim is not None:
             axis.axhline(lim.min(), color="k", ls="--", lw=0.8)

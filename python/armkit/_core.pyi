@@ -26,7 +26,8 @@ __all__ = [
     "exp_so3", "log_so3", "left_jacobian_so3", "left_jacobian_inv_so3", "exp_se3", "log_se3", "skew",
     "unskew", "adjoint", "transform_twist", "transform_wrench", "inverse_transform", "JointTrajectory",
     "CartesianTrajectory", "_joint_profile", "_joint_polynomial", "_joint_spline", "_joint_lspb_via",
-    "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "Controller", "pd_equilibrium",
+    "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "_state_to_state", "_retime",
+    "Controller", "pd_equilibrium",
     "Simulation", "set_num_threads", "get_num_threads",
 ]
 

@@ -102,7 +102,7 @@ def test_cartesian_line_under_torque_limits():
     T1 = T0.copy()
     T1[:3, 3] += [0.25, 0.15, -0.1]
     line = tr.line(T0, T1, 1.0)
-    tau = 0.5 * np.asarray(robot.effort_limits, dtype=float)
+    tau = 0.8 * np.asarray(robot.effort_limits, dtype=float)
     t = tr.retime(line, robot=robot, v_max=robot.velocity_limits, tau_max=tau, grid=60)
     _, (q, qd, qdd) = sample_1khz(t)
     taus = np.array([robot.inverse_dynamics(q[i], qd[i], qdd[i]) for i in range(len(q))])

@@ -81,9 +81,10 @@ def check_trajectory(t, c, kind):
     """Boundary states, limits (after any brake) and the jerk bound on a dense sampling."""
     T = t.duration
     q, qd, qdd = t.sample(np.array([0.0, T]))
-    scale = 1 + np.abs(c["q1"])
+    # rounding grows with the distance the profile travels (a tiny jerk limit can make it hours long)
+    scale = 1 + np.abs(c["q1"]) + c["v_max"] * T
     np.testing.assert_allclose(q[0], c["q0"], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(q[1], c["q1"], rtol=0, atol=1e-8 * scale.max())
+    np.testing.assert_allclose(q[1], c["q1"], rtol=0, atol=1e-10 * scale.max())
     np.testing.assert_allclose(qd[1], c["qd1"], rtol=0, atol=1e-8 * (1 + c["v_max"]).max())
     np.testing.assert_allclose(qdd[1], c["qdd1"], rtol=0, atol=1e-8 * (1 + c["a_max"]).max())
     ts = np.linspace(0, T, 400)

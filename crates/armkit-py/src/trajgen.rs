@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use pyo3::prelude::*;
 
-use armkit::math::Real;
 use armkit::data::Data;
+use armkit::math::Real;
 use armkit::trajectory::retime::{retime, RetimeLimits};
 use armkit::trajectory::state_to_state::{JerkLimits, State, StateToState, Synchronize};
 

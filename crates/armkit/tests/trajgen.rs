@@ -87,8 +87,14 @@ fn synchronised_joints_share_the_duration_and_meet_their_targets() {
 #[test]
 fn eval_allocates_nothing() {
     let l = JerkLimits { v_max: 1.0, a_max: 2.0, j_max: 10.0 };
-    let t = StateToState::new(&[State::default(); 2], &[State { p: 1.0, ..State::default() }; 2], &[l; 2], Synchronize::Time, None)
-        .unwrap();
+    let t = StateToState::new(
+        &[State::default(); 2],
+        &[State { p: 1.0, ..State::default() }; 2],
+        &[l; 2],
+        Synchronize::Time,
+        None,
+    )
+    .unwrap();
     let path: Arc<dyn JointTrajectory> =
         Arc::new(spline(&[0.0, 0.5, 1.0], &[0.0, 0.0, 0.5, 0.3, 1.0, -0.2], &SplineKind::Natural).unwrap());
     let rl = RetimeLimits { v_max: vec![1.0; 2], a_max: vec![3.0; 2], tau_max: vec![] };

@@ -32,8 +32,8 @@ pub mod time_law;
 pub use cartesian::{CartesianLimits, PathTrajectory, PositionPath, Segment};
 pub use piecewise::{Pieces, PiecewisePolynomial};
 pub use point_to_point::{cubic_boundary, quintic_boundary, PointToPoint};
-pub use spline::{lspb_via, spline, SplineKind};
 pub use retime::{retime, RetimeLimits, Retimed};
+pub use spline::{lspb_via, spline, SplineKind};
 pub use state_to_state::{JerkLimits, State, StateToState, Synchronize};
 pub use time_law::{NormalisedLimits, TimeLaw};
 

@@ -156,7 +156,11 @@ pub fn retime(
     }
     for (what, v) in [("v_max", &lim.v_max), ("a_max", &lim.a_max), ("tau_max", &lim.tau_max)] {
         if !v.is_empty() && v.len() != n {
-            return Err(Error::Shape { what: what.into(), expected: format!("{n} entries"), got: format!("{}", v.len()) });
+            return Err(Error::Shape {
+                what: what.into(),
+                expected: format!("{n} entries"),
+                got: format!("{}", v.len()),
+            });
         }
         if let Some(k) = v.iter().position(|x| !(*x > 0.0)) {
             return Err(Error::invalid(what, format!("limits must be > 0, got {} at index {k}", v[k])));
@@ -166,7 +170,11 @@ pub fn retime(
         match &model {
             None => return Err(Error::invalid("tau_max", "torque limits need a robot")),
             Some((m, _)) if m.nq != n => {
-                return Err(Error::Shape { what: "robot".into(), expected: format!("{n} coordinates"), got: format!("{}", m.nq) })
+                return Err(Error::Shape {
+                    what: "robot".into(),
+                    expected: format!("{n} coordinates"),
+                    got: format!("{}", m.nq),
+                })
             }
             _ => {}
         }
@@ -238,9 +246,12 @@ fn solve(path: &Arc<dyn JointTrajectory>, s: &[Real], points: &[Point], factor: 
         let f = factor[i];
         rows.extend(points[i].rows.iter().map(|r| Row { a: r.a, b: r.b, lo: f * r.lo, hi: f * r.hi }));
         let g = factor[i + 1];
-        rows.extend(
-            points[i + 1].rows.iter().map(|r| Row { a: r.a + 2.0 * delta * r.b, b: r.b, lo: g * r.lo, hi: g * r.hi }),
-        );
+        rows.extend(points[i + 1].rows.iter().map(|r| Row {
+            a: r.a + 2.0 * delta * r.b,
+            b: r.b,
+            lo: g * r.lo,
+            hi: g * r.hi,
+        }));
         f * f * points[i].x_max
     };
     // Backward pass: K_N = {0}, K_i = proj_x {(x, u) at s_i : x + 2 Delta u in K_{i+1}}.
@@ -250,7 +261,10 @@ fn solve(path: &Arc<dyn JointTrajectory>, s: &[Real], points: &[Point], factor: 
         let x_max = scaled(i, &mut rows);
         rows.push(Row { a: 2.0 * delta, b: 1.0, lo: k_lo[i + 1], hi: k_hi[i + 1] });
         let (lo, hi) = x_range(&rows, x_max).ok_or_else(|| {
-            Error::invalid("path", format!("infeasible: no velocity along the path at s = {} reaches the end at rest", s[i]))
+            Error::invalid(
+                "path",
+                format!("infeasible: no velocity along the path at s = {} reaches the end at rest", s[i]),
+            )
         })?;
         k_lo[i] = lo;
         k_hi[i] = hi;

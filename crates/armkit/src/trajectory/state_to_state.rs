@@ -217,7 +217,7 @@ impl Transfer {
             return None;
         }
         let root = r.max(0.0).sqrt();
-        let ap = if k % 2 == 0 { root } else { -root };
+        let ap = if k.is_multiple_of(2) { root } else { -root };
         if k % 2 == 1 && root == 0.0 {
             return None;
         }
@@ -286,7 +286,6 @@ pub struct JointProblem {
 const GRID: usize = 64;
 const SAMPLES_PER_PIECE: usize = 3;
 
-
 impl JointProblem {
     /// Sets up one coordinate: checks the limits and the target, computes the brake and the grid of `vp`.
     ///
@@ -295,7 +294,7 @@ impl JointProblem {
     /// moving towards it).
     pub fn new(coord: usize, start: State, target: State, lim: JerkLimits) -> Result<JointProblem> {
         let JerkLimits { v_max, a_max, j_max } = lim;
-        if !(v_max > 0.0 && a_max > 0.0 && j_max > 0.0) || !j_max.is_finite() {
+        if !(v_max > 0.0 && a_max > 0.0 && j_max > 0.0 && j_max.is_finite()) {
             return Err(Error::invalid(
                 "limits",
                 format!("coordinate {coord}: v_max, a_max > 0 and a finite j_max > 0 are needed, got {v_max}, {a_max}, {j_max}"),
@@ -306,7 +305,11 @@ impl JointProblem {
         if vt.abs() > slack(v_max) || at.abs() > slack(a_max) {
             return Err(Error::invalid(
                 "target",
-                format!("coordinate {coord}: |qd1| = {} and |qdd1| = {} must be within v_max = {v_max}, a_max = {a_max}", vt.abs(), at.abs()),
+                format!(
+                    "coordinate {coord}: |qd1| = {} and |qdd1| = {} must be within v_max = {v_max}, a_max = {a_max}",
+                    vt.abs(),
+                    at.abs()
+                ),
             ));
         }
         // The velocity extreme when arriving at a1 with jerk towards it: v1 - a1 |a1| / (2 J).
@@ -318,7 +321,8 @@ impl JointProblem {
             ));
         }
         let (brake, brake_time, after) = brake(start, lim);
-        let mut p = JointProblem { start: after, target, lim, brake, brake_time, given: start, grid: [0.0; GRID], ng: 0 };
+        let mut p =
+            JointProblem { start: after, target, lim, brake, brake_time, given: start, grid: [0.0; GRID], ng: 0 };
         p.build_grid();
         Ok(p)
     }
@@ -458,7 +462,10 @@ impl JointProblem {
         }
         self.ramp_candidates(|t, (k, aj)| consider(Some(t), Plan::Ramp(k, aj)));
         best.map(|(t, plan)| (t + self.brake_time, plan)).ok_or_else(|| {
-            Error::invalid("state_to_state", "no jerk-limited profile found (a numerical failure: please report the inputs)")
+            Error::invalid(
+                "state_to_state",
+                "no jerk-limited profile found (a numerical failure: please report the inputs)",
+            )
         })
     }
 
@@ -474,7 +481,9 @@ impl JointProblem {
             a_max
         } else {
             let (s, t) = (self.start, self.target);
-            s.a.abs() + t.a.abs() + (j_max * (s.v.abs() + t.v.abs() + 1.0)).sqrt() * 2.0
+            s.a.abs()
+                + t.a.abs()
+                + (j_max * (s.v.abs() + t.v.abs() + 1.0)).sqrt() * 2.0
                 + (j_max * j_max * (t.p - s.p).abs()).cbrt() * 2.0
         };
         const K: usize = 24;
@@ -487,7 +496,19 @@ impl JointProblem {
                 let root = if cur.1 == 0.0 {
                     Some(cur.0)
                 } else if prev.1 != 0.0 && prev.1.is_finite() && cur.1.is_finite() && (prev.1 < 0.0) != (cur.1 < 0.0) {
-                    let r = bisect(|a| { let v = rest(a); if v.is_nan() { prev.1 } else { v } }, prev.0, cur.0, prev.1);
+                    let r = bisect(
+                        |a| {
+                            let v = rest(a);
+                            if v.is_nan() {
+                                prev.1
+                            } else {
+                                v
+                            }
+                        },
+                        prev.0,
+                        cur.0,
+                        prev.1,
+                    );
                     Some(r)
                 } else {
                     None
@@ -682,10 +703,14 @@ impl JointProblem {
         let (h1, h2) = self.transfers(vp);
         h1.push_to(&mut prof, j);
         let (tn, rest) = self.halves(vp);
-        let tc = match t {
-            Some(t) => t - self.brake_time - tn,
-            None if vp != 0.0 => rest / vp,
-            None => 0.0,
+        // The cruise closes the distance exactly (tc = (D - g) / vp) unless that misses the requested
+        // duration by more than a root-finding error (or vp = 0: a wait of the time left).
+        let exact = if vp != 0.0 { Some(rest / vp) } else { None };
+        let tc = match (t, exact) {
+            (Some(t), Some(e)) if (tn + e - (t - self.brake_time)).abs() <= 1e-7 * (1.0 + t) => e,
+            (Some(t), _) => t - self.brake_time - tn,
+            (None, Some(e)) => e,
+            (None, None) => 0.0,
         };
         prof.push(tc.max(0.0), 0.0);
         h2.push_to(&mut prof, j);
@@ -725,7 +750,8 @@ fn bisect(f: impl Fn(Real) -> Real, mut a: Real, mut b: Real, mut fa: Real) -> R
     }
     let mut side = 0;
     for _ in 0..200 {
-        let m = if fa.is_finite() && fb.is_finite() && fa != fb { (a * fb - b * fa) / (fb - fa) } else { 0.5 * (a + b) };
+        let m =
+            if fa.is_finite() && fb.is_finite() && fa != fb { (a * fb - b * fa) / (fb - fa) } else { 0.5 * (a + b) };
         let m = if m.is_finite() && (m - a) * (m - b) < 0.0 { m } else { 0.5 * (a + b) };
         if m == a || m == b || (b - a).abs() <= 4.0 * Real::EPSILON * (a.abs().max(b.abs())) {
             return if fa.abs() < fb.abs() { a } else { b };
@@ -887,7 +913,13 @@ impl StateToState {
     ///
     /// Errors: [`Error::Shape`] (lengths differ), [`Error::NonFinite`] (a NaN or infinite state),
     /// [`Error::Invalid`] (limits, target states out of the limits; see [`JointProblem::new`]).
-    pub fn new(start: &[State], target: &[State], limits: &[JerkLimits], sync: Synchronize, min_duration: Option<Real>) -> Result<Self> {
+    pub fn new(
+        start: &[State],
+        target: &[State],
+        limits: &[JerkLimits],
+        sync: Synchronize,
+        min_duration: Option<Real>,
+    ) -> Result<Self> {
         let n = start.len();
         if target.len() != n || limits.len() != n || n == 0 {
             return Err(Error::Shape {
@@ -984,7 +1016,10 @@ fn plan_synced(problems: &[JointProblem], mins: &[(Real, Plan)], floor: Real) ->
                 continue;
             }
             let (tn, vp) = p.next_feasible(t).ok_or_else(|| {
-                Error::invalid("state_to_state", format!("coordinate {j}: no feasible duration after {t} s (please report the inputs)"))
+                Error::invalid(
+                    "state_to_state",
+                    format!("coordinate {j}: no feasible duration after {t} s (please report the inputs)"),
+                )
             })?;
             chosen[j] = Some((tn, vp));
             if tn > t {
@@ -998,7 +1033,10 @@ fn plan_synced(problems: &[JointProblem], mins: &[(Real, Plan)], floor: Real) ->
         }
     }
     if !settled {
-        return Err(Error::invalid("state_to_state", "no common duration found for the coordinates (please report the inputs)"));
+        return Err(Error::invalid(
+            "state_to_state",
+            "no common duration found for the coordinates (please report the inputs)",
+        ));
     }
     problems
         .iter()
