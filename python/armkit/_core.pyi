@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 __version__: str
 __all__ = [
-    "__version__", "ArmkitError", "UrdfError", "ModelError", "ShapeError", "UnknownNameError",
+    "__version__", "ArmkitError", "UrdfError", "ModelError", "ShapeError", "NonFiniteError", "UnknownNameError",
     "SimulationError", "Robot", "IkResult", "load_model", "model_names", "_robot_from_state",
     "rpy_to_matrix", "matrix_to_rpy", "zyz_to_matrix", "matrix_to_zyz", "axis_angle_to_matrix",
     "rotvec_to_matrix", "matrix_to_rotvec", "_matrix_to_axis_angle", "_quat_to_axis_angle",
@@ -29,6 +29,8 @@ __all__ = [
     "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "_state_to_state", "_retime",
     "Controller", "pd_equilibrium",
     "Simulation", "set_num_threads", "get_num_threads",
+    "_base_parameters", "_excitation", "_identify", "_identify_payload", "_predict",
+    "solve_continuous_are", "solve_discrete_are", "_lqr_gain", "_lqr_riccati", "_lqr_linearization", "_lqr_poles",
 ]
 
 _Array = NDArray[np.float64]
@@ -48,7 +50,10 @@ class ModelError(ArmkitError):
     """A robot description (DH table, frame, model) is inconsistent, or above armkit's size limits."""
 
 class ShapeError(ArmkitError):
-    """An array has the wrong shape, or contains NaN or infinity."""
+    """An array has the wrong shape or cannot be read as float64 numbers."""
+
+class NonFiniteError(ArmkitError):
+    """An input contains NaN or infinity, or finite inputs gave a non-finite result (an overflow)."""
 
 class UnknownNameError(ArmkitError):
     """A frame, joint, link or robot name the model does not have."""
@@ -91,8 +96,10 @@ class Robot:
     """
 
     @staticmethod
-    def from_urdf(path_or_xml: Any, base: Optional[str] = None, tip: Optional[str] = None) -> Robot:
-        """A robot from URDF text or a path; ``base``/``tip`` extract a chain (the rest locked).
+    def from_urdf(path_or_xml: Any, base: Optional[str] = None, tip: Optional[str] = None, *,
+                  armature: Any = None, damping: Any = None, friction: Any = None) -> Robot:
+        """A robot from URDF text or a path; ``base``/``tip`` extract a chain (the rest locked);
+        ``armature``/``damping``/``friction``: a number, (nq,) or {joint: value}.
         Raises UrdfError/ModelError, FileNotFoundError. Documents above 16 MiB and models above 100,000
         links are refused."""
     @staticmethod
@@ -128,6 +135,27 @@ class Robot:
         """The default frame of ``fk``/``jacobian``; settable by frame name."""
     @end_effector.setter
     def end_effector(self, name: str) -> None: ...
+    @property
+    def armature(self) -> _Array:
+        """``(nq,)`` reflected rotor inertia G^2 J_m (kg m^2), in H; settable (number, (nq,), {joint: value})."""
+    @armature.setter
+    def armature(self, x: Any) -> None: ...
+    @property
+    def damping(self) -> _Array:
+        """``(nq,)`` viscous joint friction (N m s/rad); settable like ``armature``."""
+    @damping.setter
+    def damping(self, x: Any) -> None: ...
+    @property
+    def friction(self) -> _Array:
+        """``(nq,)`` Coulomb joint friction (N m); settable like ``armature``."""
+    @friction.setter
+    def friction(self, x: Any) -> None: ...
+    @property
+    def urdf_path(self) -> Optional[str]:
+        """The absolute path of the URDF file the robot came from (None for XML text and other sources)."""
+    @property
+    def package_roots(self) -> Dict[str, str]:
+        """``{package: folder}`` of the ROS packages the URDF's meshes name, as found at load time."""
     @property
     def gravity(self) -> _Array:
         """``(3,)`` gravity acceleration in the world frame (m/s^2); settable."""
@@ -178,6 +206,14 @@ class Robot:
     def aba(
         self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
     ) -> _Array: ...
+    def inverse_dynamics_derivatives(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> Tuple[_Array, _Array]:
+        """Analytical ``(dtau_dq, dtau_dqd)`` of inverse dynamics: (nq, nq) each or (n, nq, nq)."""
+    def forward_dynamics_derivatives(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_ext: Optional[Mapping[Any, ArrayLike]] = None
+    ) -> Tuple[_Array, _Array, _Array]:
+        """Analytical ``(dqdd_dq, dqdd_dqd, dqdd_dtau)`` of forward dynamics: (nq, nq) each or (n, nq, nq)."""
     def mass_matrix(self, q: ArrayLike) -> _Array:
         """CRBA ``H(q)``: (nq, nq) or (n, nq, nq)."""
     def crba(self, q: ArrayLike) -> _Array: ...
@@ -191,6 +227,20 @@ class Robot:
         """``(A (2nq, 2nq), B (2nq, nq))`` of ``x_dot = f(x) + g(x) u``, ``x = [q; qd]`` (tau: gravity)."""
     def with_scaled_link(self, link: str, factor: float) -> Robot:
         """A copy whose link ``link`` has its inertia scaled by ``factor`` (a heavier or lighter link)."""
+    def regressor(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction: bool = False, armature: bool = False,
+        friction_velocity: float = 0.01,
+    ) -> _Array:
+        """The joint-torque regressor ``Y``: (nq, 10 nb [+ 2 nq] [+ nq]) or (n, nq, ...)."""
+    def inertial_parameters(self) -> _Array:
+        """The ten inertial parameters of every body (Pinocchio's order): (10 nb,)."""
+    def with_inertial_parameters(self, pi: ArrayLike) -> Robot:
+        """A copy with the inertial parameters ``pi`` (checked physical, else ``ModelError``)."""
+    def with_payload(
+        self, mass: float, com: ArrayLike, inertia: Optional[ArrayLike] = None,
+        frame: Union[str, int, None] = None,
+    ) -> Robot:
+        """A copy carrying a rigid payload on ``frame``."""
     def nonlinear_effects(self, q: ArrayLike, qd: ArrayLike) -> _Array:
         """``C qd + g``: (nq,) or (n, nq)."""
     def gravity_torques(self, q: ArrayLike) -> _Array:
@@ -221,9 +271,9 @@ class Robot:
         mode: str = "pose",
         position_tolerance: float = 1e-6,
         rotation_tolerance: float = 1e-6,
-        max_time: float = 0.005,
+        max_time: Optional[float] = None,
         max_restarts: int = 1000,
-        max_iterations: int = 100000,
+        max_iterations: int = 10000,
         rng_seed: int = 0,
         weights: Optional[Sequence[float]] = None,
         error_frame: str = "world",
@@ -238,9 +288,9 @@ class Robot:
         mode: str = "pose",
         position_tolerance: float = 1e-6,
         rotation_tolerance: float = 1e-6,
-        max_time: float = 0.005,
+        max_time: Optional[float] = None,
         max_restarts: int = 1000,
-        max_iterations: int = 100000,
+        max_iterations: int = 10000,
         rng_seed: int = 0,
         weights: Optional[Sequence[float]] = None,
         error_frame: str = "world",
@@ -302,6 +352,26 @@ class Robot:
     ) -> _Array:
         """``tau = J^T F`` (nq,) or (n, nq) for a wrench (6,)."""
 
+def _base_parameters(
+    robot: Robot, friction: bool = True, armature: bool = False, friction_velocity: float = 0.01,
+    samples: int = 200, seed: int = 0,
+) -> Dict[str, Any]: ...
+def _excitation(
+    robot: Robot, duration: float, harmonics: int = 5, base_frequency: Optional[float] = None, seed: int = 0,
+    velocity_limits: Optional[ArrayLike] = None, acceleration_limits: Optional[ArrayLike] = None,
+    margin: float = 0.05, iterations: int = 120, friction: bool = True,
+) -> Tuple[JointTrajectory, Dict[str, Any]]: ...
+def _identify(
+    robot: Robot, t: ArrayLike, q: ArrayLike, tau: ArrayLike, qd: Optional[ArrayLike] = None,
+    friction: bool = True, armature: bool = False, consistent: bool = True, weights: Optional[ArrayLike] = None,
+    cutoff: Optional[float] = None, decimate: Optional[int] = None, friction_velocity: float = 0.01,
+    regularization: float = 1e-6,
+) -> Dict[str, Any]: ...
+def _identify_payload(
+    robot: Robot, t: ArrayLike, q: ArrayLike, wrench: ArrayLike, frame: Union[str, int, None] = None,
+    cutoff: float = 10.0,
+) -> Dict[str, Any]: ...
+def _predict(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, friction_velocity: float = 0.01) -> _Array: ...
 def load_model(name: str) -> Robot:
     """An embedded robot (see ``model_names()``)."""
 
@@ -594,15 +664,17 @@ class Simulation:
         """One step of ``dt`` with the commanded torques (nq,)."""
     def run(
         self,
-        duration: float,
+        duration: Optional[float] = None,
         controller: Any = None,
         q0: Optional[ArrayLike] = None,
         qd0: Optional[ArrayLike] = None,
         record_every: int = 1,
         record: str = "full",
+        phases: Optional[Sequence[Tuple[float, Any]]] = None,
     ) -> Any:
         """-> ``armkit.sim.Log`` (arrays with one row per recorded step); ``record="state"`` keeps only
-        ``t``, ``q``, ``qd`` and the counts (what ``mujoco.rollout`` records)."""
+        ``t``, ``q``, ``qd``, ``phase`` and the counts (what ``mujoco.rollout`` records);
+        ``phases=[(duration, controller), ...]`` runs them back to back (one clock, one Log, ``log.phase``)."""
     def run_batch(
         self,
         duration: float,
@@ -613,3 +685,13 @@ class Simulation:
         record: str = "full",
     ) -> Any:
         """B runs from ``q0`` (B, nq) on all cores: a Log with a leading B axis."""
+
+# optimal control (crates/armkit-py/src/optimize.rs)
+def solve_continuous_are(a: ArrayLike, b: ArrayLike, q: ArrayLike, r: ArrayLike) -> _Array:
+    """The stabilising solution of ``A^T P + P A - P B R^-1 B^T P + Q = 0``."""
+def solve_discrete_are(a: ArrayLike, b: ArrayLike, q: ArrayLike, r: ArrayLike) -> _Array:
+    """The stabilising solution of ``P = A^T P A - A^T P B (R + B^T P B)^-1 B^T P A + Q``."""
+def _lqr_gain(ctrl: Controller) -> _Array: ...
+def _lqr_riccati(ctrl: Controller) -> _Array: ...
+def _lqr_linearization(ctrl: Controller) -> Tuple[_Array, _Array]: ...
+def _lqr_poles(ctrl: Controller) -> _Array: ...

@@ -20,23 +20,25 @@ HAVE_MPL = importlib.util.find_spec("matplotlib") is not None
 def test_example_runs(path, tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("ARMKIT_FAST", "1")
     monkeypatch.setenv("MPLBACKEND", "Agg")
-    monkeypatch.setattr(sys, "argv", [str(path), str(tmp_path)])
+    out_dir = tmp_path / "not" / "yet"  # an example creates the folder it is given (issue 14 item 5)
+    monkeypatch.setattr(sys, "argv", [str(path), str(out_dir)])
     before = set(p for p in ROOT.rglob("*.png") if ".venv" not in p.parts and "target" not in p.parts)
     runpy.run_path(str(path), run_name="__main__")
     out = capsys.readouterr().out
     if path.name[:2].isdigit():
         assert "claim" in out, "a course example prints the claim it demonstrates"
         if HAVE_MPL:
-            assert list(tmp_path.glob("*.png")), "a course example saves its plot into the folder it is given"
+            assert list(out_dir.glob("*.png")), "a course example saves its plot into the folder it is given"
     after = set(p for p in ROOT.rglob("*.png") if ".venv" not in p.parts and "target" not in p.parts)
     assert after == before, f"an example wrote into the repository: {sorted(after - before)}"
 
 
-# The sections of /work/shared/course-notes.md, in their order.
+# The sections of /work/shared/course-notes.md, in their order, then identification (issue 17: the notes'
+# "we need to identify g(q)" at the end of PD + gravity).
 SECTIONS = ["direct_kinematics", "jacobian", "inverse_kinematics", "redundancy", "singularities", "statics",
             "newton_euler", "joint_space_model", "direct_dynamics", "pd_pid", "decentralized_vs_computed_torque",
             "task_space_control", "orientation_errors", "direct_force", "impedance", "admittance",
-            "impedance_parameters"]
+            "impedance_parameters", "identification"]
 
 
 def test_examples_are_numbered_in_the_order_of_the_notes():

@@ -22,7 +22,7 @@ pub struct IdentifyOptions {
     /// Weights per coordinate (`nq`, > 0) of the least squares; `None`: `1 / sigma_k`, the noise level of
     /// each joint's residual in a first unweighted fit (two-step weighted least squares, Gautier 1997).
     pub weights: Option<Vec<Real>>,
-    /// The low-pass cut-off (Hz); `None`: 10 times the motion's bandwidth (99.5 % of the velocity-weighted
+    /// The low-pass cut-off (Hz); `None`: 5 times the motion's bandwidth (99.5 % of the velocity-weighted
     /// power, see [`bandwidth`]), within `[2 Hz, 0.4 fs]`.
     pub cutoff: Option<Real>,
     /// Keep every `decimate`-th sample after filtering; `None`: about `10 cutoff` samples per second.
@@ -122,14 +122,18 @@ pub fn identify(
         crate::error::check_finite(what, x)?;
     }
     if n < 20 {
-        return Err(Error::invalid("t", format!("too short: {n} samples (at least 20, and several periods of motion)")));
+        return Err(Error::invalid(
+            "t",
+            format!("too short: {n} samples (at least 20, and several periods of motion)"),
+        ));
     }
     let dt = (t[n - 1] - t[0]) / (n - 1) as Real;
     if !(dt > 0.0) || t.windows(2).any(|w| ((w[1] - w[0]) - dt).abs() > 0.01 * dt) {
         return Err(Error::invalid("t", "must be increasing and uniformly sampled (within 1 % of the mean step)"));
     }
     for k in 0..nq {
-        let (lo, hi) = (0..n).fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), i| (a.min(q[i * nq + k]), b.max(q[i * nq + k])));
+        let (lo, hi) =
+            (0..n).fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), i| (a.min(q[i * nq + k]), b.max(q[i * nq + k])));
         if hi - lo < MIN_RANGE {
             return Err(Error::invalid(
                 "q",
@@ -156,12 +160,13 @@ pub fn identify(
     let cutoff = match opts.cutoff {
         Some(c) if c.is_finite() && c > 0.0 && c < 0.5 * fs => c,
         Some(c) => return Err(Error::invalid("cutoff", format!("{c} Hz is not in (0, fs/2 = {} Hz)", 0.5 * fs))),
-        None => (10.0 * bandwidth(q, nq, fs, (0.4 * fs).min(50.0), 0.995)).clamp(2.0f64.min(0.4 * fs), 0.4 * fs),
+        None => (5.0 * bandwidth(q, nq, fs, (0.4 * fs).min(50.0), 0.995)).clamp(2.0f64.min(0.4 * fs), 0.4 * fs),
     };
     let mut col = vec![0.0; n];
     let mut tmp = vec![0.0; n];
     let mut scratch = Vec::new();
-    let (mut qf, mut qdf, mut qddf, mut tauf) = (vec![0.0; n * nq], vec![0.0; n * nq], vec![0.0; n * nq], vec![0.0; n * nq]);
+    let (mut qf, mut qdf, mut qddf, mut tauf) =
+        (vec![0.0; n * nq], vec![0.0; n * nq], vec![0.0; n * nq], vec![0.0; n * nq]);
     let column = |x: &[Real], k: usize, out: &mut [Real]| (0..n).for_each(|i| out[i] = x[i * nq + k]);
     let put = |x: &mut [Real], k: usize, v: &[Real]| (0..n).for_each(|i| x[i * nq + k] = v[i]);
     for k in 0..nq {
@@ -211,7 +216,7 @@ pub fn identify(
     let mut known = vec![0.0; nq];
     // with Coulomb columns, equations near a velocity reversal are left out: there the filtered torque is a
     // smeared step while the model applies the sharp law to the filtered velocity. Out when
-    // |qd_k| < 3 v_s + |qdd_k| / (2 pi fc) (the velocity change over the filter's time constant).
+    // |qd_k| < 3 v_s + |qdd_k| / fc (the velocity change over the filter's step response, about 1 / fc).
     let mut mask = vec![1.0; m * nq];
     for (r, &i) in rows.iter().enumerate() {
         let s = i * nq..(i + 1) * nq;
@@ -226,7 +231,7 @@ pub fn identify(
         cols.add_unmodelled(model, state.1, state.2, &mut known);
         for k in 0..nq {
             y[r * nq + k] = tauf[i * nq + k] - known[k];
-            let smear = 3.0 * cols.friction_velocity + qddf[i * nq + k].abs() / (2.0 * std::f64::consts::PI * cutoff);
+            let smear = 3.0 * cols.friction_velocity + qddf[i * nq + k].abs() / cutoff;
             if cols.friction && qdf[i * nq + k].abs() < smear {
                 mask[r * nq + k] = 0.0;
             }
@@ -236,7 +241,10 @@ pub fn identify(
     if let Some(k) = (0..nq).find(|&k| used[k] < m / 4) {
         return Err(Error::invalid(
             "qd",
-            format!("joint '{}' is slow or reverses in most samples: too few equations away from its velocity reversals", model.coord_names[k]),
+            format!(
+                "joint '{}' is slow or reverses in most samples: too few equations away from its velocity reversals",
+                model.coord_names[k]
+            ),
         ));
     }
 
@@ -251,7 +259,10 @@ pub fn identify(
         let g = aw.transpose() * &aw;
         let b = aw.transpose() * &yw;
         let (beta, var) = spd_solve(&g, b.as_slice()).ok_or_else(|| {
-            Error::invalid("q", "the motion does not excite every base parameter (singular regressor): use an excitation trajectory")
+            Error::invalid(
+                "q",
+                "the motion does not excite every base parameter (singular regressor): use an excitation trajectory",
+            )
         })?;
         let mut res = &y - &a * DVec::from_column_slice(&beta);
         res.iter_mut().zip(&mask).for_each(|(r, k)| *r *= k);
@@ -381,7 +392,7 @@ fn consistent_parameters(
     let z = ls.solve_lower_triangular(&db).ok_or_else(|| Error::invalid("q", "the base regressor is singular"))?;
     // null space of B from its SVD
     let np = base.map.ncols();
-    let svd = base.map.clone().svd(false, true);
+    let svd = crate::checked::svd("base map", base.map.clone(), false, true)?;
     let vt = svd.v_t.ok_or_else(|| Error::invalid("base map", "SVD failed"))?;
     let smax = svd.singular_values.max();
     let rank = svd.singular_values.iter().filter(|s| **s > 1e-10 * smax).count();
