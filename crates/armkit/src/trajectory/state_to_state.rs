@@ -703,10 +703,14 @@ impl JointProblem {
         let (h1, h2) = self.transfers(vp);
         h1.push_to(&mut prof, j);
         let (tn, rest) = self.halves(vp);
-        let tc = match t {
-            Some(t) => t - self.brake_time - tn,
-            None if vp != 0.0 => rest / vp,
-            None => 0.0,
+        // The cruise closes the distance exactly (tc = (D - g) / vp) unless that misses the requested
+        // duration by more than a root-finding error (or vp = 0: a wait of the time left).
+        let exact = if vp != 0.0 { Some(rest / vp) } else { None };
+        let tc = match (t, exact) {
+            (Some(t), Some(e)) if (tn + e - (t - self.brake_time)).abs() <= 1e-7 * (1.0 + t) => e,
+            (Some(t), _) => t - self.brake_time - tn,
+            (None, Some(e)) => e,
+            (None, None) => 0.0,
         };
         prof.push(tc.max(0.0), 0.0);
         h2.push_to(&mut prof, j);
