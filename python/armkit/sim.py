@@ -13,10 +13,12 @@ contact_radius=0.0, sensor=None, disturbances=None, control_every=1, rtol=1e-10,
 damping=None, friction=None, friction_velocity=0.01, limits=True, saturate=True,
 limit_time_constant=0.02, limit_damping_ratio=1.0, max_velocity=1e4)
 
-- ``integrator``: ``"semi_implicit_euler"`` (order 1, symplectic, the default), ``"euler"`` (order 1,
-  gains energy; for comparisons), ``"rk4"`` (order 4; accurate free motion), ``"rk45"`` (Dormand-Prince
-  5(4) with adaptive sub-steps inside each ``dt`` to ``rtol``/``atol``, the control held: the accuracy
-  reference).
+- ``integrator``: ``"semi_implicit_euler"`` (order 1, symplectic, the default; implicit in the viscous joint
+  damping as MuJoCo's Euler is, ``(H + A + dt D) qdd = tau - h - D qd``, so stiff stock-URDF damping is
+  stable at any dt), ``"euler"`` (order 1, gains energy; for comparisons), ``"rk4"`` (order 4; accurate free
+  motion; explicit in the damping, so the wrong choice when ``dt D / H_kk`` exceeds about 2: the run stops
+  with a `SimulationError` saying so), ``"rk45"`` (Dormand-Prince 5(4) with adaptive sub-steps inside each
+  ``dt`` to ``rtol``/``atol``, the control held: the accuracy reference).
 - Joint effects: viscous ``damping`` and Coulomb ``friction`` (scalars or ``(nq,)``; default the URDF's
   ``<dynamics>``), the Coulomb law regularised as ``-F tanh(qd / friction_velocity)``; torque saturation
   at the effort limits; position limits as one-sided spring-dampers
@@ -36,10 +38,12 @@ an `armkit.control.Controller`, run in Rust with the GIL released, or a callable
 ``tau = f(t, q, qd, sensors)`` with ``sensors = {"ft": (6,)}`` when a sensor is mounted; the controller is
 reset at the start of each run); ``run_batch(duration, q0 (B, nq), qd0=None, controller=None,
 record_every=1, record="full")`` (B runs on
-all cores, a Log with a leading B axis); ``step(tau)``; ``reset(q0=None, qd0=None)``; settable ``q``,
+all cores, a Log with a leading B axis and ``len()`` B; a list of B controllers may mix laws and ``None``: the
+``reference``/``error`` columns are NaN-padded to the widest); ``step(tau)``; ``reset(q0=None, qd0=None)``; settable ``q``,
 ``qd``, ``t``; ``last_log``. A failure raises `armkit.SimulationError` naming the time, the step and the
 joint, with the log up to there as ``e.log`` (and ``sim.last_log``), and a Python callback's exception as
-``__cause__``.
+``__cause__`` (``KeyboardInterrupt`` and ``SystemExit`` propagate as themselves; Ctrl-C stops a long built-in
+run). A log larger than memory is refused with ``MemoryError`` before anything is allocated.
 """
 
 from dataclasses import dataclass, field

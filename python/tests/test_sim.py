@@ -223,7 +223,7 @@ def test_bad_arguments_raise_clear_errors(panda):
     sim = armkit.Simulation(panda)
     with pytest.raises(armkit.ShapeError):
         sim.step(np.zeros(6))
-    with pytest.raises(armkit.ShapeError):
+    with pytest.raises(armkit.NonFiniteError):
         sim.step([0, 0, np.nan, 0, 0, 0, 0])
     with pytest.raises(armkit.ShapeError):
         sim.q = np.zeros(3)

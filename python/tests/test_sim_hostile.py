@@ -185,7 +185,7 @@ NAN7 = np.full(7, np.nan)
 BAD_INPUT = [
     # (what, call, exact class, message fragment): issue 16 item 15
     ("q0 NaN", lambda P: armkit.Simulation(P).run(0.01, q0=NAN7), armkit.NonFiniteError, "non-finite"),
-    ("qd0 NaN", lambda P: armkit.Simulation(P).run(0.01, q0=P.neutral(), qd0=NAN7), armkit.ShapeError,
+    ("qd0 NaN", lambda P: armkit.Simulation(P).run(0.01, q0=P.neutral(), qd0=NAN7), armkit.NonFiniteError,
      "non-finite"),
     ("batch q0 NaN", lambda P: armkit.Simulation(P).run_batch(0.01, q0=np.full((2, 7), np.nan)),
      armkit.NonFiniteError, "non-finite"),

@@ -18,8 +18,8 @@ use rayon::prelude::*;
 use armkit::control::Controller;
 use armkit::math::{Real, Vec3, Vec6};
 use armkit::sim::{
-    run_batch, BatchFailure, BatchOptions, ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects,
-    Log, LogContent, Phase, Plane, Pulse, SimOptions, Simulation,
+    run_batch, BatchFailure, BatchOptions, ContactPoint, Disturbance, ForceTorqueSensor, Integrator, JointEffects, Log,
+    LogContent, Phase, Plane, Pulse, SimOptions, Simulation,
 };
 
 use crate::control::PyController;
@@ -250,6 +250,16 @@ fn count_arg(n: i64, what: &str) -> PyResult<usize> {
         .ok()
         .filter(|&n| n >= 1)
         .ok_or_else(|| value_err(format!("invalid {what}: {n} is not an integer >= 1")))
+}
+
+/// Whether this is Python's main thread (the only one its signal handlers run in).
+fn is_main_thread(py: Python<'_>) -> bool {
+    let check = || -> PyResult<bool> {
+        let threading = py.import("threading")?;
+        let main = threading.call_method0("main_thread")?.getattr("ident")?;
+        Ok(main.eq(threading.call_method0("get_ident")?)?)
+    };
+    check().unwrap_or(false)
 }
 
 /// Python's pending signals (Ctrl-C): stores the exception their handler raised in `slot` and returns
@@ -737,7 +747,9 @@ impl PySimulation {
             let mut log = sim.new_phase_log(&plan, &views, record_every, content).py()?;
             drop(views);
             let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
-            let poll = || poll_signals(&interrupted);
+            // signals reach Python's main thread only: other threads do not poll (nor take the GIL)
+            let main = is_main_thread(py);
+            let poll = || main && poll_signals(&interrupted);
             let result = if python {
                 // a Python controller needs the GIL at every call
                 sim.run_phases_into(&mut log, &plan, &mut ctrls, record_every, Some(&poll))
@@ -804,6 +816,7 @@ impl PySimulation {
             };
             let (q0s, qd0s) = (q0.as_slice(), qd0.as_ref().map(|x| x.as_slice()));
             let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
+            let main = is_main_thread(py);
             let result = if options.parallel {
                 // the runs on the pool; this thread watches for Ctrl-C meanwhile
                 let stop = AtomicBool::new(false);
@@ -819,7 +832,7 @@ impl PySimulation {
                         });
                         while !worker.is_finished() {
                             std::thread::park_timeout(std::time::Duration::from_millis(50));
-                            if !worker.is_finished() && poll_signals(&interrupted) {
+                            if !worker.is_finished() && main && poll_signals(&interrupted) {
                                 stop.store(true, Ordering::Relaxed);
                             }
                         }
@@ -828,7 +841,7 @@ impl PySimulation {
                 })
             } else {
                 // Python controllers need the GIL at every call: one run after the other
-                let poll = || poll_signals(&interrupted);
+                let poll = || main && poll_signals(&interrupted);
                 run_batch(&base, q0s, qd0s, &mut ctrls, options, Some(&poll))
             };
             if let Some(e) = interrupted.lock().unwrap_or_else(|p| p.into_inner()).take() {
@@ -840,9 +853,8 @@ impl PySimulation {
                         Some(l) => l.empty_like(),
                         None => {
                             let views: Vec<&dyn Controller> = ctrls.iter().filter_map(|c| c.as_deref()).collect();
-                            let one: Vec<Phase> = (0..views.len())
-                                .map(|i| Phase { steps: 0, controller: Some(i) })
-                                .collect();
+                            let one: Vec<Phase> =
+                                (0..views.len()).map(|i| Phase { steps: 0, controller: Some(i) }).collect();
                             base.new_phase_log(&one, &views, record_every, content).py()?
                         }
                     };

@@ -80,8 +80,7 @@ pub fn run_batch(
     let total = Log::bytes(nq, capacity, nref, nerr, options.content).saturating_mul(b as u128);
     if b > 0 {
         // the whole batch at once, before any run starts
-        Log::check_fits(total, &format!("the logs of {b} runs of {capacity} rows"))
-            .map_err(early)?;
+        Log::check_fits(total, &format!("the logs of {b} runs of {capacity} rows")).map_err(early)?;
     }
     let zero = vec![0.0; nq];
     // one run: its log, or its error with the log up to the failed step
@@ -89,8 +88,7 @@ pub fn run_batch(
     let one = |sim: &mut Simulation, i: usize, ctl: &mut Option<Box<dyn Controller>>| -> Outcome {
         let qd = qd0.map_or(&zero[..], |x| &x[i * nq..(i + 1) * nq]);
         sim.reset(Some(&q0[i * nq..(i + 1) * nq]), Some(qd)).map_err(|e| (e, Log::default()))?;
-        let mut log =
-            Log::with_content(nq, capacity, nref, nerr, options.content).map_err(|e| (e, Log::default()))?;
+        let mut log = Log::with_content(nq, capacity, nref, nerr, options.content).map_err(|e| (e, Log::default()))?;
         let run = [Phase { steps: options.steps, controller: ctl.as_ref().map(|_| 0) }];
         let poll = interrupt.map(as_fn);
         let r = match ctl.as_deref_mut() {
@@ -152,4 +150,3 @@ fn as_fn<'a>(f: &'a (dyn Fn() -> bool + Sync)) -> &'a dyn Fn() -> bool {
 fn interrupted() -> Error {
     Error::Simulation { t: 0.0, step: 0, joint: None, message: "interrupted".into() }
 }
-

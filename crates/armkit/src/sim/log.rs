@@ -128,7 +128,10 @@ impl Log {
     ) -> crate::Result<Self> {
         let bytes = Self::bytes(nq, capacity, nref, nerr, content);
         let refuse = || crate::Error::OutOfMemory {
-            what: format!("the log of {capacity} rows ({} record)", if content == LogContent::State { "state" } else { "full" }),
+            what: format!(
+                "the log of {capacity} rows ({} record)",
+                if content == LogContent::State { "state" } else { "full" }
+            ),
             bytes,
             hint: " (record fewer rows: a larger record_every, record=\"state\", or a shorter run)".into(),
         };

@@ -12,11 +12,14 @@
 //! 3. control, every `control_every` steps (zero-order hold in between);
 //! 4. saturate at the effort limits;
 //! 5. forward dynamics and integration ([`integrator`]): every Runge-Kutta stage recomputes the passive
-//!    forces, contacts and disturbances at its own state with the control held;
+//!    forces, contacts and disturbances at its own state with the control held; semi-implicit Euler solves
+//!    `(H + A + dt D) qdd = tau - h - D qd + J^T F` (the viscous damping implicit);
 //! 6. check the new state (a non-finite or runaway velocity stops the run with `Error::Simulation`);
 //! 7. record into the [`Log`] (every `record_every` steps).
 //!
-//! Nothing in a step allocates: every buffer is sized when the simulation is built.
+//! Nothing in a step allocates: every buffer is sized when the simulation is built. A run is a list of
+//! [`Phase`]s with one clock and one log ([`Simulation::run_phases_into`]); [`batch::run_batch`] runs many
+//! simulations from many initial states on the rayon pool.
 
 pub mod batch;
 pub mod contact;
@@ -239,7 +242,15 @@ impl Acceleration for Plant {
         let a = if self.implicit.is_empty() {
             algo::forward_dynamics(&self.model, &mut self.data, q, qd, tau_total, &self.wrenches)
         } else {
-            algo::forward_dynamics_with_diagonal(&self.model, &mut self.data, q, qd, tau_total, &self.wrenches, &self.implicit)
+            algo::forward_dynamics_with_diagonal(
+                &self.model,
+                &mut self.data,
+                q,
+                qd,
+                tau_total,
+                &self.wrenches,
+                &self.implicit,
+            )
         };
         qdd.copy_from_slice(a.as_slice());
         Ok(())
@@ -541,7 +552,12 @@ impl Simulation {
     }
 
     /// The step pipeline; the controller runs when `control_now`.
-    fn pipeline<'c>(&mut self, controller: Option<&mut (dyn Controller + 'c)>, step: u64, control_now: bool) -> Result<()> {
+    fn pipeline<'c>(
+        &mut self,
+        controller: Option<&mut (dyn Controller + 'c)>,
+        step: u64,
+        control_now: bool,
+    ) -> Result<()> {
         let dt = self.options.dt;
         // 1. forces at the state: passive torques, contacts, disturbances
         if let Err(e) = self.plant.forces(self.t, &self.q, &self.qd) {
