@@ -18,6 +18,7 @@ pub mod convert;
 pub mod derivatives;
 pub mod dynamics;
 pub mod errors;
+pub mod identification;
 pub mod ik;
 pub mod optimize;
 pub mod pickle;
@@ -46,6 +47,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     control::register(m)?;
     m.add_function(wrap_pyfunction!(control_joint::pd_equilibrium, m)?)?;
     sim::register(m)?;
+    identification::register(m)?;
     optimize::register(m)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
