@@ -199,7 +199,7 @@ enum Owned<'py> {
 
 /// A controller of a run, locked for it.
 enum Held<'a> {
-    Guard(MutexGuard<'a, Box<dyn Controller>>),
+    Guard(crate::lock::BusyGuard<'a, crate::control::Law>),
     Callable(&'a mut CallableController),
 }
 
@@ -287,7 +287,7 @@ fn batch_controllers(
     let mut one = |it: &Bound<'_, PyAny>| -> PyResult<Option<Box<dyn Controller>>> {
         Ok(match controller_arg(Some(it), nq)? {
             Ctrl::None => None,
-            Ctrl::BuiltIn(c) => Some(c.borrow().with(|x| x.box_clone())),
+            Ctrl::BuiltIn(c) => Some(c.borrow().lock()?.box_clone()),
             Ctrl::Callable(c) => {
                 slots.push(c.error.clone());
                 Some(Box::new(c))
@@ -307,7 +307,7 @@ fn batch_controllers(
         }
         Some(o) => {
             let first = one(&o)?;
-            (0..b).map(|_| first.as_ref().map(|c| c.box_clone())).collect()
+            (0..b).map(|_| first.as_ref().map(|c| dyn_clone::clone_box(&**c))).collect()
         }
     };
     Ok((ctrls, slots))
@@ -729,7 +729,7 @@ impl PySimulation {
             for o in owned.iter_mut() {
                 held.push(match o {
                     Owned::BuiltIn(b) => Held::Guard(
-                        b.inner.lock_or("controller", |c| c.reset())?,
+                        b.lock()?,
                     ),
                     Owned::Callable(c) => Held::Callable(c),
                 });
