@@ -257,7 +257,7 @@ fn is_main_thread(py: Python<'_>) -> bool {
     let check = || -> PyResult<bool> {
         let threading = py.import("threading")?;
         let main = threading.call_method0("main_thread")?.getattr("ident")?;
-        Ok(main.eq(threading.call_method0("get_ident")?)?)
+        main.eq(threading.call_method0("get_ident")?)
     };
     check().unwrap_or(false)
 }
@@ -861,7 +861,8 @@ impl PySimulation {
                     shape.rows = options.steps.div_ceil(record_every.max(1));
                     make_log(py, &logs, true, &shape)
                 }
-                Err(BatchFailure { index, error, log }) => {
+                Err(failed) => {
+                    let BatchFailure { index, error, log } = *failed;
                     let cause = slots.iter().find_map(sim_callback::take).or_else(|| self.cause(None));
                     Err(self.fail(py, error, Some(&log), cause, Some(index)))
                 }

@@ -52,10 +52,10 @@ pub fn run_batch(
     controllers: &mut [Option<Box<dyn Controller>>],
     options: BatchOptions,
     interrupt: Option<&(dyn Fn() -> bool + Sync)>,
-) -> std::result::Result<Vec<Log>, BatchFailure> {
+) -> std::result::Result<Vec<Log>, Box<BatchFailure>> {
     let nq = base.model().nq;
     let b = controllers.len();
-    let early = |error: Error| BatchFailure { index: 0, error, log: Log::default() };
+    let early = |error: Error| Box::new(BatchFailure { index: 0, error, log: Log::default() });
     if q0.len() != b * nq {
         return Err(early(Error::Shape {
             what: "q0".into(),
@@ -84,11 +84,12 @@ pub fn run_batch(
     }
     let zero = vec![0.0; nq];
     // one run: its log, or its error with the log up to the failed step
-    type Outcome = std::result::Result<Log, (Error, Log)>;
+    type Outcome = std::result::Result<Log, Box<(Error, Log)>>;
     let one = |sim: &mut Simulation, i: usize, ctl: &mut Option<Box<dyn Controller>>| -> Outcome {
         let qd = qd0.map_or(&zero[..], |x| &x[i * nq..(i + 1) * nq]);
-        sim.reset(Some(&q0[i * nq..(i + 1) * nq]), Some(qd)).map_err(|e| (e, Log::default()))?;
-        let mut log = Log::with_content(nq, capacity, nref, nerr, options.content).map_err(|e| (e, Log::default()))?;
+        sim.reset(Some(&q0[i * nq..(i + 1) * nq]), Some(qd)).map_err(|e| Box::new((e, Log::default())))?;
+        let mut log =
+            Log::with_content(nq, capacity, nref, nerr, options.content).map_err(|e| Box::new((e, Log::default())))?;
         let run = [Phase { steps: options.steps, controller: ctl.as_ref().map(|_| 0) }];
         let poll = interrupt.map(as_fn);
         let r = match ctl.as_deref_mut() {
@@ -97,7 +98,7 @@ pub fn run_batch(
         };
         match r {
             Ok(()) => Ok(log),
-            Err(e) => Err((e, log)),
+            Err(e) => Err(Box::new((e, log))),
         }
     };
     let stopped = || interrupt.is_some_and(|f| f());
@@ -109,7 +110,7 @@ pub fn run_batch(
                 || base.clone(),
                 |sim, (i, ctl)| {
                     if stopped() {
-                        return Err((interrupted(), Log::default()));
+                        return Err(Box::new((interrupted(), Log::default())));
                     }
                     one(sim, i, ctl)
                 },
@@ -120,7 +121,7 @@ pub fn run_batch(
         let mut out = Vec::with_capacity(b);
         for (i, ctl) in controllers.iter_mut().enumerate() {
             if stopped() {
-                out.push(Err((interrupted(), Log::default())));
+                out.push(Err(Box::new((interrupted(), Log::default()))));
                 break;
             }
             let r = one(&mut sim, i, ctl);
@@ -136,14 +137,17 @@ pub fn run_batch(
     for (index, r) in results.into_iter().enumerate() {
         match r {
             Ok(log) => logs.push(log),
-            Err((error, log)) => return Err(BatchFailure { index, error, log }),
+            Err(failed) => {
+                let (error, log) = *failed;
+                return Err(Box::new(BatchFailure { index, error, log }));
+            }
         }
     }
     Ok(logs)
 }
 
 /// `&(dyn Fn() -> bool + Sync)` as the `&dyn Fn() -> bool` of [`Simulation::run_phases_into`].
-fn as_fn<'a>(f: &'a (dyn Fn() -> bool + Sync)) -> &'a dyn Fn() -> bool {
+fn as_fn(f: &(dyn Fn() -> bool + Sync)) -> &dyn Fn() -> bool {
     f
 }
 
