@@ -24,6 +24,7 @@ from armkit import trajectory as tr
 
 FAST = os.environ.get("ARMKIT_FAST") == "1"
 OUT = sys.argv[1] if len(sys.argv) > 1 else os.environ.get("ARMKIT_EXAMPLES_OUT") or tempfile.mkdtemp(prefix="armkit-ex-")
+os.makedirs(OUT, exist_ok=True)  # a folder given on the command line may not exist yet
 
 # --- 1. online re-planning towards a moving target --------------------------------------------------------
 robot = armkit.models.load("panda")

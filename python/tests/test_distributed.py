@@ -110,9 +110,9 @@ def test_a_chunk_that_keeps_failing_raises_with_its_index(robot):
 def test_bad_input_fails_at_once_with_the_armkit_error(robot):
     q = robot.random_configurations(40, seed=7)
     q[25, 2] = np.nan
-    with pytest.raises(ChunkError, match=r"chunk 2 \(items 20:30\) failed after 1 attempt.*ShapeError") as info:
+    with pytest.raises(ChunkError, match=r"chunk 2 \(items 20:30\) failed after 1 attempt.*NonFiniteError") as info:
         map_batch(robot, "fk", q, chunk_size=10, progress=False)
-    assert isinstance(info.value.__cause__, armkit.ShapeError)
+    assert isinstance(info.value.__cause__, armkit.NonFiniteError)
 
 
 def test_argument_errors(robot):
@@ -232,7 +232,7 @@ def test_ik_batch_under_load_equals_the_local_call_for_every_chunk_size(robot):
     import sys
 
     targets = robot.fk(robot.random_configurations(2000, seed=13))
-    targets[::97] = robot.fk(robot.upper + 1.0)
+    targets[::97, 0, 3] += 5.0  # 5 m beyond the reach: unreachable for every configuration
     local = robot.ik_batch(targets)
     spinners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
     try:

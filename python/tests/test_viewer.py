@@ -495,6 +495,16 @@ def test_a_textured_visual_without_an_image_is_drawn_in_its_material_colour():
         skip_or_fail(f"example-robot-data lacks {path}")
     mesh = trimesh.load(path, force="mesh")
     assert mesh.visual.kind == "texture"
+    material = mesh.visual.material
+    if getattr(material, "image", None) is not None or getattr(material, "baseColorTexture", None) is not None:
+        # newer trimesh bakes the DAE's material colours into a small texture image with UVs: the browser
+        # draws that as it is (the mesh-pixel browser test shows it), so the viewer must leave it alone...
+        assert viewer._displayable(mesh) is mesh
+        # ...and a texture visual that has no image (what older trimesh made of the same file) is converted
+        bare = mesh.copy()
+        bare.visual = trimesh.visual.TextureVisuals(uv=None, material=trimesh.visual.material.SimpleMaterial(
+            diffuse=material.main_color))
+        mesh = bare
     shown = viewer._displayable(mesh)
     assert shown.visual.kind == "vertex"
     colors = np.asarray(shown.visual.vertex_colors)

@@ -152,11 +152,43 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, [&[f64]; K]) -> armkit::Result<Real> + Sync,
     {
+        self.map_scalar_impl(py, xs, false, f)
+    }
+
+    /// [`Robot::map_scalar`] for a scalar whose infinity is a right answer (the condition number at a
+    /// singularity): only NaN is refused.
+    pub(crate) fn map_scalar_allowing_infinity<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        xs: [(&Batch<'py>, &str); K],
+        f: F,
+    ) -> PyResult<Bound<'py, PyAny>>
+    where
+        F: Fn(&Model, &mut Data, [&[f64]; K]) -> armkit::Result<Real> + Sync,
+    {
+        self.map_scalar_impl(py, xs, true, f)
+    }
+
+    fn map_scalar_impl<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        xs: [(&Batch<'py>, &str); K],
+        allow_infinity: bool,
+        f: F,
+    ) -> PyResult<Bound<'py, PyAny>>
+    where
+        F: Fn(&Model, &mut Data, [&[f64]; K]) -> armkit::Result<Real> + Sync,
+    {
         let batched = convert::common_batch(&xs)?.1;
-        let out = self.map(py, xs, &[], batch::MODERATE, |m, d, x, o| {
+        let write = |m: &Model, d: &mut Data, x: [&[f64]; K], o: &mut [f64]| {
             o[0] = f(m, d, x)?;
             Ok(())
-        })?;
+        };
+        let out = if allow_infinity {
+            self.map_allowing_infinity(py, xs, &[], batch::MODERATE, write)?
+        } else {
+            self.map(py, xs, &[], batch::MODERATE, write)?
+        };
         if batched {
             Ok(out.into_any())
         } else {

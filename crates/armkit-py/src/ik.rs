@@ -437,7 +437,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
-        self.map_scalar(py, [(&q, "q")], |m, d, [q]| singularity::condition_number(m, d, q, f, r))
+        self.map_scalar_allowing_infinity(py, [(&q, "q")], |m, d, [q]| singularity::condition_number(m, d, q, f, r))
     }
 
     /// null_space(q, frame=None, tol=1e-6) -> (nq, k), or a list of n such arrays

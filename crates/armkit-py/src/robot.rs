@@ -251,7 +251,23 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
     {
-        self.map_impl(py, xs, item_shape, min_parallel, false, f)
+        self.map_impl(py, xs, item_shape, min_parallel, false, false, f)
+    }
+
+    /// [`Robot::map`] for a quantity whose infinity is a right answer (a condition number at a
+    /// singularity): only NaN outputs are refused.
+    pub fn map_allowing_infinity<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        xs: [(&Batch<'py>, &str); K],
+        item_shape: &[usize],
+        min_parallel: usize,
+        f: F,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+    where
+        F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
+    {
+        self.map_impl(py, xs, item_shape, min_parallel, false, true, f)
     }
 
     /// [`Robot::map`] into an uninitialised output, for closures that write every scalar of their item
@@ -267,7 +283,7 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
     {
-        self.map_impl(py, xs, item_shape, min_parallel, true, f)
+        self.map_impl(py, xs, item_shape, min_parallel, true, false, f)
     }
 
     fn map_impl<'py, const K: usize, F>(
@@ -277,6 +293,7 @@ impl Robot {
         item_shape: &[usize],
         min_parallel: usize,
         overwrite: bool,
+        allow_infinity: bool,
         f: F,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
     where
@@ -290,7 +307,16 @@ impl Robot {
         let ins: [In<'_>; K] = std::array::from_fn(|k| In::of(xs[k].0));
         batch::run(py, self, n, ins, [Out::of(buf, stride)], min_parallel, |m, d, x, [o]| f(m, d, x, o))?;
         // the one place results are written: finite inputs must give finite outputs
-        convert::check_finite_output("the result", buf, stride, batched)?;
+        if allow_infinity {
+            if let Some(i) = buf.iter().position(|v| v.is_nan()) {
+                let at = if batched { format!(" at batch item {}", i / stride.max(1)) } else { String::new() };
+                return Err(crate::errors::non_finite_err(format!(
+                    "the result is NaN{at} although every input is finite"
+                )));
+            }
+        } else {
+            convert::check_finite_output("the result", buf, stride, batched)?;
+        }
         Ok(out)
     }
 }

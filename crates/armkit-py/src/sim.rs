@@ -728,9 +728,7 @@ impl PySimulation {
             let mut held: Vec<Held<'_>> = Vec::with_capacity(owned.len());
             for o in owned.iter_mut() {
                 held.push(match o {
-                    Owned::BuiltIn(b) => Held::Guard(
-                        b.lock()?,
-                    ),
+                    Owned::BuiltIn(b) => Held::Guard(b.lock()?),
                     Owned::Callable(c) => Held::Callable(c),
                 });
             }

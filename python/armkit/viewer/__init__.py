@@ -95,8 +95,11 @@ def _displayable(mesh):
         material = getattr(visual, "material", None)
         image = getattr(material, "image", None) or getattr(material, "baseColorTexture", None)
         if image is None or getattr(visual, "uv", None) is None:
+            import trimesh
+
+            colour = np.asarray(getattr(material, "main_color", (200, 200, 200, 255)), dtype=np.uint8)
             mesh = mesh.copy()
-            mesh.visual = visual.to_color()
+            mesh.visual = trimesh.visual.ColorVisuals(mesh, vertex_colors=np.tile(colour, (len(mesh.vertices), 1)))
     return mesh
 
 
