@@ -9,6 +9,7 @@ use std::sync::Arc;
 
 use common::alloc::{allocations, Counting};
 
+use armkit::trajectory::state_to_state::brake;
 use armkit::trajectory::{
     retime, spline, JerkLimits, JointTrajectory, RetimeLimits, SplineKind, State, StateToState, Synchronize,
 };
@@ -35,37 +36,68 @@ fn rest_to_rest_closed_forms() {
 
 #[test]
 fn limits_and_boundary_states_on_the_segments() {
+    // The contract (state_to_state.rs, module docs and `brake`): when the start state is outside the limits
+    // (|a0| > A, or a velocity that passes V however hard one brakes: |v0 + a0 |a0| / (2 J)| > V), a brake
+    // comes first and may exceed V / A, but no more than the start state forces; from the brake's end on
+    // every limit holds. The start states below have |v0| <= 0.9 V and |a0| <= 0.9 A, yet some of them
+    // (large |a0|, small J) must pass V: e.g. v0 = 0.064, a0 = -3.38, J = 5.12 reaches v = -1.05 < -V = -0.66
+    // at best (Ruckig's trajectory for that case has the same brake, 1.0480 s, and the same minimum).
     let mut seed = 7u64;
     let mut rnd = move || {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
     };
+    let mut braked = 0;
     for _ in 0..2000 {
         let l = JerkLimits { v_max: 1.5 + rnd(), a_max: 3.0 + 2.0 * rnd(), j_max: 20.0 + 15.0 * rnd() };
         let s = State { p: 2.0 * rnd(), v: 0.9 * l.v_max * rnd(), a: 0.9 * l.a_max * rnd() };
         let g = State { p: 2.0 * rnd(), v: 0.5 * l.v_max * rnd(), a: 0.0 };
         let t = plan(s, g, l);
         let p = &t.profiles()[0];
-        for seg in p.segments() {
+        // The velocity at which the hardest brake (jerk towards a = 0) levels off.
+        let v_level = s.v + s.a * s.a.abs() / (2.0 * l.j_max);
+        let outside = s.a.abs() > l.a_max || s.v.abs() > l.v_max || v_level.abs() > l.v_max;
+        let (phases, brake_time, _) = brake(s, l);
+        assert_eq!(brake_time > 0.0, outside, "a brake exactly when the start is outside: {s:?} {l:?}");
+        braked += usize::from(outside);
+        // Inside the brake: only as far beyond the limits as the start state forces.
+        let (v_lim, a_lim) = if outside {
+            (l.v_max.max(v_level.abs()).max(s.v.abs()), l.a_max.max(s.a.abs()))
+        } else {
+            (l.v_max, l.a_max)
+        };
+        let segs = p.segments();
+        let nb = phases.iter().filter(|ph| ph.0 > 0.0).count();
+        for (seg, ph) in segs.iter().zip(phases.iter().filter(|ph| ph.0 > 0.0)) {
+            assert_eq!(seg.j, ph.1, "the profile starts with the brake");
+        }
+        for (k, seg) in segs.iter().enumerate() {
+            let in_brake = k < nb;
+            let (vl, al) = if in_brake { (v_lim, a_lim) } else { (l.v_max, l.a_max) };
             assert!(seg.j.abs() <= l.j_max * (1.0 + 1e-12));
             // a is linear in a segment; v is extreme at its ends or where a = 0.
-            assert!(seg.start.a.abs() <= l.a_max * (1.0 + 1e-9));
-            assert!(seg.start.v.abs() <= l.v_max * (1.0 + 1e-9));
+            let end = segs.get(k + 1).map_or(p.duration, |x| x.t);
+            let e = seg.start.advance(end - seg.t, seg.j);
+            for x in [seg.start, e] {
+                assert!(x.a.abs() <= al * (1.0 + 1e-9), "segment {k}: |{}| > {al}", x.a);
+                assert!(x.v.abs() <= vl * (1.0 + 1e-9), "segment {k}: |{}| > {vl}", x.v);
+            }
             if seg.j != 0.0 {
                 let tz = -seg.start.a / seg.j;
-                if tz > 0.0 {
+                if tz > 0.0 && seg.t + tz < end {
                     let v = seg.start.advance(tz, seg.j).v;
-                    // only inside the segment
-                    let next = p.segments().iter().find(|x| x.t > seg.t).map_or(p.duration, |x| x.t);
-                    if seg.t + tz < next {
-                        assert!(v.abs() <= l.v_max * (1.0 + 1e-9), "{v} > {}", l.v_max);
-                    }
+                    assert!(v.abs() <= vl * (1.0 + 1e-9), "segment {k} (brake: {in_brake}): |{v}| > {vl}");
                 }
             }
         }
+        // The brake ends within the limits (the next segment's start, or the end).
+        let after = segs.get(nb).map_or(p.end, |x| x.start);
+        assert!(after.v.abs() <= l.v_max * (1.0 + 1e-9) && after.a.abs() <= l.a_max * (1.0 + 1e-9), "{after:?}");
         let e = p.end;
         assert!((e.p - g.p).abs() < 1e-9 && (e.v - g.v).abs() < 1e-9 && e.a.abs() < 1e-9, "{e:?} vs {g:?}");
     }
+    // The seeded cases do exercise the brake.
+    assert!(braked > 0);
 }
 
 #[test]
