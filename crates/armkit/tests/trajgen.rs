@@ -5,7 +5,7 @@
 
 mod common;
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use common::alloc::{allocations, Counting};
 
@@ -17,12 +17,21 @@ use armkit::trajectory::{
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The allocation counter is process-wide: the tests of this crate run one at a time so that
+/// `eval_allocates_nothing` counts only its own allocations (the others allocate while planning).
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn plan(s: State, g: State, l: JerkLimits) -> StateToState {
     StateToState::new(&[s], &[g], &[l], Synchronize::Time, None).unwrap()
 }
 
 #[test]
 fn rest_to_rest_closed_forms() {
+    let _serial = serial();
     let l = JerkLimits { v_max: 1.0, a_max: 2.0, j_max: 10.0 };
     // Every limit reached: T = D / V + V / A + A / J.
     let t = plan(State::default(), State { p: 5.0, ..State::default() }, l);
@@ -36,6 +45,7 @@ fn rest_to_rest_closed_forms() {
 
 #[test]
 fn limits_and_boundary_states_on_the_segments() {
+    let _serial = serial();
     // The contract (state_to_state.rs, module docs and `brake`): when the start state is outside the limits
     // (|a0| > A, or a velocity that passes V however hard one brakes: |v0 + a0 |a0| / (2 J)| > V), a brake
     // comes first and may exceed V / A, but no more than the start state forces; from the brake's end on
@@ -102,6 +112,7 @@ fn limits_and_boundary_states_on_the_segments() {
 
 #[test]
 fn synchronised_joints_share_the_duration_and_meet_their_targets() {
+    let _serial = serial();
     let l = [
         JerkLimits { v_max: 1.0, a_max: 1.0, j_max: 1.0 },
         JerkLimits { v_max: 2.0, a_max: 2.0, j_max: 5.0 },
@@ -118,6 +129,7 @@ fn synchronised_joints_share_the_duration_and_meet_their_targets() {
 
 #[test]
 fn eval_allocates_nothing() {
+    let _serial = serial();
     let l = JerkLimits { v_max: 1.0, a_max: 2.0, j_max: 10.0 };
     let t = StateToState::new(
         &[State::default(); 2],
