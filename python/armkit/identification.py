@@ -318,7 +318,7 @@ def identify(robot, t, q, tau, qd=None, friction=True, armature=False, consisten
     weights : (nq,), optional
         Least-squares weights per joint; default ``1 / sigma_k`` from a first fit.
     cutoff : float, optional
-        Low-pass cut-off (Hz); default 5 times the motion's bandwidth.
+        Low-pass cut-off (Hz); default 10 times the motion's bandwidth.
     decimate : int, optional
         Keep every `decimate`-th sample; default about ``10 cutoff`` samples per second.
     friction_velocity : float

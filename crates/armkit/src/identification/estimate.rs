@@ -22,7 +22,7 @@ pub struct IdentifyOptions {
     /// Weights per coordinate (`nq`, > 0) of the least squares; `None`: `1 / sigma_k`, the noise level of
     /// each joint's residual in a first unweighted fit (two-step weighted least squares, Gautier 1997).
     pub weights: Option<Vec<Real>>,
-    /// The low-pass cut-off (Hz); `None`: 5 times the motion's bandwidth (99.5 % of the velocity-weighted
+    /// The low-pass cut-off (Hz); `None`: 10 times the motion's bandwidth (99.5 % of the velocity-weighted
     /// power, see [`bandwidth`]), within `[2 Hz, 0.4 fs]`.
     pub cutoff: Option<Real>,
     /// Keep every `decimate`-th sample after filtering; `None`: about `10 cutoff` samples per second.
@@ -160,7 +160,7 @@ pub fn identify(
     let cutoff = match opts.cutoff {
         Some(c) if c.is_finite() && c > 0.0 && c < 0.5 * fs => c,
         Some(c) => return Err(Error::invalid("cutoff", format!("{c} Hz is not in (0, fs/2 = {} Hz)", 0.5 * fs))),
-        None => (5.0 * bandwidth(q, nq, fs, (0.4 * fs).min(50.0), 0.995)).clamp(2.0f64.min(0.4 * fs), 0.4 * fs),
+        None => (10.0 * bandwidth(q, nq, fs, (0.4 * fs).min(50.0), 0.995)).clamp(2.0f64.min(0.4 * fs), 0.4 * fs),
     };
     let mut col = vec![0.0; n];
     let mut tmp = vec![0.0; n];
