@@ -49,7 +49,7 @@ def needs_proc(test):
 
 PROBE = textwrap.dedent(
     """
-    import json, os, resource, sys, time
+    import json, os, sys, time
     import numpy as np
     import armkit
     path = sys.argv[1]
@@ -63,7 +63,10 @@ PROBE = textwrap.dedent(
     q = np.full(robot.nq, 1e-3)
     T = robot.fk(q)
     tau = robot.inverse_dynamics(q, 0 * q, 0 * q)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    # VmHWM: the peak of this process's own memory map (ru_maxrss would include the RSS of the parent at
+    # fork time, which Linux carries across exec: the pytest process's size, not the load's)
+    with open("/proc/self/status") as f:
+        peak = next(int(l.split()[1]) * 1024 for l in f if l.startswith("VmHWM:"))
     print(json.dumps({"nq": robot.nq, "load_s": load, "growth": peak - base, "x": float(T[0, 3]),
                       "tau0": float(tau[0])}))
     """
