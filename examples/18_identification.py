@@ -46,7 +46,7 @@ print("claim: only the base parameters (identifiable combinations) are determine
 print(f"  the Panda has {base.map.shape[1]} parameters (10 per body + 2 friction per joint), {base.count} base "
       f"ones, e.g. {base.names[2]!r}")
 
-duration = 6.0 if FAST else 10.0
+duration = 10.0  # the 1.3x tracking claim needs the full 10 s of excitation (6 s gave 1.31x)
 accel = np.array([4.0, 4.0, 5.0, 6.0, 12.0, 15.0, 20.0])  # rad/s^2: the light wrist joints accelerate more
 excite = ident.excitation(nominal, duration=duration, seed=0, iterations=15 if FAST else 60, acceleration_limits=accel)
 log = run(excite.trajectory, nominal)
