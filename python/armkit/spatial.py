@@ -45,13 +45,15 @@ globals().update({n: getattr(_core, n) for n in _NAMES})
 
 
 def matrix_to_axis_angle(R):
-    """(axis (3,), angle) of a rotation matrix, angle in [0, pi] (axis +x at angle 0). Batched: (n, 3), (n,)."""
+    """(axis (3,), angle) of the rotation matrix ``R`` ((3, 3) or a batch (n, 3, 3)), angle in [0, pi] (axis +x at
+    angle 0). Batched: (n, 3), (n,)."""
     out = _core._matrix_to_axis_angle(R)
     return out[..., :3], out[..., 3]
 
 
 def quat_to_axis_angle(quat):
-    """(axis (3,), angle) of a quaternion ``[w, x, y, z]`` (normalised first), angle in [0, pi]."""
+    """(axis (3,), angle) of the quaternion ``quat`` (``[w, x, y, z]``, (4,) or a batch (n, 4); normalised
+    first), angle in [0, pi]."""
     out = _core._quat_to_axis_angle(quat)
     return out[..., :3], out[..., 3]
 

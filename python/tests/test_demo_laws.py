@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import armkit
-from armkit import demo_laws as L
+import py_laws as L
 
 
 @pytest.fixture(scope="module")

@@ -61,6 +61,8 @@ common.SECTIONS = SECTIONS
 CONTROL_Q0 = control.CONTROL_Q0
 
 def main(argv=None):
+    """``python -m armkit.bench [SECTION ...] [--repeat N] [--json PATH] [--quick]``: runs the sections and
+    prints their tables. argv: the arguments (default ``sys.argv[1:]``)."""
     p = argparse.ArgumentParser(prog="python -m armkit.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("section", nargs="*", default=["all"], choices=[*SECTIONS, "all"],
                    help="sections to run (default: all)")

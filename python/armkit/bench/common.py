@@ -29,7 +29,9 @@ QUICK_BATCH = 40
 
 @dataclass
 class Arm:
-    """One robot loaded in both libraries, with shared random inputs."""
+    """One robot loaded in both libraries, with shared random inputs: its ``name``, the armkit ``robot``, the
+    Pinocchio ``pin_model`` and ``pin_data``, the tool ``frame`` and its ``pin_frame_id``, and the random
+    states ``q``, ``qd``, ``qdd`` (``(BATCH, nq)`` each)."""
 
     name: str
     robot: "armkit.Robot"
@@ -50,7 +52,8 @@ class Case:
     (``q``, ``qd``, ``qdd`` are bound to the first configuration); ``armkit_batch``/``pin_batch`` take the
     whole ``(BATCH, nq)`` arrays. ``native`` names the algorithm in the native JSON files:
     ``(armkit key or tuple of candidate keys, pinocchio key)``; armkit's criterion benches name them
-    ``ROBOT/ALGO`` (e.g. ``panda/fk_frames``).
+    ``ROBOT/ALGO`` (e.g. ``panda/fk_frames``). ``arm`` names the `Arm`, ``what`` the operation; ``notes`` are
+    printed under the table.
     """
 
     arm: str
@@ -69,7 +72,8 @@ class Table:
     """Figures a section measured itself, printed under the section's cases: ``rows`` are dicts,
     ``columns`` are ``(key, header, width, kind)`` with kind ``s`` (text), ``d`` (integer), ``us``/``ms``
     (times), ``pct`` (percent), ``x`` (a ratio in the row) or ``ratio`` (key is ``(armkit key, pin key)``:
-    pin / armkit, > 1 means armkit is faster)."""
+    pin / armkit, > 1 means armkit is faster). ``title`` heads the table and ``note`` says how it was
+    measured."""
 
     title: str
     note: str
@@ -78,6 +82,8 @@ class Table:
 
 
 def erd_robots_dir():
+    """example-robot-data's robots/ folder (under cmeel.prefix in a site-packages directory); exits with a
+    message when it is not installed."""
     import sysconfig
 
     for base in [sysconfig.get_paths()["purelib"], *sys.path]:
@@ -88,7 +94,8 @@ def erd_robots_dir():
 
 
 def load_arms(seed=0, n=None):
-    """Both robots in both libraries, with `n` (default ``BATCH``) shared random states."""
+    """Both robots in both libraries, with `n` (default ``BATCH``) shared random states drawn with the
+    generator of `seed`."""
     import pinocchio as pin
 
     root = erd_robots_dir()
@@ -125,8 +132,8 @@ def armkit_threads(n):
 
 
 def per_call_us(stmt, env, repeat, target_s=0.05, number=None):
-    """The median per-call time (us) of `stmt` over `repeat` timed blocks of ~target_s each (of `number`
-    calls each when given)."""
+    """The median per-call time (us) of `stmt` (a timeit statement over the names in `env`) over `repeat`
+    timed blocks of ~`target_s` seconds each (of `number` calls each when given)."""
     timer = timeit.Timer(stmt, globals=env)
     if number is None:
         number, _ = timer.autorange()
@@ -136,6 +143,7 @@ def per_call_us(stmt, env, repeat, target_s=0.05, number=None):
 
 
 def batch_ms(fn, x, repeat):
+    """The median wall time (ms) of `fn(x)` over `repeat` calls."""
     times = []
     for _ in range(repeat):
         t0 = timeit.default_timer()
@@ -186,14 +194,17 @@ def load_native():
 
 
 def fmt(x, unit):
+    """`x` with three decimals and its `unit`, or "-" for None."""
     return "-" if x is None else f"{x:8.3f} {unit}"
 
 
 def ratio(a, b):
+    """``b / a`` as "1.23x" (the peer's time `b` over armkit's `a`: > 1 means armkit is faster), or "-"."""
     return "-" if a is None or b is None or a == 0 else f"{b / a:5.2f}x"
 
 
 def cell(row, key, width, kind):
+    """The text of `row[key]` in a column of `width` characters formatted by `kind` (see `Table`)."""
     if kind == "ratio":
         return f"{ratio(row.get(key[0]), row.get(key[1])):>{width}}"
     x = row.get(key)
@@ -211,6 +222,7 @@ def cell(row, key, width, kind):
 
 
 def write_table(w, t):
+    """Writes the `Table` `t` with the writer `w` (a ``write`` method): its title, note, header and rows."""
     w(f"\n  -- {t.title} --\n  ({t.note})\n")
     w("  " + " ".join(f"{h:{wd}}" if k == "s" else f"{h:>{wd}}" for _, h, wd, k in t.columns) + "\n")
     for row in t.rows:
@@ -218,9 +230,9 @@ def write_table(w, t):
 
 
 def run(sections, repeat=7, out=None, quick=False, meta=None):
-    """Runs `sections`, prints the tables to `out` and returns every figure as a list of dicts. `quick`:
-    tiny sizes (a smoke test: the figures are not measurements). `meta`, a dict, receives the run's
-    circumstances (versions, cores, load average, sizes)."""
+    """Runs `sections`, prints the tables to `out` and returns every figure as a list of dicts; each figure is
+    the median of `repeat` timed blocks. `quick`: tiny sizes (a smoke test: the figures are not measurements).
+    `meta`, a dict, receives the run's circumstances (versions, cores, load average, sizes)."""
     import pinocchio as pin
 
     n = QUICK_BATCH if quick else BATCH

@@ -15,7 +15,11 @@ def osc_peer_step(pin, model, data, fid, q, qd, target, kp, kd, q0, kn, dn):
     """One operational-space step as a course user writes it in Python + numpy over Pinocchio's calls:
     ``u = J^T Lambda (kp e + kd e_dot - Jdot qd) + h + (I - J^T Jbar^T) (kn (q0 - q) - dn qd)`` with
     ``Lambda = (J M^-1 J^T)^-1``, ``Jbar = M^-1 J^T Lambda`` and the quaternion orientation error (short way,
-    ``2 eps``) -- the same law as ``armkit.control.OperationalSpace`` (the test suite checks they agree)."""
+    ``2 eps``) -- the same law as ``armkit.control.OperationalSpace`` (the test suite checks they agree).
+
+    pin, model, data: the pinocchio module, model and data; fid: the controlled frame's id; q, qd: the state
+    (nq,); target: the goal ``pin.SE3``; kp, kd: the task gains (1/s^2, 1/s); q0: the posture (nq,); kn, dn:
+    the posture gains (1/s^2, 1/s). Returns u (nq,)."""
     pin.computeAllTerms(model, data, q, qd)
     pin.updateFramePlacements(model, data)
     pin.computeJointJacobiansTimeVariation(model, data, q, qd)
@@ -42,7 +46,9 @@ def osc_peer_step(pin, model, data, fid, q, qd, target, kp, kd, q0, kn, dn):
 def control_cases(ctx):
     """Section ``control``: one step of each task-space and interaction controller on the Panda, called
     from Python, with the OSC step side by side with its numpy + Pinocchio peer (`osc_peer_step`); native
-    figures from ``cargo bench -p armkit --bench control_task`` (``panda/operational_space``, ...)."""
+    figures from ``cargo bench -p armkit --bench control_task`` (``panda/operational_space``, ...).
+
+    ctx: the run's context (arms, repeat count, quick flag) from `armkit.bench.common.run`."""
     import pinocchio as pin
 
     from armkit import control
@@ -83,7 +89,10 @@ def control_cases(ctx):
 def contact_task_table(r, q0, repeat, duration):
     """The contact task of the issue, simulated with ``Impedance`` at 1 kHz: approach a table 1 cm below
     the tool, impact, hold 10 N (stiffness chosen with `predicted_contact_force`: ``k k_e / (k + k_e) *
-    0.02 m = 10 N``), ``duration`` s of simulated time; wall time of ``sim.run`` (median of ``repeat``)."""
+    0.02 m = 10 N``), ``duration`` s of simulated time; wall time of ``sim.run`` (median of ``repeat``).
+
+    r: the `armkit.Robot`; q0: its start configuration (nq,); repeat: the number of timed runs; duration: the
+    simulated time (s)."""
     from armkit import control
     from armkit.sim import ForceTorqueSensor, Plane
 

@@ -10,7 +10,11 @@ from armkit.bench.common import Case, Table
 def clik(pin, model, data, fid, target, q0, eps=1e-5, it_max=1000, dt=1e-1, damp=1e-12):
     """Pinocchio's textbook CLIK on a frame, as in its "inverse kinematics" example: err = log6(oMf^-1 oMdes)
     in LOCAL, v = -J^T (J J^T + damp I)^-1 err with J = -Jlog6(dMf^-1) J_frame, q <- integrate(q, v dt). No
-    joint limits, no restarts. Returns (q, converged)."""
+    joint limits, no restarts. Returns (q, converged).
+
+    pin: the pinocchio module; model, data: its model and data; fid: the frame id; target: the goal
+    ``pin.SE3``; q0: the seed (nq,); eps: the tolerance on |err|; it_max: the iteration cap; dt: the step
+    (s); damp: the damping of the least-squares solve."""
     q = q0.copy()
     for _ in range(it_max):
         pin.framesForwardKinematics(model, data, q)
@@ -51,7 +55,9 @@ def ik_cases(ctx):
     the FK of random configurations within limits; each solver starts from the mid-limit seed, then from
     a random configuration within limits; tolerance 1e-5 (armkit: position and rotation; CLIK: |log6|;
     ik_LM: E = e^T e / 2 = 5e-11). Success is each solver's own verdict; "within limits" also asks the
-    answer to respect the joint limits. Then ``ik_batch`` throughput on 1 thread and all cores."""
+    answer to respect the joint limits. Then ``ik_batch`` throughput on 1 thread and all cores.
+
+    ctx: the run's context (arms, repeat count, quick flag) from `armkit.bench.common.run`."""
     import pinocchio as pin
 
     n, nb, repeat = ctx["ik_targets"], ctx["ik_batch"], ctx["repeat"]

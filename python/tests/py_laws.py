@@ -1,9 +1,10 @@
-"""The references and control laws of `armkit demo`, written in Python (numpy over the `Robot`'s Rust
-kinematics and dynamics) as callables ``tau = law(t, q, qd, sensors)`` that `armkit.Simulation.run` calls at
-each control instant. The demo uses the built-in `armkit.control` classes when this build has them and
-these laws otherwise; each law's docstring gives its equation (Siciliano, Sciavicco, Villani, Oriolo,
-*Robotics: Modelling, Planning and Control*, Springer 2009: ch. 8.5 computed torque, 8.6 operational space,
-9.3 impedance, 9.4-9.6 force and hybrid force/motion; Khatib 1987 for the operational-space formulation).
+"""Reference implementations, for the tests, of the laws `armkit demo` runs: written in Python (numpy over the
+`Robot`'s Rust kinematics and dynamics) as callables ``tau = law(t, q, qd, sensors)`` that
+`armkit.Simulation.run` calls at each control instant. They were the demo's laws before the built-in
+`armkit.control` classes existed; the tests keep them as an independent oracle of those classes (issue 15: out
+of the package). Each law's docstring gives its equation (Siciliano, Sciavicco, Villani, Oriolo, *Robotics:
+Modelling, Planning and Control*, Springer 2009: ch. 8.5 computed torque, 8.6 operational space, 9.3
+impedance, 9.4-9.6 force and hybrid force/motion; Khatib 1987 for the operational-space formulation).
 
 Conventions: world frame, 6-vectors ``[linear; angular]``, pose error ``e = [p_d - p; log(R_d R^T)]`` (the
 rotation vector of the orientation error, world axes), SI units.
