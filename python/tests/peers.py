@@ -9,14 +9,16 @@ def osc_step(pin, model, data, fid, q, qd, target, kp, kd, q0, kn, dn):
 
     ``tau = J^T Lambda (kp e - kd J qd - Jdot qd) + h + (I - J^T Jbar^T) (kn (q0 - q) - dn qd)``, with
     ``Lambda = (J H^-1 J^T)^-1``, ``Jbar = H^-1 J^T Lambda``, ``e = [p_d - p; 2 vec(Q_d Q^-1)]`` (the
-    quaternion error taken the short way), Jacobians in LOCAL_WORLD_ALIGNED axes at frame `fid`."""
+    quaternion error taken the short way), Jacobians in LOCAL_WORLD_ALIGNED axes at frame `fid`, and ``h`` the
+    nonlinear effects plus the URDF's joint friction ``D qd + F_c tanh(qd / 0.01)`` (Pinocchio's
+    ``model.damping``, ``model.friction``), which armkit's believed model compensates."""
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     J = pin.computeFrameJacobian(model, data, q, fid, lwa)
     pin.computeJointJacobiansTimeVariation(model, data, q, qd)
     Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, lwa)
     H = pin.crba(model, data, q)
     H = np.triu(H) + np.triu(H, 1).T
-    h = pin.nonLinearEffects(model, data, q, qd)
+    h = pin.nonLinearEffects(model, data, q, qd) + model.damping * qd + model.friction * np.tanh(qd / 0.01)
     pin.framesForwardKinematics(model, data, q)
     pose = data.oMf[fid]
     HinvJt = np.linalg.solve(H, J.T)

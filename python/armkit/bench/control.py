@@ -15,7 +15,8 @@ def osc_peer_step(pin, model, data, fid, q, qd, target, kp, kd, q0, kn, dn):
     """One operational-space step as a course user writes it in Python + numpy over Pinocchio's calls:
     ``u = J^T Lambda (kp e + kd e_dot - Jdot qd) + h + (I - J^T Jbar^T) (kn (q0 - q) - dn qd)`` with
     ``Lambda = (J M^-1 J^T)^-1``, ``Jbar = M^-1 J^T Lambda`` and the quaternion orientation error (short way,
-    ``2 eps``) -- the same law as ``armkit.control.OperationalSpace`` (the test suite checks they agree).
+    ``2 eps``), ``h`` including the URDF's joint friction ``D qd + F_c tanh(qd / 0.01)`` -- the same law as
+    ``armkit.control.OperationalSpace`` (the test suite checks they agree).
 
     pin, model, data: the pinocchio module, model and data; fid: the controlled frame's id; q, qd: the state
     (nq,); target: the goal ``pin.SE3``; kp, kd: the task gains (1/s^2, 1/s); q0: the posture (nq,); kn, dn:
@@ -26,7 +27,8 @@ def osc_peer_step(pin, model, data, fid, q, qd, target, kp, kd, q0, kn, dn):
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     J = pin.getFrameJacobian(model, data, fid, lwa)
     Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, lwa)
-    M, h = data.M, data.nle
+    # h = C qd + g + D qd + F_c tanh(qd / v_s): the URDF's joint friction, as armkit's believed model has it
+    M, h = data.M, data.nle + model.damping * qd + model.friction * np.tanh(qd / 0.01)
     oMf = data.oMf[fid]
     Minv = np.linalg.inv(M)
     Lam = np.linalg.inv(J @ Minv @ J.T)

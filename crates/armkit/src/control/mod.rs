@@ -11,6 +11,12 @@
 //! References are a constant or a trajectory: [`JointReference`] in joint space, [`PoseReference`] in
 //! task space.
 //!
+//! The model-based laws (PD + gravity, computed torque, inverse-dynamics feed-forward, every task-space and
+//! interaction law) compensate the joint friction of the model they believe, when it has any:
+//! `tau_f(qd) = D qd + F_c tanh(qd / v_s)` ([`add_friction_compensation`], `D` = `model.damping`, `F_c` =
+//! `model.friction`, `v_s` = [`FRICTION_VELOCITY`], the simulator's regularised sign). To leave it out,
+//! give the controller a model whose `damping` and `friction` are zero.
+//!
 //! Layout:
 //! - [`joint`]: one generic [`JointController`] over a [`JointLaw`]: [`Pd`], [`PdGravity`], [`Pid`],
 //!   [`Decentralized`], [`ComputedTorque`], [`InverseDynamicsFeedForward`]; gain design ([`gains`]) and the
@@ -40,9 +46,33 @@ pub use task::{
 };
 
 use crate::math::{Real, Vec6};
+use crate::model::Model;
 use crate::spatial::Se3;
 use crate::trajectory::{CartesianSample, CartesianTrajectory, JointTrajectory};
 use crate::Result;
+
+/// The velocity scale `v_s` (rad/s or m/s) of the regularised Coulomb sign `tanh(qd / v_s)` used by the
+/// controllers' friction compensation: the simulator's default `JointEffects::friction_velocity`, so that a
+/// controller that believes the true model cancels the simulated friction exactly.
+pub const FRICTION_VELOCITY: Real = 0.01;
+
+/// Adds the believed model's joint friction torque at the velocity `qd` to `tau` (both `nq`):
+/// `tau_k += D_k qd_k + F_k tanh(qd_k / v_s)` with `D = model.damping` (N m s/rad), `F = model.friction`
+/// (N m) and `v_s` = [`FRICTION_VELOCITY`]; within 1 % of `F_k sign(qd_k)` for `|qd_k| > 2.65 v_s`. This is
+/// the torque the motors must add to cancel the friction `-D qd - F tanh(qd / v_s)` that the simulator
+/// applies. A model without friction adds nothing. Allocates nothing.
+pub fn add_friction_compensation(model: &Model, qd: &[Real], tau: &mut [Real]) {
+    for (k, (t, &v)) in tau.iter_mut().zip(qd).enumerate() {
+        let (d, f) = (model.damping[k], model.friction[k]);
+        // tau_f = D qd + F_c tanh(qd / v_s)
+        if d != 0.0 {
+            *t += d * v;
+        }
+        if f != 0.0 {
+            *t += f * (v / FRICTION_VELOCITY).tanh();
+        }
+    }
+}
 
 /// A six-axis force/torque sensor reading.
 #[derive(Clone, Copy, Debug, PartialEq)]

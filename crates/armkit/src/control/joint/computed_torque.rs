@@ -2,20 +2,23 @@
 //! control"; Siciliano et al., *Robotics*, sec. 8.5.2-8.5.3).
 //!
 //! - [`ComputedTorque`] (feedback linearisation): `nu = qdd_d + Kd e_dot + Kp e`,
-//!   `u = H_hat(q) nu + h_hat(q, qd)`, computed as one RNEA at `(q, qd, nu)`, which is exactly
-//!   `H_hat nu + h_hat`. With the exact model the error obeys `e_ddot + Kd e_dot + Kp e = 0`.
-//! - [`InverseDynamicsFeedForward`]: `u = RNEA_hat(q_d, qd_d, qdd_d) + Kp e + Kd e_dot`, the torque of
-//!   the reference computed open loop plus PD feedback.
+//!   `u = H_hat(q) nu + h_hat(q, qd) + tau_f(qd)`, computed as one RNEA at `(q, qd, nu)`, which is exactly
+//!   `H_hat nu + h_hat`, plus the believed friction `tau_f = D qd + F_c tanh(qd / v_s)`
+//!   ([`crate::control::add_friction_compensation`]). With the exact model the error obeys
+//!   `e_ddot + Kd e_dot + Kp e = 0`.
+//! - [`InverseDynamicsFeedForward`]: `u = RNEA_hat(q_d, qd_d, qdd_d) + tau_f(qd_d) + Kp e + Kd e_dot`, the
+//!   torque of the reference computed open loop plus PD feedback.
 
 use std::sync::Arc;
 
 use crate::algo;
 use crate::control::joint::{Gain, JointController, JointLaw, JointLoop};
-use crate::control::{ControlInput, JointReference};
+use crate::control::{add_friction_compensation, ControlInput, JointReference};
 use crate::math::{DMat, Real};
 use crate::{Model, Result};
 
-/// Computed-torque control `u = H_hat(q) (qdd_d + Kd e_dot + Kp e) + h_hat(q, qd)` (N m).
+/// Computed-torque control `u = H_hat(q) (qdd_d + Kd e_dot + Kp e) + h_hat(q, qd) + tau_f(qd)` (N m), with
+/// the believed friction `tau_f = D qd + F_c tanh(qd / v_s)` (zero for a frictionless model).
 ///
 /// `Kp`, `Kd` are acceleration-level gains (`nq x nq`, 1/s^2 and 1/s): `Kp = omega_n^2`,
 /// `Kd = 2 zeta omega_n` place each joint's error poles (see `armkit.control.gains`).
@@ -60,11 +63,15 @@ impl JointLaw for ComputedTorque {
         // u = H_hat(q) nu + h_hat(q, qd): one RNEA with qdd = nu
         let u = algo::inverse_dynamics(&lp.model, &mut lp.data, input.q, input.qd, &lp.scratch, &[]);
         tau.copy_from_slice(u.as_slice());
+        // + tau_f(qd) = D qd + F_c tanh(qd / v_s)
+        add_friction_compensation(&lp.model, input.qd, tau);
         Ok(())
     }
 }
 
-/// Inverse-dynamics feed-forward plus PD: `u = H_hat(q_d) qdd_d + h_hat(q_d, qd_d) + Kp e + Kd e_dot`.
+/// Inverse-dynamics feed-forward plus PD:
+/// `u = H_hat(q_d) qdd_d + h_hat(q_d, qd_d) + tau_f(qd_d) + Kp e + Kd e_dot`, with the believed friction
+/// `tau_f = D qd + F_c tanh(qd / v_s)` at the reference velocity (zero for a frictionless model).
 ///
 /// `Kp`, `Kd` are torque-level gains (`nq x nq`, N m/rad and N m s/rad), as for [`crate::control::Pd`].
 #[derive(Clone, Debug)]
@@ -101,9 +108,10 @@ impl JointLaw for InverseDynamicsFeedForward {
     const NAME: &'static str = "InverseDynamicsFeedForward";
 
     fn torque(&mut self, lp: &mut JointLoop, _input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
-        // u_ff = RNEA_hat(q_d, qd_d, qdd_d), computed open loop from the reference
+        // u_ff = RNEA_hat(q_d, qd_d, qdd_d) + tau_f(qd_d), computed open loop from the reference
         let u = algo::inverse_dynamics(&lp.model, &mut lp.data, &lp.q_d, &lp.qd_d, &lp.qdd_d, &[]);
         tau.copy_from_slice(u.as_slice());
+        add_friction_compensation(&lp.model, &lp.qd_d, tau);
         // + Kp e + Kd e_dot
         self.kp.mul_add(&lp.e, tau);
         self.kd.mul_add(&lp.e_dot, tau);

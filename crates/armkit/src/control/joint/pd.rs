@@ -3,13 +3,14 @@
 //!
 //! - [`Pd`]: `u = Kp (q_d - q) + Kd (qd_d - qd)`. With a constant reference the robot settles where
 //!   `g(q) = Kp (q_d - q)` (a steady-state error, see [`crate::control::pd_equilibrium`]).
-//! - [`PdGravity`]: `u = Kp e + Kd e_dot + g_hat(q)`, which settles at `q_d` when `g_hat = g`.
+//! - [`PdGravity`]: `u = Kp e + Kd e_dot + g_hat(q) + tau_f(qd)`, which settles at `q_d` when `g_hat = g`
+//!   (`tau_f` the believed friction, [`crate::control::add_friction_compensation`]).
 
 use std::sync::Arc;
 
 use crate::algo;
 use crate::control::joint::{Gain, JointController, JointLaw, JointLoop};
-use crate::control::{ControlInput, JointReference};
+use crate::control::{add_friction_compensation, ControlInput, JointReference};
 use crate::math::{DMat, Real};
 use crate::{Model, Result};
 
@@ -55,7 +56,9 @@ impl JointLaw for Pd {
     }
 }
 
-/// PD control with gravity compensation `u = Kp e + Kd e_dot + g_hat(q)` (`g_hat` from the believed model).
+/// PD control with gravity compensation `u = Kp e + Kd e_dot + g_hat(q) + tau_f(qd)` (`g_hat` and the
+/// friction `tau_f = D qd + F_c tanh(qd / v_s)` from the believed model, see
+/// [`crate::control::add_friction_compensation`]).
 #[derive(Clone, Debug)]
 pub struct PdGravity {
     kp: Gain,
@@ -89,9 +92,10 @@ impl JointLaw for PdGravity {
     const NAME: &'static str = "PDGravity";
 
     fn torque(&mut self, lp: &mut JointLoop, input: &ControlInput<'_>, tau: &mut [Real]) -> Result<()> {
-        // u = g_hat(q) + Kp e + Kd e_dot
+        // u = g_hat(q) + tau_f(qd) + Kp e + Kd e_dot
         let g = algo::gravity_torques(&lp.model, &mut lp.data, input.q);
         tau.copy_from_slice(g.as_slice());
+        add_friction_compensation(&lp.model, input.qd, tau);
         self.kp.mul_add(&lp.e, tau);
         self.kd.mul_add(&lp.e_dot, tau);
         Ok(())

@@ -1,6 +1,8 @@
 //! Task-space control of one frame: the frame quantities every task-space and interaction law needs,
 //! evaluated by [`TaskCore`] into a [`TaskState`] (pose, twist, Jacobian `J` (world reference: origin
-//! velocity and angular velocity in world axes), `Jdot qd`, the nonlinear effects `h = C qd + g`, the pose
+//! velocity and angular velocity in world axes), `Jdot qd`, the bias torque `h = C qd + g + tau_f(qd)`
+//! (with the believed joint friction `tau_f = D qd + F_c tanh(qd / v_s)`,
+//! [`crate::control::add_friction_compensation`]), the pose
 //! error in the chosen [`OrientationError`], the damped task inertia `Lambda` with `J-bar`, the
 //! force/torque reading in world axes), the null-space posture ([`posture`]), the task inertia
 //! ([`inertia`]), the orientation errors ([`orientation`]) and the motion laws [`TaskSpacePD`],
@@ -33,7 +35,7 @@ use crate::algo::jacobian::{frame_acceleration, frame_jacobian, frame_jacobian_a
 use crate::algo::kinematics::frame_placement;
 use crate::algo::rnea::{gravity_torques, nonlinear_effects};
 use crate::control::task::orientation::{orientation_error_and_rate, OrientationError, OrientationMaps};
-use crate::control::{ControlInput, Controller, Diagnostics, PoseReference};
+use crate::control::{add_friction_compensation, ControlInput, Controller, Diagnostics, PoseReference};
 use crate::data::Data;
 use crate::math::{DMat, DVec, Mat3, Mat6, Mat6X, Real, Vec3, Vec6};
 use crate::model::Model;
@@ -99,9 +101,9 @@ impl TaskConfig {
 pub enum Bias {
     /// None: `h = 0` (the kinematics then computes `Jdot qd` by its own forward pass).
     None,
-    /// `h = g(q)` (no `Jdot qd`: the laws that ask for it do not use it).
+    /// `h = g(q) + tau_f(qd)` (no `Jdot qd`: the laws that ask for it do not use it).
     Gravity,
-    /// `h = C(q, qd) qd + g(q)`, and `Jdot qd` from the same RNEA pass.
+    /// `h = C(q, qd) qd + g(q) + tau_f(qd)`, and `Jdot qd` from the same RNEA pass.
     Full,
 }
 
@@ -147,7 +149,8 @@ pub struct TaskState {
     /// `Jdot qd` (world reference: the origin's classical acceleration and the angular acceleration at
     /// `qdd = 0`); zero with [`Bias::Gravity`].
     pub jdot_qd: Vec6,
-    /// `h = C(q, qd) qd + g(q)`, `g(q)` or zero (see [`Bias`]), `nq`.
+    /// `h = C(q, qd) qd + g(q) + tau_f(qd)`, `g(q) + tau_f(qd)` or zero (see [`Bias`]), `nq`; `tau_f` the
+    /// believed joint friction ([`crate::control::add_friction_compensation`]).
     pub h: DVec,
     /// `Lambda` (top-left `m x m`, `m` = [`TaskState::m`]).
     pub lambda: Mat6,
@@ -361,13 +364,17 @@ impl TaskCore {
         }
         match needs.bias {
             Bias::Full => {
+                // h = C qd + g + tau_f(qd)
                 let h = nonlinear_effects(&self.model, &mut self.data, q, qd);
                 self.st.h.copy_from(h);
+                add_friction_compensation(&self.model, qd, self.st.h.as_mut_slice());
                 self.kinematics_after_bias(qd);
             }
             Bias::Gravity => {
+                // h = g + tau_f(qd)
                 let h = gravity_torques(&self.model, &mut self.data, q);
                 self.st.h.copy_from(h);
+                add_friction_compensation(&self.model, qd, self.st.h.as_mut_slice());
                 self.kinematics(q, qd, false);
             }
             Bias::None => {
@@ -536,10 +543,12 @@ impl TaskCore {
         Vec6::new(f[0], f[1], f[2], n.x, n.y, n.z)
     }
 
-    /// `tau = RNEA(q, qd, qdd)` of the believed model (armature included), with the core's scratch.
+    /// `tau = RNEA(q, qd, qdd) + tau_f(qd)` of the believed model (armature and joint friction included,
+    /// [`crate::control::add_friction_compensation`]), with the core's scratch.
     pub fn inverse_dynamics(&mut self, q: &[Real], qd: &[Real], qdd: &[Real], tau: &mut [Real]) {
         let t = crate::algo::rnea::inverse_dynamics(&self.model, &mut self.data, q, qd, qdd, &[]);
         tau.copy_from_slice(t.as_slice());
+        add_friction_compensation(&self.model, qd, tau);
     }
 
     /// `tau = h` (the bias torque of the last evaluation), the start of every task law's torque.
