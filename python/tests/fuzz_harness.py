@@ -203,10 +203,5 @@ def check(op, *args, pickle_case=False, known=()):
     if kind == "nonfinite" and op in KNOWN_NONFINITE_OPS and _huge(args):
         STATS["known"] += 1
         return
-    if kind == "nonfinite" and op == "trajectory":
-        # found by this harness, reported (robot / trajgen): trajectories sampling NaN velocities (seen on
-        # zero-duration joint and Cartesian cases); tolerated until that is fixed
-        STATS["known"] += 1
-        return
     STATS["findings"].append((op, args, kind, detail))
     raise AssertionError(f"{op}{tuple(args)!r}: {kind}: {detail!r}")

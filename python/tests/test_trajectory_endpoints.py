@@ -94,3 +94,45 @@ def test_every_trajectory_pickles_and_evaluates_identically(family):
         ts = np.linspace(-0.1, traj.duration + 0.1, 37)
         for a, b in zip(traj.sample(ts), back.sample(ts)):
             np.testing.assert_array_equal(a, b, err_msg=name)
+
+
+ZERO_LENGTH_TIMES = np.array([-1.0, 0.0, 1e-9, 0.5, 2.0])
+
+
+@pytest.mark.parametrize("name", ["cubic", "quintic", "minimum_jerk", "trapezoidal", "double_s", "point_to_point"])
+def test_issue20_zero_length_joint_motion_is_a_hold(name):
+    """Issue 20 leftover: ``cubic(q0, q0, v_max=...)`` (no duration, zero length) had duration 0 and sampled
+    NaN velocities at t = 0 (0 / 0 in the law). A zero-length motion is a hold at q0 at every t, its
+    velocity and acceleration exactly 0; an explicit duration of 0 is refused."""
+    q0 = np.array([0.3, -1.2, 0.0])
+    kw = dict(v_max=1.0, a_max=2.0)
+    if name in ("double_s", "point_to_point"):
+        kw["j_max"] = 10.0
+    traj = getattr(tr, name)(q0, q0.copy(), **kw)
+    assert traj.duration == 0.0
+    q, qd, qdd = traj.sample(ZERO_LENGTH_TIMES)
+    np.testing.assert_array_equal(q, np.tile(q0, (len(ZERO_LENGTH_TIMES), 1)))
+    np.testing.assert_array_equal(qd, 0.0)
+    np.testing.assert_array_equal(qdd, 0.0)
+    for t in ZERO_LENGTH_TIMES:
+        q, qd, qdd = traj(t)
+        np.testing.assert_array_equal(q, q0)
+        np.testing.assert_array_equal(qd, 0.0)
+        np.testing.assert_array_equal(qdd, 0.0)
+    # (the double-S law refuses a zero-length motion with a duration for its limits, normalised by |q1 - q0|)
+    with pytest.raises(armkit.ArmkitError, match="duration" if name != "double_s" else "limits"):
+        getattr(tr, name)(q0, q0.copy(), 0.0, **kw)
+
+
+def test_issue20_zero_length_cartesian_motion_is_a_hold():
+    """The Cartesian twin: a line from a pose to itself with no duration holds the pose, zero twist and
+    acceleration (it sampled NaN twists at t = 0)."""
+    traj = tr.line(T1, T1.copy(), v_max=0.5, a_max=1.0)
+    assert traj.duration == 0.0
+    for t in ZERO_LENGTH_TIMES:
+        pose, twist, acc = traj(t)
+        np.testing.assert_allclose(pose, T1, atol=1e-15)
+        np.testing.assert_array_equal(twist, 0.0)
+        np.testing.assert_array_equal(acc, 0.0)
+    with pytest.raises(armkit.ArmkitError, match="duration"):
+        tr.line(T1, T1.copy(), 0.0)

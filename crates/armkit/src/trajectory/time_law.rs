@@ -373,11 +373,12 @@ impl TimeLaw {
     /// `[s, sd, sdd]` at time `t` (s); `[0, 0, 0]` before 0 and `[1, 0, 0]` after `T` (the hold). At `t = 0`
     /// the acceleration is the law's right limit (the cubic and trapezoidal laws start with `sdd > 0`), at
     /// `t = T` its left limit (the cubic ends with `sdd = -6 / T^2`, the trapezoid with `-a`): the end state
-    /// of the motion, not of the hold.
+    /// of the motion, not of the hold. The standstill law (`T = 0`, a zero-length motion given no duration)
+    /// is the hold `[1, 0, 0]` at every `t` (issue 20: it evaluated `0 / 0` at `t = 0`).
     #[inline]
     pub fn eval(&self, t: Real) -> [Real; 3] {
         let big_t = self.duration();
-        if t > big_t {
+        if t > big_t || big_t == 0.0 {
             return [1.0, 0.0, 0.0];
         }
         if t < 0.0 {
