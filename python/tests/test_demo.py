@@ -2,6 +2,7 @@
 reaches it; the phase metrics are what their definitions say (checked on hand-made arrays)."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -176,7 +177,7 @@ def test_demo_end_to_end_writes_the_folder_and_meets_the_targets(tmp_path):
     assert res.returncode == 0, res.stderr[-2000:]
     table = json.loads(res.stdout)
     assert table["passed"] is True and all(p["pass"] for p in table["phases"])
-    assert "simulating" in res.stderr and "100%" in res.stderr  # the progress bar, on standard error
+    assert re.search(r"simulating [0-9.]+ s in 5 phases", res.stderr)  # the progress line, on standard error
     assert "tool frame panda_hand_tcp" in res.stderr
     assert [p["phase"] for p in table["phases"]] == [p[0] for p in demo.PHASES]
     assert [p["duration_s"] for p in table["phases"][1:]] == [p[2] for p in demo.PHASES[1:]]
@@ -218,17 +219,18 @@ def test_demo_end_to_end_writes_the_folder_and_meets_the_targets(tmp_path):
         # 0.5 mm at 10 N, to 2 % (the hold window still has a small normal velocity).
         depth = -(ee[lo:hi][window][:, :3, 3] - scene.contact) @ n
         np.testing.assert_allclose(depth, f[lo:hi][window] / demo.phases.TABLE_STIFFNESS, rtol=0.02)
-    # The contact (3a) holds the tool at the start of the slide; the slide (3b) ends at its end: tangential
-    # positions to 0.1 mm (the README states 0.01 mm), the slide 15 cm long to 0.1 mm.
+    # The contact (3a) holds the tool at the start of the slide; the slide (3b) ends at its end, 15 cm from
+    # where it started (issue 16 item 13: at about 10x the measured errors, as the README states them:
+    # 3.7e-6 m at the contact's end, 6.7e-12 m at the slide's end, 2.5e-7 m on the length).
     def tangential(p):
         d = p - scene.contact
         return d - np.dot(d, n) * n
     lo, hi = bounds[2], bounds[3]
-    np.testing.assert_allclose(tangential(ee[hi - 1, :3, 3]), tangential(scene.slide_start), atol=1e-4)
+    np.testing.assert_allclose(tangential(ee[hi - 1, :3, 3]), tangential(scene.slide_start), rtol=0, atol=4e-5)
     lo, hi = bounds[3], bounds[4]
-    np.testing.assert_allclose(tangential(ee[hi - 1, :3, 3]), tangential(scene.slide_end), atol=1e-4)
+    np.testing.assert_allclose(tangential(ee[hi - 1, :3, 3]), tangential(scene.slide_end), rtol=0, atol=1e-10)
     length = np.linalg.norm(tangential(ee[hi - 1, :3, 3]) - tangential(ee[lo, :3, 3]))
-    assert length == pytest.approx(demo.SLIDE_M, abs=1e-4)
+    assert length == pytest.approx(demo.SLIDE_M, rel=0, abs=3e-6)
     # The retract lifts it off (no force at the end).
     assert f[-1] == 0.0 and np.dot(ee[-1, :3, 3] - scene.contact, n) > 0.05
     # Motion phases within their spec, no saturation anywhere, torques within the limits.

@@ -30,10 +30,11 @@ def run_demo(robot, scene, controller="osc", dt=1e-3, integrator="semi_implicit_
     parts, wall = phases.simulate(sim, plan, scene.q0, progress)
     rows, offset = [], 0.0
     for k, ((name, kind, duration, law, ref, axes, window), part) in enumerate(zip(plan, parts)):
-        t_local = part["t"]
+        t_run = part["t"]
+        t_local = t_run - offset
         pose_d = np.empty((len(t_local), 4, 4))
         q_ref = np.full((len(t_local), robot.nq), np.nan)
-        for i, ti in enumerate(t_local):
+        for i, ti in enumerate(t_run):
             pose_d[i], qi = ref(ti)
             if qi is not None:
                 q_ref[i] = qi
@@ -48,7 +49,7 @@ def run_demo(robot, scene, controller="osc", dt=1e-3, integrator="semi_implicit_
         err = pose_d[:, :3, 3] - part["ee_pose"][:, :3, 3]
         if normal is not None:
             err = err - np.outer(err @ normal, normal)
-        part.update(t=t_local + offset, p_ref=pose_d[:, :3, 3], q_ref=q_ref, pos_error=np.linalg.norm(err, axis=1),
+        part.update(t=t_run, p_ref=pose_d[:, :3, 3], q_ref=q_ref, pos_error=np.linalg.norm(err, axis=1),
                     ori_error=metrics.rotation_angle(pose_d[:, :3, :3], part["ee_pose"][:, :3, :3]), force_n=force_n,
                     phase=np.full(len(t_local), k))
         offset += duration
@@ -78,7 +79,9 @@ def _parser(prog):
     p.add_argument("--tip", default=None, help="the tool frame (default: chosen from the URDF and printed)")
     p.add_argument("--out", default="armkit-demo", help="output folder (default armkit-demo/)")
     p.add_argument("--controller", default="osc", help="task-space law: osc, jt-pd or ik-ct")
-    p.add_argument("--dt", type=float, default=1e-3, help="simulation and control period in s (default 1e-3)")
+    p.add_argument("--dt", type=float, default=None,
+                   help="simulation and control period in s (default 1e-3, smaller when the robot's joint damping "
+                        "needs it: see armkit.demo.phases.choose_dt)")
     p.add_argument("--integrator", default="semi_implicit_euler",
                    help="semi_implicit_euler (default), euler, rk4 or rk45")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
@@ -106,19 +109,24 @@ def main(argv=None, prog="armkit demo"):
             raise DemoError(f"unknown controller '{args.controller}' (choose from {', '.join(phases.CONTROLLERS)})")
         if args.integrator not in phases.INTEGRATORS:
             raise DemoError(f"unknown integrator '{args.integrator}' (choose from {', '.join(phases.INTEGRATORS)})")
-        if not (np.isfinite(args.dt) and 1e-5 <= args.dt <= 1e-2):
+        if args.dt is not None and not (np.isfinite(args.dt) and 1e-5 <= args.dt <= 1e-2):
             raise DemoError(f"--dt {args.dt} s is outside [1e-5, 1e-2] s")
         existed = os.path.isdir(args.out)
         out = scn.check_out_dir(args.out)
         created = None if existed else out
         robot, tip_note = scn.load_robot(args.robot, args.tip)
         scene = scn.plan_scene(robot)
+        dt, dt_note = (args.dt, None) if args.dt is not None else phases.choose_dt(robot, scene)
         if not args.quiet:
             print(tip_note, file=sys.stderr)
-        log, rows, gains, sim_wall = run_demo(robot, scene, args.controller, args.dt, args.integrator,
+            if dt_note:
+                print(dt_note, file=sys.stderr)
+        log, rows, gains, sim_wall = run_demo(robot, scene, args.controller, dt, args.integrator,
                                               progress=not args.quiet)
         info = {"tool_frame": tip_note, "scene": scene.describe(), "gains": gains.summary(),
-                "options": f"dt {args.dt} s, integrator {args.integrator}, controller {args.controller}"}
+                "options": f"dt {dt} s, integrator {args.integrator}, controller {args.controller}"}
+        if dt_note:
+            info["dt"] = dt_note
         plot_wall, files = report.write_outputs(out, robot, scene, log, rows, info)
         total = time.perf_counter() - wall0
         timings = {"total": total, "simulation": sim_wall, "plots_and_files": plot_wall,

@@ -21,8 +21,9 @@ import numpy as np
 import armkit
 from armkit.demo.scene import FORCE_N, DemoError
 
-__all__ = ["PHASES", "CONTROLLERS", "INTEGRATORS", "Gains", "design_gains", "build_phases", "make_simulation",
-           "simulate", "TABLE_STIFFNESS", "TABLE_DAMPING", "TABLE_FRICTION"]
+__all__ = ["PHASES", "CONTROLLERS", "INTEGRATORS", "Gains", "choose_dt", "design_gains", "build_phases",
+           "make_simulation", "simulate", "TABLE_STIFFNESS", "TABLE_DAMPING", "TABLE_FRICTION", "DT_CHOICES",
+           "DAMPING_STEP_MAX"]
 
 TABLE_STIFFNESS = 2.0e4  # N/m
 TABLE_DAMPING = 2.0  # s/m: Hunt-Crossley, F_n = k d (1 + c d_dot)
@@ -54,6 +55,41 @@ EXPLAIN = {
     "3c retract": "Task-space control lifts the tool 10 cm off the table. Look at the force dropping to zero "
                   "and the path leaving the table along the normal.",
 }
+
+
+# The simulation and control periods `choose_dt` picks from (s), and the largest D_k dt / H_kk it accepts.
+DT_CHOICES = (1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5)
+DAMPING_STEP_MAX = 3.0
+
+
+def choose_dt(robot, scene):
+    """The simulation and control period (s) for the task of ``scene`` on ``robot``, and a note saying why
+    when it is not 1 ms (None otherwise).
+
+    The controllers compensate the joint damping ``D qd`` of the robot they believe with the velocity measured
+    at each control instant, held for the period ``dt``; the simulator's semi-implicit Euler integrates the
+    damping implicitly, ``(H + A + dt D) qdd = tau - h - D qd``. The compensation then cancels ``D qd`` but
+    leaves ``dt D`` as an inertia the controllers do not know: a joint whose ``D_k dt / H_kk`` is large (a
+    light link with strong damping, e.g. the stock xarm7's last joint, 2 N m s on 1.4e-4 kg m^2) follows its
+    commands ``1 + D_k dt / H_kk`` times more slowly. The period is the largest of `DT_CHOICES` with
+    ``max_k D_k dt / H_kk <= DAMPING_STEP_MAX`` (3: each joint keeps at least half its bandwidth), ``H_kk``
+    the smallest diagonal of the mass matrix (armature included) over the task's configurations; 1e-5 s
+    when none is enough.
+    """
+    damping = np.asarray(robot.damping, dtype=float)
+    if not np.any(damping > 0.0):
+        return DT_CHOICES[0], None
+    configurations = [scene.q0, scene.q_pre, *scene.q_task]
+    h_min = np.min([np.diag(robot.mass_matrix(q)) for q in configurations], axis=0)
+    rate = damping / h_min  # D_k / H_kk (1/s)
+    dt = next((d for d in DT_CHOICES if np.max(rate) * d <= DAMPING_STEP_MAX), DT_CHOICES[-1])
+    if dt == DT_CHOICES[0]:
+        return dt, None
+    k = int(np.argmax(rate))
+    note = (f"dt {dt:g} s: joint {robot.joint_names[k]}'s damping {damping[k]:.3g} N m s on {h_min[k]:.3g} kg m^2 "
+            f"is D dt / H = {rate[k] * DT_CHOICES[0]:.3g} at 1 ms, more than the controllers' period can cancel "
+            f"(change it with --dt)")
+    return dt, note
 
 
 class Gains:
@@ -111,22 +147,29 @@ def design_gains(robot, scene, dt):
 def build_phases(robot, scene, controller, gains):
     """The phases of the task of ``scene`` on ``robot`` with ``gains`` (`design_gains`) and the task-space law
     ``controller``, as ``(name, kind, duration, law, reference, position_axes, force_window)``: ``law`` a controller
-    of `armkit.control`, ``reference(t_local) -> (pose_d (4, 4), q_d (nq,) or None)`` for the metrics,
-    ``position_axes`` the task axes whose position error counts (in the table's frame: tangential only in
-    contact)."""
+    of `armkit.control`, ``reference(t) -> (pose_d (4, 4), q_d (nq,) or None)`` for the metrics, ``position_axes``
+    the task axes whose position error counts (in the table's frame: tangential only in contact).
+
+    The phases run back to back on one clock (`simulate`): each reference is a trajectory in the run's time
+    ``t``, held at its start before its phase begins (``trajectory.via_poses`` with the phase's start time), so
+    ``reference(t)`` is what the phase's controller follows at ``t``."""
     from armkit import control, trajectory
 
     posture = scene.q_pre
     posture_kw = dict(posture=posture, posture_gain=gains.posture_gain) if robot.nq > 6 else {}
     n = scene.normal
     surface = -FORCE_N / TABLE_STIFFNESS * n  # where the tool's sphere sits when the table holds FORCE_N
+    durations = [gains.joint_duration] + [p[2] for p in PHASES[1:]]
+    starts = np.concatenate([[0.0], np.cumsum(durations)[:-1]])
     # 1. joint space: a synchronised quintic from q0 to q_pre under computed torque.
     d1 = gains.joint_duration
     quintic = trajectory.quintic(scene.q0, scene.q_pre, d1)
     ct = control.ComputedTorque(robot, kp=gains.joint_kp, kd=gains.joint_kd, reference=quintic)
 
-    def line(p0, p1, duration):
-        return trajectory.line(scene.pose(p0), scene.pose(p1), duration, profile="quintic")
+    def line(p0, p1, start, duration):
+        # a quintic straight line on [start, start + duration] of the run's clock, held before and after
+        return trajectory.via_poses(np.array([scene.pose(p0), scene.pose(p1)]), times=[start, start + duration],
+                                    profile="quintic")
 
     def task(ref):
         kp, kd = gains.task_kp, gains.task_kd
@@ -137,18 +180,18 @@ def build_phases(robot, scene, controller, gains):
         return cls(robot, kp=kp, kd=kd, reference=ref, **posture_kw)
 
     # 2. descent along the normal to APPROACH_HEIGHT above the slide's start.
-    down = line(scene.pre, scene.approach, PHASES[1][2])
+    down = line(scene.pre, scene.approach, starts[1], durations[1])
     # 3a. impedance: the reference goes below the surface so that the spring holds FORCE_N at rest:
     #     K (x_s - x_ref) = F with x_s the compressed surface.
     k_lin = gains.stiffness[0, 0]
-    press = line(scene.approach, scene.slide_start + surface - FORCE_N / k_lin * n, 1.0)
+    press = line(scene.approach, scene.slide_start + surface - FORCE_N / k_lin * n, starts[2], 1.0)
     imp = control.Impedance(robot, stiffness=gains.stiffness, damping=gains.damping, reference=press, **posture_kw)
     # 3b. hybrid force/motion: FORCE_N along the tool's z axis (into the table), the slide in the plane.
-    slide = line(scene.slide_start + surface, scene.slide_end + surface, PHASES[3][2] - 0.5)
+    slide = line(scene.slide_start + surface, scene.slide_end + surface, starts[3], durations[3] - 0.5)
     hyb = control.HybridForceMotion(robot, force=FORCE_N, reference=slide, task_frame=scene.rotation,
                                     kp=gains.task_kp, kd=gains.task_kd, **posture_kw)
     # 3c. retract along the normal.
-    up = line(scene.slide_end + surface, scene.retract, PHASES[4][2])
+    up = line(scene.slide_end + surface, scene.retract, starts[4], durations[4])
 
     def joint_ref(t):
         q_d = quintic(t)[0]
@@ -157,12 +200,12 @@ def build_phases(robot, scene, controller, gains):
     def pose_ref(traj):
         return lambda t: (traj(t)[0], None)
 
-    laws = [(ct, joint_ref, d1), (task(down), pose_ref(down), PHASES[1][2]), (imp, pose_ref(press), PHASES[2][2]),
-            (hyb, pose_ref(slide), PHASES[3][2]), (task(up), pose_ref(up), PHASES[4][2])]
+    laws = [(ct, joint_ref), (task(down), pose_ref(down)), (imp, pose_ref(press)), (hyb, pose_ref(slide)),
+            (task(up), pose_ref(up))]
     out = []
-    for (name, kind, _, window), (law, ref, duration) in zip(PHASES, laws):
+    for (name, kind, _, window), (law, ref), duration in zip(PHASES, laws, durations):
         axes = "tangential" if kind == "contact" else "xyz"
-        out.append((name, kind, duration, law, ref, axes, window))
+        out.append((name, kind, float(duration), law, ref, axes, window))
     return out
 
 
@@ -184,42 +227,35 @@ LOG_KEYS = ("t", "q", "qd", "tau", "tau_cmd", "ee_pose", "contact_wrench", "ft",
 
 
 def simulate(sim, phases, q0, progress=True):
-    """Runs ``phases`` (`build_phases`) on the simulation ``sim`` back to back from ``q0`` at rest (a progress bar
-    on standard error when ``progress``), each from where the last ended with its references
-    starting at its own t = 0. Returns ``(parts, wall)``: per phase a dict of the Log's arrays (time local to
-    the phase) with its saturation count, and the wall time (s) of the simulation. A diverging simulation is
-    a `DemoError` naming the phase, the time and the advice (``--dt``, ``--integrator``)."""
-    total = sum(p[2] for p in phases)
-    bar = None
-    if progress:
-        try:
-            from tqdm import tqdm
+    """Runs ``phases`` (`build_phases`) on the simulation ``sim`` back to back from ``q0`` at rest, in one
+    ``sim.run(phases=[(duration, law), ...])``: one clock, one state, each law reset at the start of its phase
+    (a line on standard error when ``progress``). Returns ``(parts, wall)``: per phase a dict of the Log's
+    arrays (its rows by ``log.phase``; ``t`` the run's time) with its saturation count (the steps and joints at
+    which the applied torque was clipped, ``tau != tau_cmd``), and the wall time (s) of the simulation. A
+    diverging simulation is a `DemoError` naming the phase, the time and the advice (``--dt``,
+    ``--integrator``)."""
+    import re
 
-            bar = tqdm(total=total, unit="sim s", file=sys.stderr, desc="simulating",
-                       bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s [{elapsed}]")
-        except ImportError:
-            bar = None
-    parts, wall = [], 0.0
+    total = sum(p[2] for p in phases)
+    if progress:
+        print(f"simulating {total:.2f} s in {len(phases)} phases ...", file=sys.stderr)
+    t0 = time.perf_counter()
     try:
-        for k, (name, _, duration, law, *_rest) in enumerate(phases):
-            t0 = time.perf_counter()
-            try:
-                if k == 0:
-                    log = sim.run(duration, controller=law, q0=q0, qd0=np.zeros(len(q0)))
-                else:
-                    sim.t = 0.0
-                    log = sim.run(duration, controller=law)
-            except armkit.ArmkitError as e:
-                why = " ".join(str(e).split()).replace("try a smaller dt or another integrator",
-                                                       "try a smaller --dt or another --integrator")
-                raise DemoError(f"phase {name}: {why}") from None
-            wall += time.perf_counter() - t0
-            part = {key: np.asarray(getattr(log, key)) for key in LOG_KEYS}
-            part["saturations"] = int(np.sum(getattr(log, "saturation_count", 0)))
-            parts.append(part)
-            if bar is not None:
-                bar.update(duration)
-    finally:
-        if bar is not None:
-            bar.close()
+        log = sim.run(phases=[(p[2], p[3]) for p in phases], q0=q0, qd0=np.zeros(len(q0)))
+    except armkit.ArmkitError as e:
+        why = " ".join(str(e).split()).replace("try a smaller dt or another integrator",
+                                               "try a smaller --dt or another --integrator")
+        step = re.search(r"\(step (\d+)\)", why)
+        bounds = np.cumsum([int(round(p[2] / sim.dt)) for p in phases])
+        k = min(int(np.searchsorted(bounds, int(step.group(1)), side="right")), len(phases) - 1) if step else None
+        raise DemoError(f"phase {phases[k][0]}: {why}" if k is not None else why) from None
+    wall = time.perf_counter() - t0
+    phase = np.asarray(log.phase)
+    arrays = {key: np.asarray(getattr(log, key)) for key in LOG_KEYS}
+    parts = []
+    for k in range(len(phases)):
+        rows = phase == k
+        part = {key: a[rows] for key, a in arrays.items()}
+        part["saturations"] = int(np.count_nonzero(part["tau"] != part["tau_cmd"]))
+        parts.append(part)
     return parts, wall
