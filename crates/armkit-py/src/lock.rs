@@ -44,28 +44,50 @@ impl<T> Busy<T> {
     /// call, e.g. from a callback of the simulation running it) or by another thread. A lock poisoned by
     /// a panic is taken over (`recover` puts the value back in a usable state first).
     pub fn lock_or(&self, what: &str, recover: impl FnOnce(&mut T)) -> PyResult<BusyGuard<'_, T>> {
+        self.try_acquire(recover).map_err(|holder| {
+            value_err(match holder {
+                Holder::ThisThread => format!(
+                    "the {what} is in use by a call running in this thread (a re-entrant call, e.g. from a \
+                     callback of the simulation that runs it): use it after the run returns"
+                ),
+                Holder::OtherThread => {
+                    format!("the {what} is in use by another thread (a running simulation): wait for it to finish")
+                }
+            })
+        })
+    }
+
+    /// The value, or who holds it (for a caller with its own message); never waits. A lock poisoned by
+    /// a panic is taken over (`recover` puts the value back in a usable state first).
+    pub fn try_acquire(&self, recover: impl FnOnce(&mut T)) -> Result<BusyGuard<'_, T>, Holder> {
         let guard = match self.value.try_lock() {
             Ok(g) => g,
             Err(TryLockError::Poisoned(p)) => {
                 let mut g = p.into_inner();
                 recover(&mut g);
+                self.value.clear_poison();
                 g
             }
             Err(TryLockError::WouldBlock) => {
-                let msg = if self.owner.load(Ordering::Acquire) == thread_tag() {
-                    format!(
-                        "the {what} is in use by a call running in this thread (a re-entrant call, e.g. from a \
-                         callback of the simulation that runs it): use it after the run returns"
-                    )
+                return Err(if self.owner.load(Ordering::Acquire) == thread_tag() {
+                    Holder::ThisThread
                 } else {
-                    format!("the {what} is in use by another thread (a running simulation): wait for it to finish")
-                };
-                return Err(value_err(msg));
+                    Holder::OtherThread
+                });
             }
         };
         self.owner.store(thread_tag(), Ordering::Release);
         Ok(BusyGuard { guard, owner: &self.owner })
     }
+}
+
+/// Who holds a busy [`Busy`] value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Holder {
+    /// The calling thread (a re-entrant call).
+    ThisThread,
+    /// Another thread.
+    OtherThread,
 }
 
 impl<T> Drop for BusyGuard<'_, T> {

@@ -7,7 +7,7 @@
 //! an `armkit.sim.Log` (a picklable object of numpy arrays) built from the dict of [`log_dict`].
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
+use std::sync::{Arc, Mutex};
 
 use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
@@ -25,6 +25,7 @@ use armkit::sim::{
 use crate::control::PyController;
 use crate::convert;
 use crate::errors::{catch_panic, shape_err, to_py, to_py_at, value_err, IntoPyResult};
+use crate::lock::{Busy, BusyGuard, Holder};
 use crate::robot::Robot;
 use crate::sim_callback::{self, CallableController, CallableWrench, ErrorSlot};
 use crate::threads;
@@ -32,38 +33,12 @@ use crate::threads;
 /// A simulated robot (see `armkit.Simulation`'s docstring in `python/armkit/sim.py`).
 #[pyclass(module = "armkit", name = "Simulation")]
 pub struct PySimulation {
-    inner: Mutex<Simulation>,
+    /// The simulation behind lock.rs' try-only lock (a run holds it with the GIL released).
+    inner: Busy<Simulation>,
     robot: Py<Robot>,
     /// Where Python wrench functions leave their exceptions.
     wrench_errors: ErrorSlot,
     last_log: Mutex<Option<Py<PyAny>>>,
-    /// The thread holding `inner` (to tell a re-entrant call from another thread's).
-    owner: Mutex<Option<std::thread::ThreadId>>,
-}
-
-/// The locked simulation; unlocking clears the owner.
-struct SimGuard<'a> {
-    guard: MutexGuard<'a, Simulation>,
-    owner: &'a Mutex<Option<std::thread::ThreadId>>,
-}
-
-impl std::ops::Deref for SimGuard<'_> {
-    type Target = Simulation;
-    fn deref(&self) -> &Simulation {
-        &self.guard
-    }
-}
-
-impl std::ops::DerefMut for SimGuard<'_> {
-    fn deref_mut(&mut self) -> &mut Simulation {
-        &mut self.guard
-    }
-}
-
-impl Drop for SimGuard<'_> {
-    fn drop(&mut self) {
-        *self.owner.lock().unwrap_or_else(|p| p.into_inner()) = None;
-    }
 }
 
 /// Reads attribute `name` of `obj` as `T` (an `ArmkitError` naming it when missing or of the wrong type).
@@ -391,25 +366,14 @@ fn make_log<'py>(py: Python<'py>, logs: &[Log], batched: bool, shape: &Log) -> P
 impl PySimulation {
     /// The simulation, or an `ArmkitError` when it is running: in another thread, or in this one (a call
     /// from inside its own callback).
-    fn lock(&self) -> PyResult<SimGuard<'_>> {
-        let guard = match self.inner.try_lock() {
-            Ok(g) => g,
-            Err(TryLockError::Poisoned(p)) => {
-                self.inner.clear_poison();
-                p.into_inner()
-            }
-            Err(TryLockError::WouldBlock) => {
-                let me = std::thread::current().id();
-                let owner = *self.owner.lock().unwrap_or_else(|p| p.into_inner());
-                return Err(value_err(if owner == Some(me) {
-                    "this Simulation is running in this thread: its own callback cannot call it"
-                } else {
-                    "this Simulation is running in another thread"
-                }));
-            }
-        };
-        *self.owner.lock().unwrap_or_else(|p| p.into_inner()) = Some(std::thread::current().id());
-        Ok(SimGuard { guard, owner: &self.owner })
+    fn lock(&self) -> PyResult<BusyGuard<'_, Simulation>> {
+        // never waits (lock.rs): a caller holding the GIL must not wait for a run that may need it
+        self.inner.try_acquire(|_| {}).map_err(|holder| {
+            value_err(match holder {
+                Holder::ThisThread => "this Simulation is running in this thread: its own callback cannot call it",
+                Holder::OtherThread => "this Simulation is running in another thread",
+            })
+        })
     }
 
     /// The `SimulationError` of `e` with the log `log` attached (`e.log`) and the Python exception of a
@@ -533,13 +497,7 @@ impl PySimulation {
                 sim.add_disturbance(disturbance(&r, &d, &slot)?).py()?;
             }
             drop(r);
-            Ok(PySimulation {
-                inner: Mutex::new(sim),
-                robot,
-                wrench_errors: slot,
-                last_log: Mutex::new(None),
-                owner: Mutex::new(None),
-            })
+            Ok(PySimulation { inner: Busy::new(sim), robot, wrench_errors: slot, last_log: Mutex::new(None) })
         })
     }
 

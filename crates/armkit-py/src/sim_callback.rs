@@ -129,7 +129,7 @@ impl std::fmt::Debug for CallableWrench {
 }
 
 impl WrenchProfile for CallableWrench {
-    fn wrench(&mut self, t: Real) -> armkit::Result<Vec6> {
+    fn wrench(&self, t: Real) -> armkit::Result<Vec6> {
         Python::attach(|py| {
             let call = || -> PyResult<Result<Vec6, String>> {
                 let out = self.f.bind(py).call1((t,))?;

@@ -2,14 +2,14 @@
 //! controller, on the current rayon pool (or one after the other, for controllers that must stay on the
 //! calling thread).
 //!
-//! Each worker clones the simulation once and resets it per run; each run allocates its own [`Log`] in the
-//! worker (so the allocations and their first touch run in parallel too). Every log has the batch's widest
+//! Every run reads the one [`SimModel`] (shared, immutable); each worker clones the [`SimData`] once and
+//! resets it per run; each run allocates its own [`Log`] in the worker (so the allocations and their first touch run in parallel too). Every log has the batch's widest
 //! reference and error (narrower controllers' rows are NaN-padded, see
 //! [`Simulation::run_phases_into`]), so that the logs stack on a leading batch axis.
 
 use rayon::prelude::*;
 
-use super::{Log, LogContent, Phase, Simulation};
+use super::{run, Log, LogContent, Phase, SimData, SimModel, Simulation};
 use crate::control::Controller;
 use crate::math::Real;
 use crate::Error;
@@ -85,16 +85,17 @@ pub fn run_batch(
     let zero = vec![0.0; nq];
     // one run: its log, or its error with the log up to the failed step
     type Outcome = std::result::Result<Log, Box<(Error, Log)>>;
-    let one = |sim: &mut Simulation, i: usize, ctl: &mut Option<Box<dyn Controller>>| -> Outcome {
+    let model: &SimModel = base.sim_model();
+    let one = |data: &mut SimData, i: usize, ctl: &mut Option<Box<dyn Controller>>| -> Outcome {
         let qd = qd0.map_or(&zero[..], |x| &x[i * nq..(i + 1) * nq]);
-        sim.reset(Some(&q0[i * nq..(i + 1) * nq]), Some(qd)).map_err(|e| Box::new((e, Log::default())))?;
+        data.reset(model, Some(&q0[i * nq..(i + 1) * nq]), Some(qd)).map_err(|e| Box::new((e, Log::default())))?;
         let mut log =
             Log::with_content(nq, capacity, nref, nerr, options.content).map_err(|e| Box::new((e, Log::default())))?;
-        let run = [Phase { steps: options.steps, controller: ctl.as_ref().map(|_| 0) }];
+        let steps = [Phase { steps: options.steps, controller: ctl.as_ref().map(|_| 0) }];
         let poll = interrupt.map(as_fn);
         let r = match ctl.as_deref_mut() {
-            Some(c) => sim.run_phases_into(&mut log, &run, &mut [c], options.record_every, poll),
-            None => sim.run_phases_into(&mut log, &run, &mut [], options.record_every, poll),
+            Some(c) => run::run_phases_into(model, data, &mut log, &steps, &mut [c], options.record_every, poll),
+            None => run::run_phases_into(model, data, &mut log, &steps, &mut [], options.record_every, poll),
         };
         match r {
             Ok(()) => Ok(log),
@@ -107,24 +108,24 @@ pub fn run_batch(
             .par_iter_mut()
             .enumerate()
             .map_init(
-                || base.clone(),
-                |sim, (i, ctl)| {
+                || base.data().clone(),
+                |data, (i, ctl)| {
                     if stopped() {
                         return Err(Box::new((interrupted(), Log::default())));
                     }
-                    one(sim, i, ctl)
+                    one(data, i, ctl)
                 },
             )
             .collect()
     } else {
-        let mut sim = base.clone();
+        let mut data = base.data().clone();
         let mut out = Vec::with_capacity(b);
         for (i, ctl) in controllers.iter_mut().enumerate() {
             if stopped() {
                 out.push(Err(Box::new((interrupted(), Log::default()))));
                 break;
             }
-            let r = one(&mut sim, i, ctl);
+            let r = one(&mut data, i, ctl);
             let failed = r.is_err();
             out.push(r);
             if failed {

@@ -1,14 +1,66 @@
-//! Environment contact: planes (a wall, a table) touched by spheres on the robot's frames. The normal
-//! force follows a Hunt-Crossley law that never pulls, the tangential force a regularised Coulomb law;
-//! each contact force acts on the robot at the contact point, through its body (an
-//! [`ExternalWrench`] at the frame's origin, which the dynamics maps by `J^T`).
+//! Stage 2, contact: the environment's forces at the state, `F_n = max(0, k d^p (1 + c d_dot))` on each
+//! sphere touching a plane with a regularised Coulomb `F_t`, plus the disturbance wrenches `w(t)`
+//! ([`contact`]). Planes (a wall, a table) are touched by spheres on the robot's frames; each contact
+//! force acts on the robot at the contact point, through its body (an [`ExternalWrench`] at the frame's
+//! origin, which the dynamics maps by `J^T`).
 
-use crate::algo::ExternalWrench;
+use super::data::{Forces, SimData};
+use super::model::SimModel;
+use crate::algo::{self, ExternalWrench};
 use crate::data::Data;
 use crate::math::{Real, Vec3, Vec6};
 use crate::model::Model;
 use crate::spatial::Force;
 use crate::{Error, Result};
+
+/// Stage 2 at the step's state `(t, q, qd)`: writes `forces.contacts`, `forces.wrenches` (the contacts'
+/// then the disturbances') and `contact_wrench`, the contacts' total `[f; (x - o) x f]` about the log
+/// frame's origin `o`. With contacts, `kin` then holds the placements and twists at the state.
+pub fn contact(model: &SimModel, data: &mut SimData) -> Result<()> {
+    environment_at(model, &mut data.kin, data.t, &data.q, &data.qd, &mut data.forces)?;
+    let contacts = &data.forces.contacts;
+    data.contact_wrench = if contacts.is_empty() {
+        Vec6::zeros()
+    } else {
+        total_wrench(contacts, &world_from_joint_frame_origin(model.robot(), &data.kin, model.ee_frame()))
+    };
+    Ok(())
+}
+
+/// The contact forces and disturbance wrenches at any state `(t, q, qd)` (also an integrator stage's).
+/// An `Error::Invalid` when a disturbance is non-finite (or its function fails).
+pub fn environment_at(
+    model: &SimModel,
+    kin: &mut Data,
+    t: Real,
+    q: &[Real],
+    qd: &[Real],
+    forces: &mut Forces,
+) -> Result<()> {
+    let robot = model.robot();
+    forces.wrenches.clear();
+    forces.contacts.clear();
+    if model.max_contacts() > 0 {
+        algo::forward_velocity(robot, kin, q, qd);
+        contact_forces(
+            robot,
+            kin,
+            model.planes(),
+            model.points(),
+            model.effects().friction_velocity,
+            &mut forces.contacts,
+            &mut forces.wrenches,
+        );
+    }
+    for d in model.disturbances() {
+        let w = d.profile.wrench(t)?;
+        if w.iter().any(|v| !v.is_finite()) {
+            return Err(Error::invalid("disturbance", format!("non-finite wrench at t = {t}")));
+        }
+        forces.wrenches.push(ExternalWrench::new(d.frame, w.fixed_rows::<3>(0).into(), w.fixed_rows::<3>(3).into()));
+    }
+    Ok(())
+}
 
 /// A half-space bounded by a plane: the environment occupies `n . (x - p) < 0`.
 #[derive(Clone, Copy, Debug, PartialEq)]

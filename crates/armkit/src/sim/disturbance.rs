@@ -8,7 +8,7 @@ use crate::Result;
 /// A wrench as a function of time, `[f; n]` in world axes, moment about the frame's origin (N, N m).
 pub trait WrenchProfile: Send + Sync + Debug {
     /// The wrench at time `t` (s). An error stops the simulation (e.g. a Python callable that raised).
-    fn wrench(&mut self, t: Real) -> Result<Vec6>;
+    fn wrench(&self, t: Real) -> Result<Vec6>;
     /// A copy (for batches of simulations).
     fn box_clone(&self) -> Box<dyn WrenchProfile>;
 }
@@ -25,7 +25,7 @@ pub struct Pulse {
 }
 
 impl WrenchProfile for Pulse {
-    fn wrench(&mut self, t: Real) -> Result<Vec6> {
+    fn wrench(&self, t: Real) -> Result<Vec6> {
         Ok(if t >= self.start && t < self.end { self.wrench } else { Vec6::zeros() })
     }
     fn box_clone(&self) -> Box<dyn WrenchProfile> {

@@ -22,8 +22,89 @@
 //! `sqrt(mean((e_i / (atol + rtol max(|y_i|, |y'_i|)))^2)) <= 1`, and the last accepted sub-step carried
 //! over to the next step.
 
+use super::contact;
+use super::data::{Forces, SimData};
+use super::model::SimModel;
+use super::passive;
+use crate::algo;
+use crate::data::Data;
 use crate::math::Real;
 use crate::{Error, Result};
+
+/// Stage 6, integrate: `qdd = FD(q, qd, tau + tau_p, F)` at the start state from stages 1-2's forces,
+/// then the integrator's step to `(q_next, qd_next)`; every later Runge-Kutta stage re-evaluates the
+/// passive torques, contacts and disturbances at its own state with `tau` held.
+///
+/// Precondition (as MuJoCo's RK4 reuses the `mj_forward` of the step's start): `forces` were evaluated
+/// by stages 1-2 at the step's state `(t, q, qd)`, which [`super::step`] guarantees by calling the
+/// stages in order. Writes `qdd`, `q_next`, `qd_next`, and overwrites `forces` and `kin` (with a
+/// one-evaluation integrator `kin` then holds the start state's kinematics).
+pub fn integrate(model: &SimModel, data: &mut SimData) -> Result<()> {
+    let dt = model.options().dt;
+    // k1 = f(t, q, qd) from the forces at the start state
+    dynamics(model, &mut data.kin, &data.forces, &data.q, &data.qd, &data.tau, &mut data.tau_total, &mut data.qdd);
+    let mut rhs = Rhs { model, kin: &mut data.kin, forces: &mut data.forces, tau_total: &mut data.tau_total };
+    data.stepper.step(
+        &mut rhs,
+        data.t,
+        dt,
+        &data.q,
+        &data.qd,
+        &data.tau,
+        &data.qdd,
+        &mut data.q_next,
+        &mut data.qd_next,
+    )
+}
+
+/// `qdd = FD(q, qd, tau + tau_p, wrenches)`: ABA with the implicit-damping diagonal `dt D` on its joint
+/// diagonal when the model has one, `(H + A + dt D) qdd = tau + tau_p - h + J^T F`.
+#[allow(clippy::too_many_arguments)]
+fn dynamics(
+    model: &SimModel,
+    kin: &mut Data,
+    forces: &Forces,
+    q: &[Real],
+    qd: &[Real],
+    tau: &[Real],
+    tau_total: &mut [Real],
+    qdd: &mut [Real],
+) {
+    let robot = model.robot();
+    let tau_all = if model.passive_free() {
+        tau
+    } else {
+        for k in 0..tau.len() {
+            tau_total[k] = tau[k] + forces.tau_passive[k];
+        }
+        &tau_total[..]
+    };
+    let implicit = model.implicit_diagonal();
+    let a = if implicit.is_empty() {
+        algo::forward_dynamics(robot, kin, q, qd, tau_all, &forces.wrenches)
+    } else {
+        algo::forward_dynamics_with_diagonal(robot, kin, q, qd, tau_all, &forces.wrenches, implicit)
+    };
+    qdd.copy_from_slice(a.as_slice());
+}
+
+/// The right-hand side of an integrator stage: stages 1-2 and the dynamics at the stage's state.
+struct Rhs<'a> {
+    model: &'a SimModel,
+    kin: &'a mut Data,
+    forces: &'a mut Forces,
+    tau_total: &'a mut [Real],
+}
+
+impl Acceleration for Rhs<'_> {
+    /// `qdd = FD(q, qd, tau + tau_p(q, qd), contacts(q, qd) + disturbances(t))`.
+    fn accel(&mut self, t: Real, q: &[Real], qd: &[Real], tau: &[Real], qdd: &mut [Real]) -> Result<()> {
+        passive::passive_at(self.model, self.kin, q, qd, self.forces);
+        contact::environment_at(self.model, self.kin, t, q, qd, self.forces)?;
+        dynamics(self.model, self.kin, self.forces, q, qd, tau, self.tau_total, qdd);
+        Ok(())
+    }
+}
 
 /// Which integrator a simulation uses (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -131,9 +212,9 @@ impl Stepper {
         }
     }
 
-    /// One step of `dt` from `(t, q, qd)` under the held `tau`: writes the new state into `q_out`,
-    /// `qd_out` and the acceleration at the start state into `qdd0`. The first evaluation is at
-    /// `(t, q, qd)` exactly (the caller may have prepared its forces).
+    /// One step of `dt` from `(t, q, qd)` under the held `tau`, given `qdd0 = f(t, q, qd)` (the caller's
+    /// evaluation at the start state): writes the new state into `q_out`, `qd_out`; `sys` evaluates the
+    /// later stages.
     #[allow(clippy::too_many_arguments)]
     pub fn step<A: Acceleration>(
         &mut self,
@@ -143,28 +224,28 @@ impl Stepper {
         q: &[Real],
         qd: &[Real],
         tau: &[Real],
+        qdd0: &[Real],
         q_out: &mut [Real],
         qd_out: &mut [Real],
-        qdd0: &mut [Real],
     ) -> Result<()> {
         let n = q.len();
         match self.method {
             Integrator::SemiImplicitEuler => {
-                sys.accel(t, q, qd, tau, qdd0)?;
+                // qd' = qd + dt qdd, q' = q + dt qd'
                 for k in 0..n {
                     qd_out[k] = qd[k] + dt * qdd0[k];
                     q_out[k] = q[k] + dt * qd_out[k];
                 }
             }
             Integrator::Euler => {
-                sys.accel(t, q, qd, tau, qdd0)?;
+                // q' = q + dt qd, qd' = qd + dt qdd
                 for k in 0..n {
                     q_out[k] = q[k] + dt * qd[k];
                     qd_out[k] = qd[k] + dt * qdd0[k];
                 }
             }
-            Integrator::Rk4 => self.rk4(sys, t, dt, q, qd, tau, q_out, qd_out, qdd0)?,
-            Integrator::Rk45 => self.rk45(sys, t, dt, q, qd, tau, q_out, qd_out, qdd0)?,
+            Integrator::Rk4 => self.rk4(sys, t, dt, q, qd, tau, qdd0, q_out, qd_out)?,
+            Integrator::Rk45 => self.rk45(sys, t, dt, q, qd, tau, qdd0, q_out, qd_out)?,
         }
         Ok(())
     }
@@ -178,13 +259,12 @@ impl Stepper {
         q: &[Real],
         qd: &[Real],
         tau: &[Real],
+        qdd0: &[Real],
         q_out: &mut [Real],
         qd_out: &mut [Real],
-        qdd0: &mut [Real],
     ) -> Result<()> {
         let n = q.len();
-        // k1 = f(t, y)
-        sys.accel(t, q, qd, tau, qdd0)?;
+        // k1 = f(t, y) = (qd, qdd0)
         self.kq[0].copy_from_slice(qd);
         self.kv[0].copy_from_slice(qdd0);
         // k2 = f(t + h/2, y + h/2 k1), k3 = f(t + h/2, y + h/2 k2), k4 = f(t + h, y + h k3)
@@ -213,15 +293,14 @@ impl Stepper {
         q: &[Real],
         qd: &[Real],
         tau: &[Real],
+        qdd0: &[Real],
         q_out: &mut [Real],
         qd_out: &mut [Real],
-        qdd0: &mut [Real],
     ) -> Result<()> {
         let n = q.len();
-        // the current sub-step's start state lives in (cq, cv)
+        // the current sub-step's start state lives in (cq, cv); k1 = f(t0, y) = (qd, qdd0)
         self.cq.copy_from_slice(q);
         self.cv.copy_from_slice(qd);
-        sys.accel(t0, q, qd, tau, qdd0)?;
         self.kq[0].copy_from_slice(qd);
         self.kv[0].copy_from_slice(qdd0);
         let mut h = if self.h_last > 0.0 { self.h_last.min(dt) } else { dt };

@@ -1,8 +1,12 @@
-//! The six-axis force/torque sensor: the wrench the environment exerts on the tool (the contact forces
+//! Stage 3, sense: the force/torque sensor reads `y = [R^T f; R^T n_o] + bias + noise`, low-passed
+//! ([`sense`]). The six-axis force/torque sensor: the wrench the environment exerts on the tool (the contact forces
 //! on the bodies at or beyond the sensor), in the sensor frame, with bias, seeded Gaussian noise and a
 //! first-order low-pass filter. Also the small deterministic random generator behind the noise.
 
-use crate::algo::ExternalWrench;
+use super::data::SimData;
+use super::model::SimModel;
+use crate::algo::{self, ExternalWrench};
+use crate::control::ForceTorqueReading;
 use crate::data::Data;
 use crate::math::{Real, Vec3, Vec6};
 use crate::model::Model;
@@ -62,24 +66,28 @@ pub struct ForceTorqueSensor {
     pub cutoff_hz: Real,
     /// The noise generator's seed.
     pub seed: u64,
+}
+
+/// The running state of a force/torque sensor (its noise sequence and filter), in [`super::SimData`]:
+/// the sensor's description ([`ForceTorqueSensor`]) stays in the immutable [`super::SimModel`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorState {
     rng: Rng,
     filtered: Vec6,
     started: bool,
 }
 
+impl SensorState {
+    /// The state before the first sample of a sensor seeded with `seed`.
+    pub fn new(seed: u64) -> Self {
+        SensorState { rng: Rng::new(seed), filtered: Vec6::zeros(), started: false }
+    }
+}
+
 impl ForceTorqueSensor {
     /// An ideal sensor on `frame`: no bias, no noise, no filter.
     pub fn new(frame: usize) -> Self {
-        ForceTorqueSensor {
-            frame,
-            bias: Vec6::zeros(),
-            noise_std: Vec6::zeros(),
-            cutoff_hz: 0.0,
-            seed: 0,
-            rng: Rng::new(0),
-            filtered: Vec6::zeros(),
-            started: false,
-        }
+        ForceTorqueSensor { frame, bias: Vec6::zeros(), noise_std: Vec6::zeros(), cutoff_hz: 0.0, seed: 0 }
     }
 
     /// The sensor with bias, noise and filter (checked: finite, `noise_std >= 0`, `cutoff_hz >= 0`).
@@ -96,15 +104,13 @@ impl ForceTorqueSensor {
         self.noise_std = noise_std;
         self.cutoff_hz = cutoff_hz;
         self.seed = seed;
-        self.reset();
         Ok(self)
     }
 
-    /// Restarts the noise sequence and the filter.
-    pub fn reset(&mut self) {
-        self.rng = Rng::new(self.seed);
-        self.filtered = Vec6::zeros();
-        self.started = false;
+    /// The state of this sensor before its first sample (the noise sequence at its seed, no filter
+    /// history).
+    pub fn initial_state(&self) -> SensorState {
+        SensorState::new(self.seed)
     }
 
     /// The true wrench on the tool: the contact forces and the disturbance wrenches acting on bodies at or
@@ -144,25 +150,42 @@ impl ForceTorqueSensor {
         Vec6::new(f_s.x, f_s.y, f_s.z, n_s.x, n_s.y, n_s.z)
     }
 
-    /// One sample taken `dt` after the previous one: `y = x + bias + noise`, then
+    /// One sample taken `dt` after the previous one (`state` advances): `y = x + bias + noise`, then
     /// `y_f += alpha (y - y_f)` with `alpha = 1 - exp(-2 pi f_c dt)` (the exact discretisation of
     /// `tau y_f' = y - y_f`, `tau = 1 / (2 pi f_c)`); the filter starts at the first sample.
-    pub fn sample(&mut self, true_wrench: &Vec6, dt: Real) -> Vec6 {
+    pub fn sample(&self, state: &mut SensorState, true_wrench: &Vec6, dt: Real) -> Vec6 {
         let mut y = true_wrench + self.bias;
         for i in 0..6 {
             if self.noise_std[i] > 0.0 {
-                y[i] += self.noise_std[i] * self.rng.normal();
+                y[i] += self.noise_std[i] * state.rng.normal();
             }
         }
-        if self.cutoff_hz > 0.0 && self.cutoff_hz.is_finite() && self.started {
+        if self.cutoff_hz > 0.0 && self.cutoff_hz.is_finite() && state.started {
             let alpha = 1.0 - (-2.0 * std::f64::consts::PI * self.cutoff_hz * dt).exp();
-            self.filtered += (y - self.filtered) * alpha;
+            state.filtered += (y - state.filtered) * alpha;
         } else {
-            self.filtered = y;
+            state.filtered = y;
         }
-        self.started = true;
-        self.filtered
+        state.started = true;
+        state.filtered
     }
+}
+
+/// Stage 3 at the step's state: the sensor (when mounted) samples the true wrench of the contacts and
+/// disturbances of stage 2 on the tool into `sensors.ft`, advancing `sensor_state`. Without contacts
+/// stage 2 computed no kinematics, so the sensor's placement is computed here (`kin` at the state).
+pub fn sense(model: &SimModel, data: &mut SimData) {
+    let (Some(s), Some(state)) = (model.sensor(), data.sensor_state.as_mut()) else {
+        return;
+    };
+    let robot = model.robot();
+    if model.max_contacts() == 0 {
+        algo::forward_velocity(robot, &mut data.kin, &data.q, &data.qd);
+    }
+    let f = &data.forces;
+    let w = s.true_wrench(robot, &data.kin, &f.contacts, &f.wrenches[f.contacts.len()..]);
+    let wrench = s.sample(state, &w, model.options().dt);
+    data.sensors.ft = Some(ForceTorqueReading { frame: s.frame, wrench });
 }
 
 /// True when joint `j` is `ancestor` or in its subtree.
