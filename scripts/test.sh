@@ -11,7 +11,9 @@ python3 -m pip install --quiet ".[test,demo,viewer]"  # demo/viewer: the plot, v
 
 status=0
 # The test profile is optimised (opt-level 2, see Cargo.toml): the numerical suites run many states.
-cargo test --workspace --no-fail-fast || status=1
+# The workspace includes fuzz/: its stable driver runs the sim, control and URDF fuzz targets over the
+# checked-in seeds and then seeded random inputs for ARMKIT_FUZZ_SECONDS each (in parallel: ~20 s).
+ARMKIT_FUZZ_SECONDS="${ARMKIT_FUZZ_SECONDS:-20}" cargo test --workspace --no-fail-fast || status=1
 
 # Run from outside the source tree so that `import armkit` finds the installed package. The fuzz harness
 # (test_fuzz_*.py) runs its bounded CI profile (HYPOTHESIS_PROFILE=long for a longer local run).

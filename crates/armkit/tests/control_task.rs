@@ -66,12 +66,14 @@ fn osc_moves_along_a_straight_line_to_a_30cm_step_and_pd_does_not() {
         osc.core.state().damping_applied
     );
     assert!((end.pose.trans - target.trans).norm() < 1e-3, "OSC did not reach the target");
-    assert!(dev <= 1e-3, "OSC deviates from the line by {dev} m");
+    // measured 2.75e-5 m (README "2.8e-5 m"); the bound is 10x
+    assert!(dev <= 3e-4, "OSC deviates from the line by {dev} m");
     // the step along x disturbs y and z by < 1e-3 of the step
     let yz = recs
         .iter()
         .map(|r| (r.pose.trans.y - p0.trans.y).abs().max((r.pose.trans.z - p0.trans.z).abs()))
         .fold(0.0, Real::max);
+    eprintln!("OSC: y/z disturbed by {yz:.2e} m");
     assert!(yz < 1e-3 * 0.3, "y/z disturbed by {yz} m");
     // and x follows the designed critically damped response x(t) = 0.3 (1 - (1 + w t) e^{-w t})
     for r in &recs {
@@ -145,7 +147,9 @@ fn dynamically_consistent_posture_moves_the_elbow_not_the_tool_and_the_kinematic
         moved[0], moved[1], elbow_moved[0], elbow_moved[1]
     );
     assert!(elbow_moved[0] > 0.02, "the posture task did not move the elbow");
-    assert!(moved[0] < 1e-6, "dynamic projector: tool moved {} m", moved[0]);
+    // measured 1.55e-9 m with the law at every RK4 stage (in `armkit.Simulation`, the torque held over each
+    // step, the tool moves O(dt): python/tests/test_claims_posture_sim.py)
+    assert!(moved[0] < 1.5e-8, "dynamic projector: tool moved {} m", moved[0]);
     assert!(moved[1] > 1e-4, "kinematic projector: tool moved only {} m", moved[1]);
 }
 

@@ -33,6 +33,14 @@ fn diag6(lin: Real, ang: Real) -> Mat6 {
     Mat6::from_diagonal(&Vec6::new(lin, lin, lin, ang, ang, ang))
 }
 
+/// The continuous-time impedance step's bound, as a fraction of the step (measured 6.5e-11).
+const EXACT_TRANSIENT: Real = 1e-9;
+/// The steady force bound of the direct-force and hybrid laws (N): measured |f - 10| 3.9e-4 N after 3 s
+/// on the 1e4 N/m table (the integral still settling), 9.3e-11 N on 1e5 N/m.
+const FORCE_TOL: Real = 4e-3;
+/// The largest force excursion during the hybrid slide (N), measured 2.4e-4 N.
+const HYBRID_FORCE_TOL: Real = 2.5e-3;
+
 fn start_pose() -> Se3 {
     let (model, frame) = panda();
     Sim::new(&model, frame, &PANDA_Q0).pose()
@@ -83,8 +91,10 @@ fn impedance_settles_at_the_predicted_contact_force_for_three_environment_stiffn
     }
 }
 
-#[test]
-fn impedance_free_space_transient_matches_the_designed_second_order_response() {
+/// The largest deviation of the tool's x from the designed step response of `M_d xdd + D xd + K x = 0`
+/// (`M_d` = 2 kg, K = 200 N/m, zeta = 0.5) to a 5 cm step, as a fraction of the step; `zoh`: the torque
+/// held over each 1 ms step (else the law evaluated at every RK4 stage).
+fn impedance_step_deviation(zoh: bool, k_scale: Real, m_scale: Real) -> Real {
     let (model, frame) = panda();
     let p0 = start_pose();
     let step = 0.05;
@@ -96,12 +106,13 @@ fn impedance_free_space_transient_matches_the_designed_second_order_response() {
     let mut ctrl = Impedance::new(
         model.clone(),
         cfg,
-        diag6(k, 20.0),
+        diag6(k * k_scale, 20.0),
         diag6(d, 2.0 * 0.05_f64.sqrt() * 20f64.sqrt()),
-        Some(diag6(m, 0.05)),
+        Some(diag6(m * m_scale, 0.05)),
     )
     .unwrap();
     let mut sim = Sim::new(&model, frame, &PANDA_Q0);
+    sim.zoh = zoh;
     let recs = sim.run(&mut ctrl, 2.0, 1);
     let wn = (k / m as Real).sqrt();
     let wd = wn * (1.0 - zeta * zeta as Real).sqrt();
@@ -113,11 +124,29 @@ fn impedance_free_space_transient_matches_the_designed_second_order_response() {
                     * ((wd * r.t).cos() + zeta / (1.0 - zeta * zeta as Real).sqrt() * (wd * r.t).sin()));
         worst = worst.max((r.pose.trans.x - p0.trans.x - x).abs());
     }
-    eprintln!(
-        "free-space transient: largest deviation from the designed response {:.2} % of the step",
-        100.0 * worst / step
-    );
-    assert!(worst < 0.05 * step);
+    worst / step
+}
+
+#[test]
+fn impedance_free_space_transient_matches_the_designed_second_order_response() {
+    // the continuous-time law (evaluated at every RK4 stage) is the designed response up to RK4's error:
+    // measured 6.5e-11 of the step
+    let exact = impedance_step_deviation(false, 1.0, 1.0);
+    // with the torque held over each 1 ms step (as on a robot): measured 0.31 % of the step (README)
+    let held = impedance_step_deviation(true, 1.0, 1.0);
+    eprintln!("free-space transient: largest deviation from the designed response {:.2e} (continuous law), {:.2} % (held torque) of the step", exact, 100.0 * held);
+    assert!(exact < EXACT_TRANSIENT, "continuous law: {exact:.2e} of the step");
+    assert!(held < 0.005, "held torque: {:.2} % of the step", 100.0 * held);
+}
+
+#[test]
+fn impedance_transient_tells_a_5_percent_stiffness_or_inertia_error() {
+    // the mutations of issue 16 item 5 (2.75 % and 3.1 % with the held torque, both under the old 5 %)
+    for (k, m) in [(0.95, 1.0), (1.0, 1.1), (1.0, 0.95)] {
+        let dev = impedance_step_deviation(false, k, m);
+        eprintln!("stiffness x{k}, inertia x{m}: deviation {dev:.2e} of the step");
+        assert!(dev > 100.0 * EXACT_TRANSIENT, "a stiffness x{k} / inertia x{m} passes: {dev:.2e}");
+    }
 }
 
 #[test]
@@ -143,8 +172,10 @@ fn admittance_displaces_by_k_inverse_f_under_a_known_push() {
     let recs = sim.run(&mut ctrl, 3.0, 10);
     let dp = recs.last().unwrap().pose.trans - p0.trans;
     let expected = Vec3::new(push.x / 1000.0, push.y / 1000.0, push.z / 2000.0);
-    eprintln!("admittance: displacement {dp:?}, K^-1 F = {expected:?}");
-    assert!((dp - expected).norm() < 0.01 * expected.norm(), "displaced by {dp:?}, expected {expected:?}");
+    let rel = (dp - expected).norm() / expected.norm();
+    eprintln!("admittance: displacement {dp:?}, K^-1 F = {expected:?}, relative error {rel:.2e}");
+    // measured 4.6e-10 (README "1e-9")
+    assert!(rel < 5e-9, "displaced by {dp:?}, expected {expected:?}: relative {rel:.2e}");
 }
 
 fn direct_force(
@@ -190,9 +221,9 @@ fn direct_force_reaches_10n_without_losing_contact() {
         let xy = ((recs.last().unwrap().pose.trans - p0.trans).xy()).norm();
         let xy_peak = recs.iter().map(|r| ((r.pose.trans - p0.trans).xy()).norm()).fold(0.0, Real::max);
         eprintln!("k_e = {k_e:.0e}: peak in-plane excursion during the approach {xy_peak:.1e} m");
-        eprintln!("k_e = {k_e:.0e}: contact at t = {:.3} s, final force {f:.4} N, lost contact on {lost} steps, xy drift {xy:.1e} m", recs[first].t);
+        eprintln!("k_e = {k_e:.0e}: contact at t = {:.3} s, final force {f:.4} N (|f - 10| {:.1e}), lost contact on {lost} steps, xy drift {xy:.1e} m", recs[first].t, (f - 10.0).abs());
         assert_eq!(lost, 0, "lost contact after touching");
-        assert!((f - 10.0).abs() < 0.1, "steady force {f} N");
+        assert!((f - 10.0).abs() < FORCE_TOL, "steady force {f} N");
         assert!(xy < 1e-4, "in-plane drift {xy} m");
         assert!(xy_peak < 1e-3, "in-plane excursion during the approach {xy_peak} m");
     }
@@ -263,11 +294,12 @@ fn hybrid_control_holds_10n_while_following_a_20cm_line_on_the_table() {
     }
     let f_end = recs.last().unwrap().force.z;
     let travelled = recs.last().unwrap().pose.trans.x - p0.trans.x;
-    eprintln!("hybrid: largest in-plane error {worst_pos:.2e} m, largest |f - 10| {worst_f:.3} N during the slide, final {f_end:.4} N, travelled {travelled:.4} m");
-    assert!((travelled - 0.2).abs() < 1e-3);
-    assert!(worst_pos < 1e-3, "in-plane error {worst_pos} m");
-    assert!(worst_f < 1.0, "force left 10 +- 1 N: {worst_f}");
-    assert!((f_end - 10.0).abs() < 0.1);
+    eprintln!("hybrid: largest in-plane error {worst_pos:.2e} m, largest |f - 10| {worst_f:.2e} N during the slide, final {f_end:.4} N, travelled {travelled:.6} m");
+    // measured: in-plane error 1.30e-6 m (README), bounds 10x
+    assert!((travelled - 0.2).abs() < 1.5e-5, "travelled {travelled} m");
+    assert!(worst_pos < 1.5e-5, "in-plane error {worst_pos} m");
+    assert!(worst_f < HYBRID_FORCE_TOL, "force left 10 N by {worst_f} N during the slide");
+    assert!((f_end - 10.0).abs() < FORCE_TOL);
 }
 
 #[test]

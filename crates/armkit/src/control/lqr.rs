@@ -149,7 +149,7 @@ impl Controller for Lqr {
                 *t -= self.k[(i, j)] * dq + self.k[(i, nq + j)] * dqd;
             }
         }
-        Ok(())
+        crate::control::joint::check_output(self.name(), tau)
     }
 
     fn reset(&mut self) {
