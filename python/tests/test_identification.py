@@ -272,6 +272,40 @@ def test_computed_torque_with_the_identified_model_tracks_like_the_true_one(expe
     assert id_err <= 1.3 * true_err
 
 
+def _same_robot(a, b):
+    """Every inertial parameter, joint effect and the dynamics at random states bit-identical."""
+    assert np.array_equal(a.inertial_parameters(), b.inertial_parameters())
+    for attr in ("damping", "friction", "armature", "joint_names", "frame_names", "end_effector"):
+        assert np.array_equal(np.asarray(getattr(a, attr)), np.asarray(getattr(b, attr))), attr
+    q, qd, qdd = _states(a, 5, 7)
+    assert np.array_equal(a.inverse_dynamics(q, qd, qdd), b.inverse_dynamics(q, qd, qdd))
+
+
+def test_identified_and_payload_robots_pickle(experiment):
+    import pickle
+
+    res = experiment["res"]
+    nominal = experiment["nominal"]
+    assert not np.array_equal(res.robot.inertial_parameters(), nominal.inertial_parameters())
+    _same_robot(pickle.loads(pickle.dumps(res.robot)), res.robot)
+    # the result object: its arrays, and its predictions through the unpickled robot
+    back = pickle.loads(pickle.dumps(res))
+    for name in ("base_parameters", "std", "parameters", "friction", "map", "residual_rms"):
+        assert np.array_equal(getattr(back, name), getattr(res, name)), name
+    assert back.names == res.names and back.physical == res.physical
+    q, qd, qdd = _states(nominal, 4, 8)
+    assert np.array_equal(back.predict(q, qd, qdd), res.predict(q, qd, qdd))
+    # with_payload's and with_inertial_parameters' robots, from a URDF robot with an added frame
+    robot = armkit.Robot.from_urdf(os.path.join(MODELS, "panda.urdf"))
+    robot.add_frame("tool", robot.end_effector, np.eye(4))
+    inertia = np.array([[0.004, 0.0003, 0.0], [0.0003, 0.005, 0.0002], [0.0, 0.0002, 0.003]])
+    loaded = robot.with_payload(1.5, [0.03, -0.02, 0.09], inertia, frame="tool")
+    assert not np.array_equal(loaded.inertial_parameters(), robot.inertial_parameters())
+    _same_robot(pickle.loads(pickle.dumps(loaded)), loaded)
+    scaled = robot.with_inertial_parameters(1.1 * robot.inertial_parameters())
+    _same_robot(pickle.loads(pickle.dumps(scaled)), scaled)
+
+
 def test_identify_rejects_bad_data():
     robot = armkit.models.load("planar2r")
     t = np.arange(2000) * 1e-3

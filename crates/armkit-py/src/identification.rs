@@ -93,7 +93,7 @@ impl Robot {
             SCRATCH.with(|s| {
                 let mut s = s.borrow_mut();
                 let fits = matches!(s.as_ref(), Some((ws, w))
-                    if w.shape() == (nq, np) && ws.y.shape() == (nq, Columns::inertial(m)));
+                    if w.shape() == (nq, np) && ws.fits(m));
                 if !fits {
                     *s = Some((RegressorWorkspace::new(m), DMat::zeros(nq, np)));
                 }
@@ -122,15 +122,17 @@ impl Robot {
     ///
     /// A copy of the robot whose bodies have the inertial parameters `pi` (`(10 nb,)`, as
     /// `inertial_parameters()`). Each body is checked: mass > 0 and pseudo-inertia positive semidefinite,
-    /// else `ModelError` naming the body. The copy is not picklable (it has no URDF source).
+    /// else `ModelError` naming the body. The copy pickles (its source robot's recipe plus the inertias).
     fn with_inertial_parameters(&self, pi: &Bound<'_, PyAny>) -> PyResult<Robot> {
-        let model = self.model();
+        let snap = self.snapshot();
+        let model = &*snap.model;
         let np = Columns::inertial(model);
         let pi = convert::batch(pi, "pi", &[np])?;
         if pi.batched {
             return Err(shape_err(format!("pi: expected shape ({np},), got a batch")));
         }
-        Ok(Robot::new(regressor::with_inertial_parameters(model, pi.as_slice()).py()?))
+        let model = regressor::with_inertial_parameters(model, pi.as_slice()).py()?;
+        Ok(Robot::from_parts(Arc::new(model), snap.recipe.clone()))
     }
 
     /// with_payload(mass, com, inertia=None, frame=None) -> Robot
@@ -154,7 +156,9 @@ impl Robot {
             None => [0.0; 9],
         };
         let inertia = Mat3::from_row_slice(&i);
-        Ok(Robot::new(ident::with_payload(self.model(), f, mass, Vec3::from_row_slice(&c), inertia).py()?))
+        let snap = self.snapshot();
+        let model = ident::with_payload(&snap.model, f, mass, Vec3::from_row_slice(&c), inertia).py()?;
+        Ok(Robot::from_parts(Arc::new(model), snap.recipe.clone()))
     }
 }
 
@@ -288,7 +292,8 @@ pub fn _identify<'py>(
     friction_velocity: Real,
     regularization: Real,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let model = robot.model_arc();
+    let snap = robot.snapshot();
+    let model = snap.model.clone();
     let nq = model.nq;
     let (t, n) = table(t, "t", 1)?;
     let q = table_rows(q, "q", nq, n)?;
@@ -318,7 +323,7 @@ pub fn _identify<'py>(
     out.set_item("cutoff", res.cutoff)?;
     out.set_item("samples", res.samples)?;
     out.set_item("physical", res.physical)?;
-    out.set_item("robot", Py::new(py, Robot::new(res.model))?)?;
+    out.set_item("robot", Py::new(py, Robot::from_parts(Arc::new(res.model), snap.recipe.clone()))?)?;
     Ok(out)
 }
 

@@ -4,7 +4,9 @@
 //! A pickle holds the robot's source (URDF text with `base`/`tip`, DH rows with the convention and name,
 //! or an embedded model's name; see [`Source`] for why not a serialised model) and the mutations since:
 //! the frames added by `add_frame` (name, parent and the 16 floats given), the end effector's name,
-//! gravity, and the per-joint armature, damping and friction (checked on the way in like their setters). Unpickling rebuilds the model through the same code path (`from_urdf`, `from_dh`,
+//! gravity, the per-joint armature, damping and friction (checked on the way in like their setters), and
+//! every body's inertia (mass, `m c`, `I_o`: 13 numbers, so identified robots and robots carrying a
+//! payload round-trip exactly). Unpickling rebuilds the model through the same code path (`from_urdf`, `from_dh`,
 //! `load_model`) and replays the mutations, so every result is bit-identical. A robot without a known
 //! source (made by Rust code through `Robot::new`) raises `TypeError` when pickled.
 //!
@@ -17,8 +19,9 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use armkit::math::{Real, Vec3};
+use armkit::math::{Mat3, Real, Vec3};
 use armkit::model::{DhConvention, DhRow, JointProperty};
+use armkit::spatial::Inertia;
 
 use crate::convert;
 use crate::errors::{value_err, IntoPyResult};
@@ -135,6 +138,23 @@ pub fn _robot_from_state(state: &Bound<'_, PyDict>) -> PyResult<Robot> {
             model.set_joint_property(property, &v.extract::<Vec<Real>>()?).py()?;
         }
     }
+    // the bodies' inertias (identified, or carrying a payload; absent from pickles written before they
+    // were kept)
+    if let Some(v) = state.get_item("inertias")? {
+        let rows: Vec<Vec<Real>> = v.extract()?;
+        if rows.len() != model.njoints() || rows.iter().any(|r| r.len() != 13) {
+            return Err(value_err(format!(
+                "pickled Robot: inertias needs {} rows of 13 numbers (mass, m c, I_o row-major)",
+                model.njoints()
+            )));
+        }
+        if !rows.iter().flatten().all(|x| x.is_finite()) {
+            return Err(crate::errors::non_finite_err("pickled Robot: an inertia is not finite"));
+        }
+        for (inertia, r) in model.inertias.iter_mut().zip(&rows) {
+            *inertia = Inertia { mass: r[0], h: Vec3::new(r[1], r[2], r[3]), i_o: Mat3::from_row_slice(&r[4..]) };
+        }
+    }
     Ok(Robot::from_parts(Arc::new(model), Some(recipe)))
 }
 
@@ -179,6 +199,12 @@ impl Robot {
         for property in [JointProperty::Armature, JointProperty::Damping, JointProperty::Friction] {
             state.set_item(property.name(), m.joint_property(property))?;
         }
+        let inertias: Vec<Vec<Real>> = m
+            .inertias
+            .iter()
+            .map(|i| [i.mass, i.h.x, i.h.y, i.h.z].into_iter().chain((0..9).map(|k| i.i_o[(k / 3, k % 3)])).collect())
+            .collect();
+        state.set_item("inertias", inertias)?;
         let restore = py.import("armkit._core")?.getattr("_robot_from_state")?;
         Ok((restore, (state,)))
     }

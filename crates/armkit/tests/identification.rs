@@ -67,6 +67,28 @@ fn regressor_times_parameters_is_inverse_dynamics_on_every_model() {
 }
 
 #[test]
+fn a_reused_workspace_gives_the_fresh_workspaces_regressor_exactly() {
+    // Y is written only on each body's support (the rest stays zero from `new`) and accumulated for
+    // mimic joints: a second call on the same buffers must not keep anything of the first.
+    let mut rng = Rng::new(4);
+    for model in all_models() {
+        let (mut data, mut ws) = (Data::new(&model), RegressorWorkspace::new(&model));
+        assert!(ws.fits(&model));
+        for _ in 0..3 {
+            let (q, qd, qdd) = random_state(&model, &mut rng);
+            regressor::joint_torque_regressor(&model, &mut data, &mut ws, &q, &qd, &qdd);
+            let (q, qd, qdd) = random_state(&model, &mut rng);
+            let reused = regressor::joint_torque_regressor(&model, &mut data, &mut ws, &q, &qd, &qdd).clone();
+            let mut fresh = RegressorWorkspace::new(&model);
+            let y = regressor::joint_torque_regressor(&model, &mut Data::new(&model), &mut fresh, &q, &qd, &qdd);
+            assert_eq!(&reused, y, "{}", model.name);
+        }
+    }
+    let (panda, ur5) = (models::load("panda").unwrap(), models::load("ur5").unwrap());
+    assert!(!RegressorWorkspace::new(&panda).fits(&ur5) && !RegressorWorkspace::new(&ur5).fits(&mimic_model()));
+}
+
+#[test]
 fn regressor_is_linear_in_each_body_independently() {
     // a body's block is the inverse dynamics of the model with only that body's mass distribution
     let model = models::load("ur5").unwrap();
@@ -220,8 +242,18 @@ fn with_inertial_parameters_rejects_non_physical_bodies_by_name() {
     assert!(regressor::with_inertial_parameters(&model, &pi[..5]).is_err());
 }
 
-/// A log of the "true" model along an excitation trajectory: exact torques plus Gaussian noise.
+/// A log of the "true" model along an excitation trajectory: exact torques plus Gaussian noise (seed 11).
 fn synthetic_log(truth: &Model, cols: &Columns, noise: Real, duration: Real) -> (Vec<Real>, Vec<Real>, Vec<Real>) {
+    synthetic_log_seeded(truth, cols, noise, duration, 11)
+}
+
+fn synthetic_log_seeded(
+    truth: &Model,
+    cols: &Columns,
+    noise: Real,
+    duration: Real,
+    seed: u64,
+) -> (Vec<Real>, Vec<Real>, Vec<Real>) {
     let base = identification::base_parameters(truth, cols, 100, 0).unwrap();
     let mut opts = identification::ExcitationOptions::new(duration);
     opts.iterations = 12;
@@ -230,7 +262,7 @@ fn synthetic_log(truth: &Model, cols: &Columns, noise: Real, duration: Real) -> 
     let nq = truth.nq;
     let dt = 1e-3;
     let n = (armkit::trajectory::JointTrajectory::duration(traj) / dt).round() as usize + 1;
-    let mut rng = Rng::new(11);
+    let mut rng = Rng::new(seed);
     let mut data = Data::new(truth);
     let (mut q, mut qd, mut qdd) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
     let (mut ts, mut qs, mut taus) = (vec![], vec![], vec![]);
@@ -283,6 +315,63 @@ fn identification_recovers_a_known_model_within_three_standard_errors() {
     let rel = (err2 / ref2).sqrt();
     eprintln!("prediction error at random states: {:.3} % of the torque RMS", 100.0 * rel);
     assert!(rel < 0.02, "{rel}");
+}
+
+/// The Panda of the acceptance test: distal links 20 % heavier than the URDF, friction.
+fn heavier_panda() -> (Model, Model) {
+    let nominal = models::load("panda").unwrap();
+    let mut truth = nominal.clone();
+    for b in 5..8 {
+        let i = &mut truth.inertias[b];
+        i.mass *= 1.2;
+        i.h *= 1.2;
+        i.i_o *= 1.2;
+    }
+    truth.damping = vec![0.5; 7];
+    truth.friction = vec![0.8; 7];
+    (nominal, truth)
+}
+
+#[test]
+fn standard_errors_equal_the_spread_of_the_estimates_over_noise_seeds() {
+    // Monte Carlo: the same motion with RUNS independent noise draws (0.5 N m); the empirical standard
+    // deviation of each base estimate over the runs against the mean reported standard error. With
+    // RUNS = 24 the empirical std itself scatters by about 1 / sqrt(2 RUNS) = 14 %.
+    const RUNS: usize = 24;
+    let (nominal, truth) = heavier_panda();
+    let cols = Columns::default();
+    let opts = IdentifyOptions { consistent: false, ..IdentifyOptions::default() };
+    let mut estimates: Vec<Vec<Real>> = vec![];
+    let mut reported: Vec<Vec<Real>> = vec![];
+    let mut truth_base = vec![];
+    for seed in 0..RUNS as u64 {
+        let (t, q, tau) = synthetic_log_seeded(&truth, &cols, 0.5, 6.0, 100 + seed);
+        let res = identification::identify(&nominal, &t, &q, &tau, None, &opts).unwrap();
+        truth_base = res.base.of(&cols.nominal(&truth));
+        estimates.push(res.base_parameters);
+        reported.push(res.std);
+    }
+    let nb = truth_base.len();
+    let mut ratios = vec![];
+    let mut bias_z: Real = 0.0;
+    for i in 0..nb {
+        let mean = estimates.iter().map(|e| e[i]).sum::<Real>() / RUNS as Real;
+        let spread = (estimates.iter().map(|e| (e[i] - mean).powi(2)).sum::<Real>() / (RUNS - 1) as Real).sqrt();
+        let std = reported.iter().map(|s| s[i]).sum::<Real>() / RUNS as Real;
+        ratios.push(spread / std);
+        bias_z = bias_z.max((mean - truth_base[i]).abs() / std);
+    }
+    let mut sorted = ratios.clone();
+    sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let median = sorted[nb / 2];
+    eprintln!(
+        "empirical spread / reported std over {nb} base parameters: median {median:.3}, 10 % {:.3}, 90 % {:.3}; \
+         worst |mean - truth| / std {bias_z:.2}",
+        sorted[nb / 10],
+        sorted[9 * nb / 10]
+    );
+    assert!((0.8..1.25).contains(&median), "median spread/std {median}");
+    assert!(sorted[nb / 10] > 0.6 && sorted[9 * nb / 10] < 1.6, "{sorted:?}");
 }
 
 #[test]
