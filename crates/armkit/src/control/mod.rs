@@ -131,6 +131,14 @@ pub trait Controller: Send + std::fmt::Debug + dyn_clone::DynClone {
     fn needs_ft_sensor(&self) -> bool {
         false
     }
+    /// Makes the reference of the following `compute` calls the sample `(q_d, qd_d, qdd_d)` (`nq` each)
+    /// instead of the law's own reference, for a reference source that wraps the law (e.g.
+    /// [`crate::trajectory::follower::TargetFollower`]). Allocates nothing. The default is
+    /// `Error::Invalid`: a law that follows no joint reference (task-space laws, LQR).
+    fn set_joint_reference(&mut self, q_d: &[Real], qd_d: &[Real], qdd_d: &[Real]) -> Result<()> {
+        let _ = (q_d, qd_d, qdd_d);
+        Err(crate::Error::invalid(self.name(), "this law takes no joint-space reference from a reference source"))
+    }
 }
 
 dyn_clone::clone_trait_object!(Controller);

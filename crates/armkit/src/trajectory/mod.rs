@@ -24,6 +24,7 @@ use crate::math::{Real, Vec6};
 use crate::spatial::Se3;
 
 pub mod cartesian;
+pub mod follower;
 pub mod piecewise;
 pub mod point_to_point;
 pub mod retime;
@@ -32,6 +33,7 @@ pub mod state_to_state;
 pub mod time_law;
 
 pub use cartesian::{CartesianLimits, PathTrajectory, PositionPath, Segment};
+pub use follower::{ScheduledTarget, TargetFollower, TargetMailbox};
 pub use piecewise::{Pieces, PiecewisePolynomial};
 pub use point_to_point::{cubic_boundary, quintic_boundary, PointToPoint};
 pub use retime::{retime, RetimeLimits, Retimed};

@@ -104,6 +104,19 @@ impl<L: JointLaw> Controller for JointController<L> {
     fn diagnostics(&self) -> Diagnostics<'_> {
         Diagnostics { reference: &self.lp.q_d, error: &self.lp.e, ..Diagnostics::default() }
     }
+    fn set_joint_reference(&mut self, q_d: &[Real], qd_d: &[Real], qdd_d: &[Real]) -> Result<()> {
+        let nq = self.lp.nq();
+        for (what, x) in [("q_d", q_d), ("qd_d", qd_d), ("qdd_d", qdd_d)] {
+            if x.len() != nq {
+                return Err(Error::length(what, nq, x.len()));
+            }
+        }
+        self.lp.q_d.copy_from_slice(q_d);
+        self.lp.qd_d.copy_from_slice(qd_d);
+        self.lp.qdd_d.copy_from_slice(qdd_d);
+        self.lp.external = true;
+        Ok(())
+    }
 }
 
 /// A controller's output check: a non-finite torque (from finite inputs: gains or references so large that
@@ -140,6 +153,9 @@ pub struct JointLoop {
     pub e_dot: Vec<Real>,
     /// An `nq` scratch vector for the laws.
     pub scratch: Vec<Real>,
+    /// Whether `(q_d, qd_d, qdd_d)` were set by [`Controller::set_joint_reference`] (then `update` keeps
+    /// them instead of evaluating `reference`).
+    pub external: bool,
 }
 
 impl JointLoop {
@@ -166,6 +182,7 @@ impl JointLoop {
             e: vec![0.0; nq],
             e_dot: vec![0.0; nq],
             scratch: vec![0.0; nq],
+            external: false,
         };
         // the reference and error getters answer q_d(0) before the first call
         s.reference.eval(0.0, &mut s.q_d, &mut s.qd_d, &mut s.qdd_d);
@@ -178,7 +195,8 @@ impl JointLoop {
         self.model.nq
     }
 
-    /// Checks the lengths of `input` and `tau`, evaluates the reference at `input.t` and the errors
+    /// Checks the lengths of `input` and `tau`, evaluates the reference at `input.t` (unless set from outside,
+    /// [`JointLoop::external`]) and the errors
     /// `e = q_d - q`, `e_dot = qd_d - qd`. Allocates nothing (except to build an error).
     pub fn update(&mut self, input: &ControlInput<'_>, tau: &[Real]) -> Result<()> {
         let nq = self.nq();
@@ -191,7 +209,9 @@ impl JointLoop {
         if tau.len() != nq {
             return Err(Error::length("tau", nq, tau.len()));
         }
-        self.reference.eval(input.t, &mut self.q_d, &mut self.qd_d, &mut self.qdd_d);
+        if !self.external {
+            self.reference.eval(input.t, &mut self.q_d, &mut self.qd_d, &mut self.qdd_d);
+        }
         for k in 0..nq {
             self.e[k] = self.q_d[k] - input.q[k];
             self.e_dot[k] = self.qd_d[k] - input.qd[k];
