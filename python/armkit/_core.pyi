@@ -34,6 +34,7 @@ __all__ = [
     "Simulation", "set_num_threads", "get_num_threads",
     "_base_parameters", "_excitation", "_identify", "_identify_payload", "_predict",
     "solve_continuous_are", "solve_discrete_are", "_LQR", "_lqr_gain", "_lqr_riccati", "_lqr_linearization", "_lqr_poles",
+    "TargetFollower",
 ]
 
 _Array = NDArray[np.float64]
@@ -589,6 +590,19 @@ class _LQR(Controller):
     def __new__(
         cls, robot: Robot, reference: ArrayLike, Q: ArrayLike, R: ArrayLike, dt: Optional[float] = None
     ) -> _LQR: ...
+
+class TargetFollower(Controller):
+    def __new__(
+        cls, robot: Robot, inner: Controller, v_max: ArrayLike, a_max: ArrayLike, j_max: ArrayLike,
+        q0: _Opt = None, schedule: Optional[Sequence[Any]] = None,
+    ) -> TargetFollower: ...
+    def set_target(self, q: ArrayLike, qd: _Opt = None) -> None: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def replans(self) -> int: ...
+    @property
+    def targets_posted(self) -> int: ...
 
 class Admittance(Controller):
     def __new__(

@@ -18,6 +18,7 @@ pub mod convert;
 pub mod derivatives;
 pub mod dynamics;
 pub mod errors;
+pub mod follower;
 pub mod identification;
 pub mod ik;
 pub mod lock;
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     spatial::register(m)?;
     trajectory::register(m)?;
     trajgen::register(m)?;
+    follower::register(m)?;
     control::register(m)?;
     control_joint::register(m)?;
     control_task::register(m)?;

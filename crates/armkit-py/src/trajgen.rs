@@ -17,7 +17,7 @@ use crate::robot::Robot;
 use crate::trajectory::{limits, opt_vector, vector, PyJointTrajectory};
 
 /// `x` broadcast to `n` entries (a scalar or `(n,)`).
-fn broadcast(x: Vec<Real>, n: usize, what: &str) -> PyResult<Vec<Real>> {
+pub(crate) fn broadcast(x: Vec<Real>, n: usize, what: &str) -> PyResult<Vec<Real>> {
     match x.len() {
         1 => Ok(vec![x[0]; n]),
         m if m == n => Ok(x),

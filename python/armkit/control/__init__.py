@@ -10,7 +10,7 @@ subclass that overrides ``__call__`` changes calls from Python only (pass a plai
 `Simulation.run` to simulate a Python law).
 """
 
-from armkit._core import Controller
+from armkit._core import Controller, TargetFollower
 from armkit.control.joint import *  # noqa: F401,F403
 from armkit.control.joint import __all__ as _joint_all
 from armkit.control.task import *  # noqa: F401,F403
@@ -20,7 +20,7 @@ from armkit.control.interaction import __all__ as _interaction_all
 from armkit.control.optimal import *  # noqa: F401,F403
 from armkit.control.optimal import __all__ as _optimal_all
 
-__all__ = ["Controller", *_joint_all, *_task_all, *_interaction_all, *_optimal_all]
+__all__ = ["Controller", "TargetFollower", *_joint_all, *_task_all, *_interaction_all, *_optimal_all]
 
 
 def _rebuild(cls, robot, kwargs, state):
