@@ -92,7 +92,6 @@ KNOWN = {
     "armkit.optimize.dlqr",
     "armkit.bench_trajgen.trajectory_cases",
     "armkit.Robot.ik_batch",
-    "armkit.Simulation",
     "armkit._core.interpolate_rotation",
     "armkit._core.log_se3",
     "armkit._core.log_so3",

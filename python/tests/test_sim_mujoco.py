@@ -44,10 +44,14 @@ def mujoco_model(xml, integrator):
     return m
 
 
-def both_runs(rel, integrator, mj_integrator, seed, keep_damping=False):
+def both_runs(rel, integrator, mj_integrator, seed, keep_damping=False, armature=None):
+    """1 s of free motion from a random state in both simulators; `armature` (per joint, kg m^2), when
+    given, is set on both sides: armkit's `from_urdf(armature=)` and MuJoCo's `dof_armature`."""
     xml = prepared_urdf(rel, keep_damping)
-    robot = armkit.Robot.from_urdf(xml)
+    robot = armkit.Robot.from_urdf(xml) if armature is None else armkit.Robot.from_urdf(xml, armature=armature)
     m = mujoco_model(xml, mj_integrator)
+    if armature is not None:
+        m.dof_armature[:] = armature
     names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(m.njnt)]
     assert names == list(robot.joint_names)
     rng = np.random.default_rng(seed)
@@ -90,6 +94,23 @@ def test_rk4_with_the_urdf_damping_on_both_sides_agrees_with_mujoco():
 
 
 XARM7 = "xarm_description/urdf/xarm7.urdf"
+
+
+@pytest.mark.parametrize("rel, keep_damping", [(ROBOTS[1], False), (XARM7, True)])
+def test_armature_in_the_default_integrator_agrees_with_mujocos_dof_armature(rel, keep_damping):
+    # issue 14: the reflected motor inertia A joins the mass matrix on both sides, (H + A + dt D) qdd =
+    # tau - h - D qd in the default integrator and MuJoCo's Euler; a stock UR5 (no damping) and the stock
+    # xarm7 with its own damping, armature 0.01-0.3 kg m^2 per joint
+    nq = 6 if rel == ROBOTS[1] else 7
+    armature = np.linspace(0.01, 0.3, nq)
+    q, q_mj, t, t_mj = both_runs(rel, "semi_implicit_euler", mujoco.mjtIntegrator.mjINT_EULER, 7,
+                                 keep_damping=keep_damping, armature=armature)
+    assert abs(t - t_mj) < 1e-12
+    assert np.abs(q - q_mj).max() < 1e-13  # measured 3.0e-15 (UR5), 4.4e-16 (xarm7)
+    # the armature matters at this precision: without it on the armkit side the runs part by far more
+    q0, _, _, _ = both_runs(rel, "semi_implicit_euler", mujoco.mjtIntegrator.mjINT_EULER, 7,
+                            keep_damping=keep_damping)
+    assert np.abs(q0 - q_mj).max() > 1e-3
 
 
 @pytest.mark.parametrize("seed", [5, 6])

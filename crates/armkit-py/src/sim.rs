@@ -30,7 +30,36 @@ use crate::robot::Robot;
 use crate::sim_callback::{self, CallableController, CallableWrench, ErrorSlot};
 use crate::threads;
 
-/// A simulated robot (see `armkit.Simulation`'s docstring in `python/armkit/sim.py`).
+/// A simulated robot: the true model, its joint effects, environment and sensor, stepped at a fixed `dt`
+/// with a controller in the loop (`run`, `run_batch`, `step`); see also `armkit.sim`'s module docstring.
+///
+/// Parameters:
+///     robot: the `armkit.Robot` simulated (the true model; its armature, damping and friction apply).
+///     dt: the fixed time step (s, > 0; default 1 ms).
+///     integrator: "semi_implicit_euler" (the default: order 1, symplectic, implicit in the viscous joint
+///         damping as MuJoCo's Euler is, (H + A + dt D) qdd = tau - h - D qd, so stiff stock-URDF damping
+///         is stable at any dt), "euler" (explicit, order 1, gains energy: for comparisons), "rk4" (order 4,
+///         accurate smooth free motion; explicit in the damping, so the wrong choice for stiff damping,
+///         dt D / H_kk above about 2.8: the run then stops with a SimulationError that says so), "rk45"
+///         (Dormand-Prince 5(4), adaptive sub-steps to rtol/atol inside each dt: the accuracy reference).
+///         Every other force (gravity, Coriolis, friction, limits, contacts) is explicit in all of them.
+///     contacts: a list of `armkit.sim.Plane` (the environment; default none).
+///     contact_frames: frames (names or indices) or `armkit.sim.ContactPoint`s that touch the planes
+///         (default: the end effector).
+///     contact_radius: the radius (m) of the spheres on frames given by name or index (default 0).
+///     sensor: an `armkit.sim.ForceTorqueSensor` (default none).
+///     disturbances: `armkit.sim.Pulse` / `armkit.sim.WrenchFunction` wrenches on frames (default none).
+///     control_every: the control period in steps (>= 1; zero-order hold in between).
+///     rtol: rk45's relative tolerance (default 1e-10).
+///     atol: rk45's absolute tolerance (default 1e-12).
+///     damping: viscous joint damping (N m s/rad): a number or (nq,); default the robot's.
+///     friction: Coulomb joint friction (N m): a number or (nq,); default the robot's.
+///     friction_velocity: the Coulomb law's regularisation, -F tanh(qd / friction_velocity) (rad/s).
+///     limits: whether position limits act as one-sided spring-dampers H_kk (w^2 d - 2 zeta w qd).
+///     saturate: whether the commanded torques are clipped at the effort limits.
+///     limit_time_constant: 1 / w of the limit spring-damper (s).
+///     limit_damping_ratio: zeta of the limit spring-damper.
+///     max_velocity: a speed (rad/s or m/s) above which the state counts as diverged.
 #[pyclass(module = "armkit", name = "Simulation")]
 pub struct PySimulation {
     /// The simulation behind lock.rs' try-only lock (a run holds it with the GIL released).
@@ -777,18 +806,24 @@ impl PySimulation {
                 // the runs on the pool; this thread watches for Ctrl-C meanwhile
                 let stop = AtomicBool::new(false);
                 let poll = || stop.load(Ordering::Relaxed);
+                // `done` is set before the unpark: `is_finished` turns true only once the worker thread has
+                // exited, after its unpark, so waiting on it alone could miss the wake-up and sleep a whole
+                // period; `is_finished` still ends the wait if the worker panicked before setting `done`
+                let done = AtomicBool::new(false);
                 py.detach(|| {
                     std::thread::scope(|scope| {
                         let me = std::thread::current();
-                        let (base, ctrls, poll) = (&base, &mut ctrls, &poll);
+                        let (base, ctrls, poll, done) = (&base, &mut ctrls, &poll, &done);
                         let worker = scope.spawn(move || {
                             let r = threads::install(|| run_batch(base, q0s, qd0s, ctrls, options, Some(poll)));
+                            done.store(true, Ordering::Release);
                             me.unpark();
                             r
                         });
-                        while !worker.is_finished() {
+                        let running = || !done.load(Ordering::Acquire) && !worker.is_finished();
+                        while running() {
                             std::thread::park_timeout(std::time::Duration::from_millis(50));
-                            if !worker.is_finished() && main && poll_signals(&interrupted) {
+                            if running() && main && poll_signals(&interrupted) {
                                 stop.store(true, Ordering::Relaxed);
                             }
                         }

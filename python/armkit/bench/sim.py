@@ -163,6 +163,7 @@ def sim_cases(ctx):
                 mujoco.mj_step(m, d)
 
         row("step(tau) from Python", ak_steps, mj_steps, "neither records")
+    goals = _goal_rows(robot, xml, steps, nb, repeat)
     for r in rows:
         if r.get("armkit_us") and r.get("mujoco_us"):
             if "full log" in r["what"] or "numpy PD" in r["what"]:
@@ -174,4 +175,77 @@ def sim_cases(ctx):
                   f"mujoco {mujoco.__version__}",
                   [("integrator", "integrator", 19, "s"), ("what", "case", 29, "s"), ("armkit_us", "armkit", 11, "us"),
                    ("mujoco_us", "mujoco", 11, "us"), (("armkit_us", "mujoco_us"), "ratio", 7, "ratio"),
-                   ("goal", "goal", 6, "s"), ("note", "note", 1, "s")], rows)]
+                   ("goal", "goal", 6, "s"), ("note", "note", 1, "s")], rows),
+            Table("sim goals (issue 14 item 6)", f"medians of {repeat}, each pair timed alternately; the machine's "
+                  f"load (uptime) when measured: {_load()}",
+                  [("what", "ratio", 58, "s"), ("value", "value", 8, "x"), ("goal", "goal", 8, "s"),
+                   ("met", "met", 6, "s"), ("note", "note", 1, "s")], goals)]
+
+
+def _load():
+    """The 1-minute load average, as text."""
+    try:
+        return f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores"
+    except OSError:
+        return "unknown"
+
+
+def _goal_rows(robot, xml, steps, nb, repeat):
+    """The issue's four ratios, each from one pair of runs timed alternately (`_sim_pair_ms`), all recording
+    the state (t, q, qd) per step, no damping, contacts and limits off:
+
+    - run_batch speed-up on 2 threads over 1 thread (nb x steps, semi-implicit Euler; goal >= 1.8x);
+    - per-step time of 4 nb runs over nb runs on 2 threads (goal <= 1.10x: no growth with the batch);
+    - an open-loop RK4 run, armkit over MuJoCo's RK4 ``rollout`` (goal <= 0.5x);
+    - the nb x steps batch on 2 threads, armkit's semi-implicit Euler over MuJoCo's Euler ``rollout`` with
+      2 MjData (2 threads; goal <= 0.5x)."""
+    import mujoco
+    from mujoco import rollout
+
+    nq = robot.nq
+    rng = np.random.default_rng(1)
+    q0 = rng.uniform(-0.5, 0.5, nq)
+    Q0 = rng.uniform(-0.5, 0.5, (nb, nq))
+    Q0_big = rng.uniform(-0.5, 0.5, (4 * nb, nq))
+    duration = steps * 1e-3
+    kw = dict(damping=0.0, friction=0.0, limits=False, saturate=False)
+    euler = armkit.Simulation(robot, **kw)
+    rk4 = armkit.Simulation(robot, integrator="rk4", **kw)
+    out = []
+
+    def batch(sim, q, threads):
+        def f(_):
+            with armkit_threads(threads):
+                sim.run_batch(duration, q0=q, record="state")
+        return f
+
+    one, two = _sim_pair_ms(batch(euler, Q0, 1), batch(euler, Q0, 2), repeat)
+    out.append(dict(what=f"run_batch {nb} x {steps}: 1 thread / 2 threads (speed-up)", value=one / two,
+                    goal=">= 1.80", met="yes" if one / two >= 1.8 else "no"))
+    small, big = _sim_pair_ms(batch(euler, Q0, 2), batch(euler, Q0_big, 2), repeat)
+    per = (big / (4 * nb)) / (small / nb)
+    out.append(dict(what=f"run_batch per step, {4 * nb} runs / {nb} runs, 2 threads", value=per, goal="<= 1.10",
+                    met="yes" if per <= 1.1 else "no"))
+
+    def mj_states(m, qs):
+        d = mujoco.MjData(m)
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        st = np.zeros((len(qs), mujoco.mj_stateSize(m, spec)))
+        for i, q in enumerate(qs):
+            d.qpos[:] = q
+            d.qvel[:] = 0.0
+            mujoco.mj_getState(m, d, st[i], spec)
+        return st
+
+    m4 = _sim_mujoco(xml, mujoco.mjtIntegrator.mjINT_RK4)
+    d4, s4 = mujoco.MjData(m4), mj_states(m4, [q0])
+    ak, mj = _sim_pair_ms(lambda _: rk4.run(duration, q0=q0, qd0=np.zeros(nq), record="state"),
+                          lambda _: rollout.rollout(m4, d4, s4, nstep=steps), repeat)
+    out.append(dict(what=f"RK4 open loop {steps} steps, 1 thread: armkit / MuJoCo", value=ak / mj, goal="<= 0.50",
+                    met="yes" if ak / mj <= 0.5 else "no", note="rollout records the state too"))
+    me = _sim_mujoco(xml, mujoco.mjtIntegrator.mjINT_EULER)
+    datas, se = [mujoco.MjData(me) for _ in range(2)], mj_states(me, Q0)
+    ak, mj = _sim_pair_ms(batch(euler, Q0, 2), lambda _: rollout.rollout(me, datas, se, nstep=steps), repeat)
+    out.append(dict(what=f"batch {nb} x {steps}, 2 threads: armkit / MuJoCo rollout", value=ak / mj, goal="<= 0.50",
+                    met="yes" if ak / mj <= 0.5 else "no", note="semi-implicit Euler vs MuJoCo's Euler, 2 MjData"))
+    return out
