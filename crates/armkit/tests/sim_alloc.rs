@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::alloc::{allocations, Counting};
+use common::alloc::{thread_allocations, Counting};
 use common::pd::Pd;
 
 use std::sync::Arc;
@@ -17,8 +17,13 @@ use armkit::sim::{
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The tests of this crate take turns (each counts its own thread's allocations, see
+/// `thread_allocations`; the harness's thread allocates when another test ends).
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn the_loop_allocates_nothing() {
+    let _turn = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
     let model = Arc::new(armkit::models::load("panda").unwrap());
     let ee = model.end_effector;
     for integrator in [Integrator::SemiImplicitEuler, Integrator::Euler, Integrator::Rk4, Integrator::Rk45] {
@@ -53,21 +58,52 @@ fn the_loop_allocates_nothing() {
         sim.reset(Some(&q0), None).unwrap();
         let mut log = sim.new_log(50, 1, Some(&ctrl)).unwrap();
         let mut state_log = sim.new_log_with(50, 1, Some(&ctrl), LogContent::State).unwrap();
-        let before = allocations();
+        let before = thread_allocations();
         sim.run_into(&mut state_log, 50, Some(&mut ctrl), 1).unwrap();
-        let after = allocations();
+        let after = thread_allocations();
         assert_eq!(after - before, 0, "{integrator:?}, state log: {} allocations", after - before);
         sim.reset(Some(&q0), None).unwrap();
-        let before = allocations();
+        let before = thread_allocations();
         sim.run_into(&mut log, 50, Some(&mut ctrl), 1).unwrap();
         for _ in 0..10 {
             sim.step(&[1.0; 7]).unwrap();
         }
-        let after = allocations();
+        let after = thread_allocations();
         assert_eq!(after - before, 0, "{integrator:?}: {} allocations", after - before);
         // the stages really ran
         assert!(log.contact_wrench[2] > 0.0 && log.limit_count[3] > 0, "{integrator:?}");
         assert!(log.ft.iter().any(|&x| x != 0.0));
         assert_eq!(state_log.rows, 50);
     }
+}
+
+/// `run_batch` allocates per run (its log), never per step: the count of a batch does not depend on the
+/// number of steps, and grows by a few allocations per run.
+#[test]
+fn run_batch_allocates_per_run_not_per_step() {
+    let _turn = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
+    use armkit::sim::{run_batch, BatchOptions};
+    let model = Arc::new(armkit::models::load("panda").unwrap());
+    let sim = Simulation::new(model.clone());
+    let count = |runs: usize, steps: usize| {
+        let q0: Vec<f64> =
+            (0..runs).flat_map(|i| model.neutral().into_iter().map(move |q| q + 0.01 * i as f64)).collect();
+        let mut ctrls: Vec<Option<Box<dyn armkit::control::Controller>>> =
+            (0..runs).map(|_| Some(Box::new(Pd::new(model.neutral(), 100.0, 10.0)) as _)).collect();
+        let options = BatchOptions { steps, record_every: 1, content: LogContent::State, parallel: false };
+        // serial: every run on this thread, counted alone
+        let before = thread_allocations();
+        let logs = run_batch(&sim, &q0, None, &mut ctrls, options, None).unwrap();
+        let after = thread_allocations();
+        assert_eq!(logs.len(), runs);
+        assert!(logs.iter().all(|l| l.rows == steps));
+        after - before
+    };
+    // the first batch also reads the machine's memory size once (the log's size check)
+    count(1, 1);
+    let (short, long) = (count(8, 10), count(8, 1000));
+    assert_eq!(short, long, "8 runs: {short} allocations for 10 steps each, {long} for 1000");
+    // per run: the log's 4 buffers and the run's share of the batch's vectors (measured 65 for 8 runs)
+    let (eight, sixteen) = (count(8, 100), count(16, 100));
+    assert!(sixteen > eight && sixteen - eight <= 8 * 9, "{eight} allocations for 8 runs, {sixteen} for 16");
 }
