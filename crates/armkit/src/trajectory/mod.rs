@@ -31,6 +31,7 @@ pub mod retime;
 pub mod spline;
 pub mod state_to_state;
 pub mod time_law;
+pub mod waypoints;
 
 pub use cartesian::{CartesianLimits, PathTrajectory, PositionPath, Segment};
 pub use follower::{ScheduledTarget, TargetFollower, TargetMailbox};
@@ -40,6 +41,7 @@ pub use retime::{retime, RetimeLimits, Retimed};
 pub use spline::{lspb_via, spline, SplineKind};
 pub use state_to_state::{JerkLimits, State, StateToState, Synchronize};
 pub use time_law::{check_motion, NormalisedLimits, TimeLaw};
+pub use waypoints::{WaypointMode, Waypoints};
 
 /// A trajectory in joint space: a configuration, its velocity and its acceleration at every time.
 pub trait JointTrajectory: Send + Sync + std::fmt::Debug {
