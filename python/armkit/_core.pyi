@@ -26,7 +26,7 @@ __all__ = [
     "exp_so3", "log_so3", "left_jacobian_so3", "left_jacobian_inv_so3", "exp_se3", "log_se3", "skew",
     "unskew", "adjoint", "transform_twist", "transform_wrench", "inverse_transform", "JointTrajectory",
     "CartesianTrajectory", "_joint_profile", "_joint_polynomial", "_joint_spline", "_joint_lspb_via",
-    "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "_state_to_state", "_retime",
+    "_cartesian_line", "_cartesian_arc", "_cartesian_via_poses", "_state_to_state", "_retime", "_state_to_state_via",
     "Controller", "pd_equilibrium",
     "PD", "PDGravity", "PID", "Decentralized", "ComputedTorque", "InverseDynamicsFeedForward", "TaskSpacePD",
     "OperationalSpace", "IKComputedTorque", "DirectForce", "HybridForceMotion", "Impedance", "Admittance",
@@ -717,6 +717,20 @@ def _state_to_state(
     j_max: Any,
     synchronize: str = "time",
     duration: Optional[float] = None,
+) -> JointTrajectory: ...
+def _state_to_state_via(
+    q0: ArrayLike,
+    via: ArrayLike,
+    q1: ArrayLike,
+    qd0: Optional[ArrayLike] = None,
+    qdd0: Optional[ArrayLike] = None,
+    qd1: Optional[ArrayLike] = None,
+    qdd1: Optional[ArrayLike] = None,
+    *,
+    v_max: Any,
+    a_max: Any,
+    j_max: Any,
+    pass_through: bool = False,
 ) -> JointTrajectory: ...
 def _retime(
     path: JointTrajectory,

@@ -304,7 +304,7 @@ def via_poses(poses, times=None, profile="quintic", *, v_max=None, a_max=None, j
 
 
 def state_to_state(q0, q1, qd0=None, qdd0=None, qd1=None, qdd1=None, *, v_max, a_max, j_max, synchronize="time",
-                   duration=None):
+                   duration=None, via=None, pass_through=False):
     """The time-optimal jerk-limited motion from ``(q0, qd0, qdd0)`` to ``(q1, qd1, qdd1)``.
 
     Per coordinate the jerk is piecewise constant in ``{-j_max, 0, +j_max}`` with ``|qd| <= v_max`` and
@@ -322,12 +322,26 @@ def state_to_state(q0, q1, qd0=None, qdd0=None, qd1=None, qdd1=None, *, v_max, a
     one profile scaled per coordinate: a straight line in joint space) or ``"none"`` (each coordinate on
     its own minimum time, then holding its end acceleration). duration: a minimum duration (s).
 
+    via: ``(m, dof)`` intermediate waypoints (default none): the motion is one time-synchronised profile per
+    leg ``q0 -> via[0] -> ... -> q1``. pass_through: ``False`` stops at each waypoint (zero velocity and
+    acceleration: each leg is exactly ``state_to_state`` between them); ``True`` passes each at zero
+    acceleration with velocities chosen by a local search, started at stopping, for a shorter total time
+    (never slower than stopping; every leg still exact, so the limits and the waypoints hold exactly).
+    With ``via``, ``synchronize`` must be ``"time"`` and ``duration`` None.
+
     Returns a `JointTrajectory`: ``traj.duration`` (s), ``traj.sample(ts) -> (Q, QD, QDD)``; at
     ``t = duration`` it is in the target state, after it holds ``q1`` at rest.
 
     Errors: ``ShapeError`` (lengths, NaN), ``ArmkitError`` (limits ``<= 0``, a target velocity or
     acceleration beyond the limits, an unknown ``synchronize``).
     """
+    if via is not None:
+        if synchronize != "time" or duration is not None:
+            raise _core.ArmkitError("state_to_state: with via, synchronize must be 'time' and duration None")
+        t = _core._state_to_state_via(q0, via, q1, qd0, qdd0, qd1, qdd1, v_max=v_max, a_max=a_max, j_max=j_max,
+                                      pass_through=bool(pass_through))
+        return _recorded(t, "state_to_state", q0=q0, q1=q1, qd0=qd0, qdd0=qdd0, qd1=qd1, qdd1=qdd1, v_max=v_max,
+                         a_max=a_max, j_max=j_max, via=via, pass_through=pass_through)
     t = _core._state_to_state(q0, q1, qd0, qdd0, qd1, qdd1, v_max=v_max, a_max=a_max, j_max=j_max,
                               synchronize=synchronize, duration=duration)
     return _recorded(t, "state_to_state", q0=q0, q1=q1, qd0=qd0, qdd0=qdd0, qd1=qd1, qdd1=qdd1, v_max=v_max,

@@ -11,6 +11,7 @@ use armkit::data::Data;
 use armkit::math::Real;
 use armkit::trajectory::retime::{retime, RetimeLimits};
 use armkit::trajectory::state_to_state::{JerkLimits, State, StateToState, Synchronize};
+use armkit::trajectory::waypoints::{WaypointMode, Waypoints};
 
 use crate::errors::{catch_panic, shape_err, value_err, IntoPyResult};
 use crate::robot::Robot;
@@ -80,6 +81,51 @@ pub fn _state_to_state(
     Py::new(py, PyJointTrajectory::new(Arc::new(t)))
 }
 
+/// Jerk-limited motion from `q0` through the rows of `via` to `q1`, stopping at each or passing through
+/// (see `armkit.trajectory.state_to_state`).
+#[pyfunction]
+#[pyo3(signature = (q0, via, q1, qd0=None, qdd0=None, qd1=None, qdd1=None, *, v_max, a_max, j_max, pass_through=false))]
+#[allow(clippy::too_many_arguments)]
+pub fn _state_to_state_via(
+    py: Python<'_>,
+    q0: &Bound<'_, PyAny>,
+    via: &Bound<'_, PyAny>,
+    q1: &Bound<'_, PyAny>,
+    qd0: Option<&Bound<'_, PyAny>>,
+    qdd0: Option<&Bound<'_, PyAny>>,
+    qd1: Option<&Bound<'_, PyAny>>,
+    qdd1: Option<&Bound<'_, PyAny>>,
+    v_max: &Bound<'_, PyAny>,
+    a_max: &Bound<'_, PyAny>,
+    j_max: &Bound<'_, PyAny>,
+    pass_through: bool,
+) -> PyResult<Py<PyJointTrajectory>> {
+    let p0 = vector(q0, "q0")?;
+    let n = p0.len();
+    let p1 = vector(q1, "q1")?;
+    if p1.len() != n {
+        return Err(shape_err(format!("q1: expected shape ({n},), got ({},)", p1.len())));
+    }
+    let (rows, r, c) = crate::trajectory::matrix(via, "via")?;
+    // a 1-D `via` of `dof` numbers is one waypoint
+    let (r, c) = if c == 1 && n > 1 && r == n { (1, n) } else { (r, c) };
+    if c != n && r > 0 {
+        return Err(shape_err(format!("via: expected shape (m, {n}), got ({r}, {c})")));
+    }
+    let mut points = p0;
+    points.extend_from_slice(&rows);
+    points.extend_from_slice(&p1);
+    let (v0, a0) = (opt_state(qd0, n, "qd0")?, opt_state(qdd0, n, "qdd0")?);
+    let (v1, a1) = (opt_state(qd1, n, "qd1")?, opt_state(qdd1, n, "qdd1")?);
+    let v = broadcast(limits(v_max, "v_max")?, n, "v_max")?;
+    let a = broadcast(limits(a_max, "a_max")?, n, "a_max")?;
+    let j = broadcast(limits(j_max, "j_max")?, n, "j_max")?;
+    let lim: Vec<JerkLimits> = (0..n).map(|i| JerkLimits { v_max: v[i], a_max: a[i], j_max: j[i] }).collect();
+    let mode = if pass_through { WaypointMode::PassThrough } else { WaypointMode::Stop };
+    let t = py.detach(|| catch_panic(|| Waypoints::new(&points, n, &v0, &a0, &v1, &a1, &lim, mode).py()))?;
+    Py::new(py, PyJointTrajectory::new(Arc::new(t)))
+}
+
 fn opt_limit(obj: Option<&Bound<'_, PyAny>>, n: usize, what: &str) -> PyResult<Vec<Real>> {
     match obj {
         Some(o) if !o.is_none() => broadcast(limits(o, what)?, n, what),
@@ -126,5 +172,6 @@ pub fn _retime(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_state_to_state, m)?)?;
     m.add_function(wrap_pyfunction!(_retime, m)?)?;
+    m.add_function(wrap_pyfunction!(_state_to_state_via, m)?)?;
     Ok(())
 }

@@ -9,14 +9,16 @@
 //!    `T` of the stop-at-each plan; the scale `v_k = alpha_k u_k` (clipped at `v_max`) by a search over
 //!    `alpha_k in [0, 3]` per waypoint (nested sampling, then golden section; only the two adjacent legs
 //!    change);
-//! 2. coordinate descent: each `v_k,i` by the same search over `[-v_max_i, v_max_i]`;
+//! 2. coordinate descent: each `v_k,i` by the same search over `[-v_max_i, v_max_i]` on the adjacent legs'
+//!    lower bound `max_i T_min,i` (only coordinate `i` re-planned per evaluation), a candidate kept when the
+//!    exact synchronised legs are shorter;
 //!
 //! repeated for a few sweeps while the total time decreases. Every candidate is an exact plan, so the
 //! limits and boundary states hold exactly whatever the search finds.
 
 use crate::error::{check_finite, Error, Result};
 use crate::math::Real;
-use crate::trajectory::state_to_state::{JerkLimits, State, StateToState, Synchronize};
+use crate::trajectory::state_to_state::{JerkLimits, JointProblem, State, StateToState, Synchronize};
 use crate::trajectory::JointTrajectory;
 
 /// How a [`Waypoints`] motion treats the intermediate waypoints.
@@ -51,6 +53,11 @@ const SWEEPS: usize = 4;
 /// The synchronised duration of one leg (`inf` when no plan exists).
 fn leg_time(a: &[State], b: &[State], lim: &[JerkLimits]) -> Real {
     StateToState::new(a, b, lim, Synchronize::Time, None).map_or(Real::INFINITY, |t| t.duration())
+}
+
+/// The minimum time of coordinate `c` alone from `a` to `b` (`inf` when it has no plan).
+fn joint_time(c: usize, a: State, b: State, lim: JerkLimits) -> Real {
+    JointProblem::new(c, a, b, lim).and_then(|p| p.min_time()).map_or(Real::INFINITY, |(t, _)| t)
 }
 
 /// The minimum of `f` on `[lo, hi]` (not assumed unimodal): `LEVELS` rounds of `SAMPLES + 1` samples, each
@@ -224,22 +231,34 @@ fn optimise(states: &mut [Vec<State>], times: &mut [Real], limits: &[JerkLimits]
                 refresh(states, times, limits, k);
             }
         }
-        // 2. Coordinate descent on each velocity.
+        // 2. Coordinate descent on each velocity, searched on the legs' lower bound `max_i T_min,i` (one
+        //    coordinate re-planned per evaluation), each candidate accepted on the exact synchronised legs.
         for k in 1..m - 1 {
             for i in 0..dof {
                 let current = times[k - 1] + times[k];
-                let v0 = states[k][i].v;
-                let mut wk = states[k].clone();
-                let vm = limits[i].v_max.min(1e300);
-                let (prev, next) = (&states[k - 1], &states[k + 1]);
-                let mut f = |v: Real| {
-                    wk[i].v = v;
-                    leg_time(prev, &wk, limits) + leg_time(&wk, next, limits)
+                let others = |a: &[State], b: &[State]| {
+                    (0..dof).filter(|&c| c != i).map(|c| joint_time(c, a[c], b[c], limits[c])).fold(0.0, Real::max)
                 };
-                let (v, fbest) = search(&mut f, -vm, vm, v0, current);
-                if fbest < current {
-                    states[k][i].v = v;
-                    refresh(states, times, limits, k);
+                let (rest_prev, rest_next) = (others(&states[k - 1], &states[k]), others(&states[k], &states[k + 1]));
+                let (prev, next) = (states[k - 1][i], states[k + 1][i]);
+                let mut wi = states[k][i];
+                let mut f = |v: Real| {
+                    wi.v = v;
+                    rest_prev.max(joint_time(i, prev, wi, limits[i]))
+                        + rest_next.max(joint_time(i, wi, next, limits[i]))
+                };
+                let v0 = states[k][i].v;
+                let f0 = f(v0);
+                let vm = limits[i].v_max.min(1e300);
+                let (v, fbest) = search(&mut f, -vm, vm, v0, f0);
+                if fbest < f0 {
+                    let mut wk = states[k].clone();
+                    wk[i].v = v;
+                    let exact = leg_time(&states[k - 1], &wk, limits) + leg_time(&wk, &states[k + 1], limits);
+                    if exact < current {
+                        states[k][i].v = v;
+                        refresh(states, times, limits, k);
+                    }
                 }
             }
         }
