@@ -2,9 +2,11 @@
 state (re-planned online whenever the target moves) and the time-optimal retiming of a Cartesian path under
 torque limits.
 
-1. `armkit.trajectory.state_to_state`: a 7-DoF target that jumps three times mid-motion; each time the
-   motion is re-planned from the current state (position, velocity, acceleration), so the velocity and the
-   acceleration stay continuous and every limit holds throughout (jerk in {-J, 0, +J}).
+1. `armkit.control.TargetFollower` in `Simulation.run`: a 7-DoF target that jumps three times mid-motion;
+   each time the motion is re-planned (`state_to_state`) from the current reference state (position,
+   velocity, acceleration), so the reference stays continuous and every limit holds throughout (jerk in
+   {-J, 0, +J}) while computed torque tracks it; then the same targets as waypoints (`via=`), stopping at
+   each or passing through.
 2. `armkit.trajectory.retime`: a straight tool line of the Panda (IK at the grid, a spline in between)
    timed as fast as the velocity limits and 80 % of the torque limits allow (reachability analysis,
    tau = m(s) sdd + c(s) sd^2 + g(s) from RNEA), checked at 1 kHz.
@@ -26,37 +28,46 @@ FAST = os.environ.get("ARMKIT_FAST") == "1"
 OUT = sys.argv[1] if len(sys.argv) > 1 else os.environ.get("ARMKIT_EXAMPLES_OUT") or tempfile.mkdtemp(prefix="armkit-ex-")
 os.makedirs(OUT, exist_ok=True)  # a folder given on the command line may not exist yet
 
-# --- 1. online re-planning towards a moving target --------------------------------------------------------
+# --- 1. online re-planning towards a moving target, in the simulation loop ------------------------------
 robot = armkit.models.load("panda")
 v_max = np.asarray(robot.velocity_limits, dtype=float)
 a_max = np.full(7, 6.0)
 j_max = np.full(7, 60.0)
 q = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
-qd = np.zeros(7)
-qdd = np.zeros(7)
 rng = np.random.default_rng(20)
 targets = [q + rng.uniform(-0.8, 0.8, 7) for _ in range(4)]
 switch = [0.0, 0.35, 0.7, 1.1]  # the target jumps at these times (s)
 dt = 1e-3
-parts: list = [[], [], [], []]  # times, q, qd, qdd of each plan until the next jump
-t_now = 0.0
-for k, target in enumerate(targets):
-    plan = tr.state_to_state(q, target, qd0=qd, qdd0=qdd, v_max=v_max, a_max=a_max, j_max=j_max)
-    t_end = switch[k + 1] - switch[k] if k + 1 < len(switch) else plan.duration
-    local = np.arange(0.0, t_end, dt)
-    a, b, c = plan.sample(local)
-    for store, x in zip(parts, (t_now + local, a, b, c)):
-        store.append(x)
-    t_now += t_end
-    q, qd, qdd = (x.copy() for x in plan(t_end))  # the current state when the target jumps
-ts, Q, QD, QDD = (np.concatenate(x) for x in parts)
+# TargetFollower: a reference source around a joint law; each new target (scheduled here; set_target(q, qd)
+# works from any thread while run() is going) is re-planned with state_to_state from the current reference
+# state (position, velocity, acceleration), so the reference stays continuous and within every limit.
+follower = armkit.control.TargetFollower(
+    robot, armkit.control.ComputedTorque(robot, kp=400.0, kd=40.0), v_max=v_max, a_max=a_max, j_max=j_max,
+    q0=q, schedule=list(zip(switch, targets)))
+sim = armkit.Simulation(robot, dt=dt, integrator="rk4", damping=0.0, friction=0.0, limits=False, saturate=False)
+log = sim.run(3.0, controller=follower, q0=q)
+ts = np.asarray(log.t)
+R = np.asarray(log.reference)  # [q_d, qd_d, qdd_d]
+Q, QD, QDD = R[:, :7], R[:, 7:14], R[:, 14:]
 jerk = np.diff(QDD, axis=0) / dt
+assert follower.replans == 4
 assert np.all(np.abs(QD) <= v_max * (1 + 1e-9)), "velocity limit"
 assert np.all(np.abs(QDD) <= a_max * (1 + 1e-9)), "acceleration limit"
 assert np.all(np.abs(jerk) <= j_max * (1 + 1e-6)), "jerk limit (and no jump at a re-plan)"
-np.testing.assert_allclose(Q[-1], targets[-1], atol=1e-6)
-print(f"claim: re-planned 3 times mid-motion from the current state; reached the last target at {ts[-1]:.3f} s "
-      f"with |qd| <= v_max, |qdd| <= a_max, |dddq| <= j_max at every 1 ms sample")
+np.testing.assert_allclose(Q[-1], targets[-1], atol=1e-9)
+np.testing.assert_allclose(sim.q, targets[-1], atol=1e-6)
+err = np.max(np.abs(np.asarray(log.q) - Q))
+print(f"claim: the follower re-planned 3 times mid-motion from its reference state inside Simulation.run; the "
+      f"arm reached the last target with |qd| <= v_max, |qdd| <= a_max, |jerk| <= j_max at every 1 ms sample "
+      f"of the reference, tracking error at most {err:.1e} rad")
+
+# waypoints: stopping at each, or passing through with chosen velocities (never slower than stopping)
+via = np.stack(targets[:3])
+stop = tr.state_to_state(q, targets[3], via=via, v_max=v_max, a_max=a_max, j_max=j_max)
+through = tr.state_to_state(q, targets[3], via=via, v_max=v_max, a_max=a_max, j_max=j_max, pass_through=True)
+assert through.duration <= stop.duration
+print(f"claim: through 3 waypoints, stopping at each takes {stop.duration:.3f} s, passing through "
+      f"{through.duration:.3f} s")
 
 # --- 2. a Cartesian line retimed under torque limits ------------------------------------------------------
 q0 = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])

@@ -97,7 +97,7 @@ def test_pass_through_is_never_slower_and_exact():
         assert np.max(np.abs(qd)) < 1e-12 and np.max(np.abs(qdd)) < 1e-12
         waypoint_times(t, points[1:-1], tol=1e-3)
         check_limits(t, v, a, j)
-    # random monotone-ish paths: passing through is clearly faster on average (measured mean 0.80)
+    # random monotone-ish paths: passing through is clearly faster on average (measured mean 0.81)
     assert np.mean(ratios) < 0.9, ratios
 
 
