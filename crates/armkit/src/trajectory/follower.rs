@@ -75,7 +75,9 @@ impl TargetMailbox {
         // Writer: even -> odd (exclusive), store, odd -> even.
         let s = loop {
             let s = self.seq.load(Ordering::Relaxed);
-            if s % 2 == 0 && self.seq.compare_exchange_weak(s, s + 1, Ordering::Acquire, Ordering::Relaxed).is_ok() {
+            if s.is_multiple_of(2)
+                && self.seq.compare_exchange_weak(s, s + 1, Ordering::Acquire, Ordering::Relaxed).is_ok()
+            {
                 break s;
             }
             std::hint::spin_loop();
@@ -91,7 +93,7 @@ impl TargetMailbox {
     /// (nothing new, or a write in progress: try again at the next step).
     fn read(&self, seen: u64, q: &mut [Real], qd: &mut [Real]) -> Option<u64> {
         let s1 = self.seq.load(Ordering::Acquire);
-        if s1 % 2 == 1 || s1 <= seen {
+        if !s1.is_multiple_of(2) || s1 <= seen {
             return None;
         }
         let n = self.nq();
