@@ -9,13 +9,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyAny;
 
 use armkit::math::Real;
-use armkit::trajectory::{JerkLimits, ScheduledTarget, TargetFollower, TargetMailbox};
+use armkit::trajectory::{ScheduledTarget, TargetFollower, TargetMailbox};
 
 use crate::control::{single, Law, PyController};
 use crate::errors::{catch_panic, shape_err, IntoPyResult};
 use crate::robot::Robot;
-use crate::trajectory::{limits, vector};
-use crate::trajgen::broadcast;
+use crate::trajectory::vector;
+use crate::trajgen::jerk_limits;
 
 /// A reference source around a joint-space law: each step the inner law follows the sample
 /// `(q_d, qd_d, qdd_d)` of a time-optimal jerk-limited motion (`state_to_state`) towards the latest
@@ -78,10 +78,7 @@ impl PyTargetFollower {
             )));
         }
         let law = inner.get().lock()?.box_clone();
-        let v = broadcast(limits(v_max, "v_max")?, n, "v_max")?;
-        let a = broadcast(limits(a_max, "a_max")?, n, "a_max")?;
-        let j = broadcast(limits(j_max, "j_max")?, n, "j_max")?;
-        let lim: Vec<JerkLimits> = (0..n).map(|i| JerkLimits { v_max: v[i], a_max: a[i], j_max: j[i] }).collect();
+        let lim = jerk_limits(v_max, a_max, j_max, n)?;
         let start = match q0.filter(|o| !o.is_none()) {
             Some(o) => Some(single(o, n, "q0")?.as_slice().to_vec()),
             None => None,

@@ -18,7 +18,7 @@ use crate::robot::Robot;
 use crate::trajectory::{limits, opt_vector, vector, PyJointTrajectory};
 
 /// `x` broadcast to `n` entries (a scalar or `(n,)`).
-pub(crate) fn broadcast(x: Vec<Real>, n: usize, what: &str) -> PyResult<Vec<Real>> {
+fn broadcast(x: Vec<Real>, n: usize, what: &str) -> PyResult<Vec<Real>> {
     match x.len() {
         1 => Ok(vec![x[0]; n]),
         m if m == n => Ok(x),
@@ -31,6 +31,39 @@ fn opt_state(obj: Option<&Bound<'_, PyAny>>, n: usize, what: &str) -> PyResult<V
         Some(v) => broadcast(v, n, what),
         None => Ok(vec![0.0; n]),
     }
+}
+
+/// Per-coordinate jerk limits from `v_max`, `a_max`, `j_max` (each a scalar or `(n,)`).
+pub(crate) fn jerk_limits(
+    v_max: &Bound<'_, PyAny>,
+    a_max: &Bound<'_, PyAny>,
+    j_max: &Bound<'_, PyAny>,
+    n: usize,
+) -> PyResult<Vec<JerkLimits>> {
+    let v = broadcast(limits(v_max, "v_max")?, n, "v_max")?;
+    let a = broadcast(limits(a_max, "a_max")?, n, "a_max")?;
+    let j = broadcast(limits(j_max, "j_max")?, n, "j_max")?;
+    Ok((0..n).map(|i| JerkLimits { v_max: v[i], a_max: a[i], j_max: j[i] }).collect())
+}
+
+/// The start and target states `(q0, qd0, qdd0)`, `(q1, qd1, qdd1)` of `dof` coordinates (velocities and
+/// accelerations default to 0, scalars broadcast).
+fn boundary(
+    q0: &Bound<'_, PyAny>,
+    q1: &Bound<'_, PyAny>,
+    [qd0, qdd0, qd1, qdd1]: [Option<&Bound<'_, PyAny>>; 4],
+) -> PyResult<(Vec<State>, Vec<State>)> {
+    let p0 = vector(q0, "q0")?;
+    let n = p0.len();
+    let p1 = vector(q1, "q1")?;
+    if p1.len() != n {
+        return Err(shape_err(format!("q1: expected shape ({n},), got ({},)", p1.len())));
+    }
+    let (v0, a0) = (opt_state(qd0, n, "qd0")?, opt_state(qdd0, n, "qdd0")?);
+    let (v1, a1) = (opt_state(qd1, n, "qd1")?, opt_state(qdd1, n, "qdd1")?);
+    let start = (0..n).map(|i| State { p: p0[i], v: v0[i], a: a0[i] }).collect();
+    let target = (0..n).map(|i| State { p: p1[i], v: v1[i], a: a1[i] }).collect();
+    Ok((start, target))
 }
 
 /// Time-optimal jerk-limited motion from `(q0, qd0, qdd0)` to `(q1, qd1, qdd1)` (see
@@ -52,17 +85,8 @@ pub fn _state_to_state(
     synchronize: &str,
     duration: Option<Real>,
 ) -> PyResult<Py<PyJointTrajectory>> {
-    let p0 = vector(q0, "q0")?;
-    let n = p0.len();
-    let p1 = vector(q1, "q1")?;
-    if p1.len() != n {
-        return Err(shape_err(format!("q1: expected shape ({n},), got ({},)", p1.len())));
-    }
-    let (v0, a0) = (opt_state(qd0, n, "qd0")?, opt_state(qdd0, n, "qdd0")?);
-    let (v1, a1) = (opt_state(qd1, n, "qd1")?, opt_state(qdd1, n, "qdd1")?);
-    let v = broadcast(limits(v_max, "v_max")?, n, "v_max")?;
-    let a = broadcast(limits(a_max, "a_max")?, n, "a_max")?;
-    let j = broadcast(limits(j_max, "j_max")?, n, "j_max")?;
+    let (start, target) = boundary(q0, q1, [qd0, qdd0, qd1, qdd1])?;
+    let lim = jerk_limits(v_max, a_max, j_max, start.len())?;
     let sync = match synchronize {
         "time" => Synchronize::Time,
         "phase" => Synchronize::Phase,
@@ -74,9 +98,6 @@ pub fn _state_to_state(
             return Err(crate::errors::to_py(armkit::Error::NonFinite { what: "duration".into(), index: 0 }));
         }
     }
-    let start: Vec<State> = (0..n).map(|i| State { p: p0[i], v: v0[i], a: a0[i] }).collect();
-    let target: Vec<State> = (0..n).map(|i| State { p: p1[i], v: v1[i], a: a1[i] }).collect();
-    let lim: Vec<JerkLimits> = (0..n).map(|i| JerkLimits { v_max: v[i], a_max: a[i], j_max: j[i] }).collect();
     let t = py.detach(|| catch_panic(|| StateToState::new(&start, &target, &lim, sync, duration).py()))?;
     Py::new(py, PyJointTrajectory::new(Arc::new(t)))
 }
@@ -100,27 +121,21 @@ pub fn _state_to_state_via(
     j_max: &Bound<'_, PyAny>,
     pass_through: bool,
 ) -> PyResult<Py<PyJointTrajectory>> {
-    let p0 = vector(q0, "q0")?;
-    let n = p0.len();
-    let p1 = vector(q1, "q1")?;
-    if p1.len() != n {
-        return Err(shape_err(format!("q1: expected shape ({n},), got ({},)", p1.len())));
-    }
+    let (start, target) = boundary(q0, q1, [qd0, qdd0, qd1, qdd1])?;
+    let n = start.len();
+    let lim = jerk_limits(v_max, a_max, j_max, n)?;
     let (rows, r, c) = crate::trajectory::matrix(via, "via")?;
     // a 1-D `via` of `dof` numbers is one waypoint
     let (r, c) = if c == 1 && n > 1 && r == n { (1, n) } else { (r, c) };
     if c != n && r > 0 {
         return Err(shape_err(format!("via: expected shape (m, {n}), got ({r}, {c})")));
     }
-    let mut points = p0;
+    let mut points: Vec<Real> = start.iter().map(|x| x.p).collect();
     points.extend_from_slice(&rows);
-    points.extend_from_slice(&p1);
-    let (v0, a0) = (opt_state(qd0, n, "qd0")?, opt_state(qdd0, n, "qdd0")?);
-    let (v1, a1) = (opt_state(qd1, n, "qd1")?, opt_state(qdd1, n, "qdd1")?);
-    let v = broadcast(limits(v_max, "v_max")?, n, "v_max")?;
-    let a = broadcast(limits(a_max, "a_max")?, n, "a_max")?;
-    let j = broadcast(limits(j_max, "j_max")?, n, "j_max")?;
-    let lim: Vec<JerkLimits> = (0..n).map(|i| JerkLimits { v_max: v[i], a_max: a[i], j_max: j[i] }).collect();
+    points.extend(target.iter().map(|x| x.p));
+    let field = |s: &[State], f: fn(&State) -> Real| s.iter().map(f).collect::<Vec<Real>>();
+    let (v0, a0) = (field(&start, |x| x.v), field(&start, |x| x.a));
+    let (v1, a1) = (field(&target, |x| x.v), field(&target, |x| x.a));
     let mode = if pass_through { WaypointMode::PassThrough } else { WaypointMode::Stop };
     let t = py.detach(|| catch_panic(|| Waypoints::new(&points, n, &v0, &a0, &v1, &a1, &lim, mode).py()))?;
     Py::new(py, PyJointTrajectory::new(Arc::new(t)))
