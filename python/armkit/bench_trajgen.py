@@ -68,12 +68,12 @@ def trajectory_cases(ctx):
         env.update(_ruckig_env(ruckig, c))
         peer = "otg.calculate(inp, out)"
     note = ["trajectory: state_to_state vs Ruckig.calculate (one 7-DoF profile, time-synchronised)"]
-    cases = [Case("-", "state_to_state 7-DoF", "tr.state_to_state(**c)", peer, env, notes=note)]
+    cases = [Case("panda", "state_to_state 7-DoF", "tr.state_to_state(**c)", peer, env, notes=note)]
     robot = armkit.models.load("panda")
     ss = np.linspace(0, 1, 6)
     wp = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]) + 0.5 * rng.uniform(-1, 1, (6, 7))
     v, a = np.asarray(robot.velocity_limits, dtype=float), np.full(7, 8.0)
-    tau = 0.35 * np.asarray(robot.effort_limits, dtype=float)
+    tau = 0.5 * np.asarray(robot.effort_limits, dtype=float)
     path = tr.spline(ss, wp, "clamped")
     for name, t in [("v, a", None), ("v, a, tau", tau)]:
         env = dict(tr=tr, path=path, robot=robot, v=v, a=a, tau=t)
