@@ -118,9 +118,12 @@ def test_python_and_builtin_task_laws_move_the_tool_the_same_way(panda, kind):
     down = L.PoseLine(scene.pose(scene.pre), scene.pose(scene.approach), duration)
     py_law = L.TaskLaw(panda, kind, gains.task_kp, gains.task_kd, down, scene.q_pre)
     paths = []
-    for law in (py_law, rs_law):
+    # the demo's reference runs on the demo's clock: the descent starts when the joint-space phase ends
+    for law, t0 in ((py_law, 0.0), (rs_law, gains.joint_duration)):
         sim = armkit.Simulation(panda, dt=1e-3)
-        log = sim.run(duration, controller=law, q0=scene.q_pre, qd0=np.zeros(panda.nq))
+        sim.reset(q0=scene.q_pre, qd0=np.zeros(panda.nq))
+        sim.t = t0
+        log = sim.run(duration, controller=law)
         paths.append(log.ee_pose)
     assert "(py)" in py_law.name and "(py)" not in rs_law.name
     np.testing.assert_allclose(paths[0][:, :3, 3], paths[1][:, :3, 3], atol=2e-5)
