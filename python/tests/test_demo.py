@@ -253,3 +253,28 @@ def test_a_failing_phase_exits_1_and_says_why(tmp_path, monkeypatch, capsys):
     verdicts = {r["phase"]: r["pass"] for r in summary["phases"]}
     assert [k for k, ok in verdicts.items() if not ok] == [p[0] for p in demo.PHASES if p[1] == "motion"]
     assert "FAIL 1 joint space: position max" in out and "out of spec (exit code 1)" in out
+
+
+@pytest.mark.parametrize("name", ["z1", "xarm7"])
+def test_stock_arms_with_joint_friction_pass_every_phase(name):
+    """Issue 14 item 1: example-robot-data's z1 (friction 1-2 N m, damping 1-2 N m s) and xarm7 (damping
+    2-10 N m s, friction 1 N m) failed their phases while the controllers did not compensate the URDF's joint
+    friction. Now every phase passes its spec. The xarm7's last joint (2 N m s on 1.4e-4 kg m^2) needs a
+    shorter period: `choose_dt` picks the largest of DT_CHOICES with max_k D_k dt / H_kk <= 3, recomputed
+    here from the mass matrix."""
+    from conftest import load_erd
+
+    robot, path, _ = load_erd(name)
+    robot, _ = demo.load_robot(path, None)
+    scene = demo.plan_scene(robot)
+    dt, note = demo.phases.choose_dt(robot, scene)
+    configurations = [scene.q0, scene.q_pre, *scene.q_task]
+    rate = np.asarray(robot.damping) / np.min([np.diag(robot.mass_matrix(q)) for q in configurations], axis=0)
+    fits = [d for d in demo.phases.DT_CHOICES if np.max(rate) * d <= demo.phases.DAMPING_STEP_MAX]
+    assert dt == fits[0]
+    if name == "xarm7":
+        assert dt == 2e-4 and "joint7" in note and "--dt" in note
+    else:
+        assert dt == 1e-3 and note is None
+    _, rows, _, _ = demo.run_demo(robot, scene, dt=dt, progress=False)
+    assert [r["phase"] for r in rows if not r["pass"]] == [], [r["failed"] for r in rows]
