@@ -161,3 +161,53 @@ def test_reference_argument():
         P.jacobian(q, reference="wrld")
     with pytest.raises(TypeError):
         P.jacobian(q, reference=3)
+
+
+def test_every_float64_layout_reads_the_same_values():
+    """The per-call reader takes an exact, aligned, native-order, C-contiguous float64 ndarray in place and
+    everything else through numpy.asarray: a byte-swapped, a strided, an unaligned, a read-only, a
+    subclassed, an integer and a list input give the same result, and a non-finite value is refused
+    whichever path reads it (issue 15 item 3: the fast path must not change what is accepted)."""
+    robot = armkit.models.load("panda")
+    q = robot.random_configurations(1, seed=3)[0]
+    want = robot.jacobian(q)
+    raw = np.zeros(8 * 7 + 1, dtype=np.uint8)
+    unaligned = raw[1:].view(np.float64)
+    unaligned[:] = q
+    assert not unaligned.flags.aligned
+    readonly = q.copy()
+    readonly.flags.writeable = False
+
+    class Sub(np.ndarray):
+        pass
+
+    layouts = {
+        "byte-swapped": q.astype(q.dtype.newbyteorder(">" if np.little_endian else "<")),
+        "strided": np.repeat(q, 2)[::2],
+        "unaligned": unaligned,
+        "read-only": readonly,
+        "subclass": q.copy().view(Sub),
+        "list": list(q),
+        "float32": q.astype(np.float32),
+    }
+    for name, x in layouts.items():
+        got = robot.jacobian(x)
+        tol = 1e-6 if name == "float32" else 0.0
+        np.testing.assert_allclose(got, robot.jacobian(np.asarray(x, dtype=np.float64)), rtol=0, atol=tol,
+                                   err_msg=name)
+        if name != "float32":
+            np.testing.assert_array_equal(got, want, err_msg=name)
+    np.testing.assert_array_equal(robot.jacobian(np.zeros(7, dtype=np.int64)), robot.jacobian(np.zeros(7)))
+    for bad in (np.inf, -np.inf, np.nan):
+        for k in (0, 3, 6):  # the first, a middle and the last entry (the 4-wide sums and their tail)
+            x = q.copy()
+            x[k] = bad
+            for name, arr in (("plain", x), ("byte-swapped", x.astype(x.dtype.newbyteorder(">"))),
+                              ("strided", np.repeat(x, 2)[::2])):
+                with pytest.raises(armkit.NonFiniteError, match=rf"q contains a non-finite value .* at index \({k},\)"):
+                    robot.fk(arr)
+    out = robot.inverse_dynamics(q, np.zeros(7), np.zeros(7))
+    big = np.full(7, 1e300)
+    with pytest.raises(armkit.NonFiniteError, match="not finite"):
+        robot.inverse_dynamics(q, big, np.zeros(7))
+    assert np.isfinite(out).all()

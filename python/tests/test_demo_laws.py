@@ -1,11 +1,18 @@
-"""The demo's Python laws and references do what their equations say, checked through the robot's forward
-dynamics (ABA, an algorithm the laws do not call) and finite differences."""
+"""The teaching example's numpy laws and references (examples/teaching_laws.py) do what their equations say,
+checked through the robot's forward dynamics (ABA, an algorithm the laws do not call) and finite differences."""
+
+import importlib.util
+import pathlib
 
 import numpy as np
 import pytest
 
 import armkit
-from armkit import demo_laws as L
+
+_PATH = pathlib.Path(__file__).resolve().parents[2] / "examples" / "teaching_laws.py"
+_SPEC = importlib.util.spec_from_file_location("teaching_laws", _PATH)
+L = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(L)
 
 
 @pytest.fixture(scope="module")
@@ -106,22 +113,8 @@ def test_ft_world_rotates_the_reading_into_world_axes(panda):
 
 @pytest.mark.parametrize("kind", ["osc", "ik-ct"])
 def test_python_and_builtin_task_laws_move_the_tool_the_same_way(panda, kind):
-    """Two independent implementations of the same task-space law (the numpy one here and armkit.control's
-    Rust one that the demo runs) drive the simulated tool along the same path; their null-space postures
-    differ, which the task never feels."""
-    from armkit import demo
-
-    scene = demo.plan_scene(panda)
-    gains = demo.design_gains(panda, scene, 1e-3)
-    rs_law = demo.build_phases(panda, scene, kind, gains)[1][3]  # the straight descent
-    _, _, duration, _, _, _, _ = demo.build_phases(panda, scene, kind, gains)[1]
-    down = L.PoseLine(scene.pose(scene.pre), scene.pose(scene.approach), duration)
-    py_law = L.TaskLaw(panda, kind, gains.task_kp, gains.task_kd, down, scene.q_pre)
-    paths = []
-    for law in (py_law, rs_law):
-        sim = armkit.Simulation(panda, dt=1e-3)
-        log = sim.run(duration, controller=law, q0=scene.q_pre, qd0=np.zeros(panda.nq))
-        paths.append(log.ee_pose)
-    assert "(py)" in py_law.name and "(py)" not in rs_law.name
-    np.testing.assert_allclose(paths[0][:, :3, 3], paths[1][:, :3, 3], atol=2e-5)
-    np.testing.assert_allclose(paths[0][:, :3, :3], paths[1][:, :3, :3], atol=2e-4)
+    """Two independent implementations of the same task-space law (the numpy one and armkit.control's Rust one
+    that the demo runs) drive the simulated tool along the same path."""
+    names, gap_p, gap_r = L.compare_with_builtin(panda, kind)
+    assert "(py)" in names[0] and "(py)" not in names[1]
+    assert gap_p < 2e-5 and gap_r < 2e-4, (gap_p, gap_r)

@@ -31,8 +31,16 @@ use armkit::{Data, Model};
 
 use crate::convert::Batch;
 use crate::errors::{internal_err, panic_err, to_py, to_py_at};
-use crate::robot::Robot;
 use crate::threads;
+
+/// What a batch runs on: a model, and a scratch `Data` for the inline path (`Robot` is one; this file
+/// does not depend on it).
+pub trait Evaluator {
+    /// The model every item is evaluated on.
+    fn model(&self) -> &Model;
+    /// Runs `f` on a scratch `Data` sized for [`Evaluator::model`] (never waiting for a lock).
+    fn with_data<R>(&self, f: impl FnOnce(&mut Data) -> R) -> R;
+}
 
 /// `min_parallel` for sub-microsecond work per item (kinematics, Jacobians).
 pub const CHEAP: usize = 512;
@@ -114,7 +122,7 @@ fn check_sizes<const K: usize, const M: usize>(n: usize, inputs: &[In<'_>; K], o
 /// Runs `f` on items `0..n`. See the module docs. `outputs[j]` must hold `n * stride_j` scalars.
 pub fn run<const K: usize, const M: usize, F>(
     py: Python<'_>,
-    robot: &Robot,
+    robot: &impl Evaluator,
     n: usize,
     inputs: [In<'_>; K],
     outputs: [Out<'_>; M],

@@ -81,11 +81,7 @@ pub fn joint_reference(obj: &Bound<'_, PyAny>, nq: usize, what: &str) -> PyResul
         }
         return Ok(JointReference::Trajectory(inner));
     }
-    let b = convert::batch(obj, what, &[nq])?;
-    if b.batched {
-        return Err(shape_err(format!("{what}: expected shape ({nq},) or a JointTrajectory")));
-    }
-    Ok(JointReference::Constant(b.as_slice().to_vec()))
+    Ok(JointReference::Constant(convert::single_vec(obj, what, &[nq])?))
 }
 
 /// A task-space reference: a `CartesianTrajectory`, or a pose `(4, 4)` (a rigid transform, checked).
@@ -93,11 +89,7 @@ pub fn pose_reference(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<PoseRefere
     if let Ok(t) = obj.cast::<PyCartesianTrajectory>() {
         return Ok(PoseReference::Trajectory(t.get().inner.clone()));
     }
-    let b = convert::batch(obj, what, &[4, 4])?;
-    if b.batched {
-        return Err(shape_err(format!("{what}: expected shape (4, 4) or a CartesianTrajectory")));
-    }
-    Ok(PoseReference::Constant(convert::read_se3(b.as_slice()).py()?))
+    Ok(PoseReference::Constant(convert::pose(obj, what)?))
 }
 
 /// The core law a [`PyController`] owns.
@@ -272,10 +264,12 @@ impl PyController {
         ft_frame: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let nq = self.model.nq;
-        let q = single(q, nq, "q")?;
-        let qd = single(qd, nq, "qd")?;
+        let q = convert::single(q, "q", &[nq])?;
+        let qd = convert::single(qd, "qd", &[nq])?;
         let ft = match ft.filter(|f| !f.is_none()) {
-            Some(ft) => Some((self.frame_of(ft_frame)?, Vec6::from_column_slice(single(ft, 6, "ft")?.as_slice()))),
+            Some(ft) => {
+                Some((self.frame_of(ft_frame)?, Vec6::from_column_slice(convert::single(ft, "ft", &[6])?.as_slice())))
+            }
             None => None,
         };
         let tau = self.evaluate(t, q.as_slice(), qd.as_slice(), ft)?;
@@ -299,11 +293,11 @@ impl PyController {
         sensor_frame: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray1<Real>>> {
         let nq = self.model.nq;
-        let q = single(q, nq, "q")?;
-        let qd = single(qd, nq, "qd")?;
+        let q = convert::single(q, "q", &[nq])?;
+        let qd = convert::single(qd, "qd", &[nq])?;
         let ft = match wrench.filter(|w| !w.is_none()) {
             Some(w) => {
-                let w = Vec6::from_column_slice(single(w, 6, "wrench")?.as_slice());
+                let w = Vec6::from_column_slice(convert::single(w, "wrench", &[6])?.as_slice());
                 let frame = match sensor_frame {
                     Some(f) => f,
                     None => self.lock()?.task().map_or(self.model.end_effector, |c| c.task().frame),
@@ -396,7 +390,7 @@ impl PyController {
         robot: Option<&Robot>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let plant = robot.map(|r| r.model_arc()).unwrap_or_else(|| self.model.clone());
-        let q = single(q, plant.nq, "q")?;
+        let q = convert::single(q, "q", &[plant.nq])?;
         let c = self.lock()?.box_clone();
         let ki = self.integral_gain.as_ref();
         let a = catch_panic(|| armkit::control::closed_loop_matrix(&plant, &*c, t, q.as_slice(), ki).py())?;
@@ -417,7 +411,7 @@ impl PyController {
         robot: Option<&Robot>,
     ) -> PyResult<Bound<'py, PyArray1<numpy::Complex64>>> {
         let plant = robot.map(|r| r.model_arc()).unwrap_or_else(|| self.model.clone());
-        let q = single(q, plant.nq, "q")?;
+        let q = convert::single(q, "q", &[plant.nq])?;
         let c = self.lock()?.box_clone();
         let ki = self.integral_gain.clone();
         let mut poles =
@@ -468,15 +462,6 @@ pub fn matrix_to_py<'py>(py: Python<'py>, m: &DMat) -> Bound<'py, PyArrayDyn<f64
         }
     }
     out
-}
-
-/// A single (unbatched) finite vector of `n` entries.
-pub fn single<'py>(obj: &Bound<'py, PyAny>, n: usize, what: &str) -> PyResult<convert::Batch<'py>> {
-    let b = convert::batch(obj, what, &[n])?;
-    if b.batched {
-        return Err(shape_err(format!("{what}: expected shape ({n},), got a batch")));
-    }
-    Ok(b)
 }
 
 /// Registers the controller base class on `armkit._core`.

@@ -3,13 +3,16 @@
 //! signature in `#[pyo3(signature = ...)]`; `armkit.control.pd_equilibrium`; and the gain design of the
 //! core's `control::gains` (`_design_gains`, `_reflected_inertia`, behind `armkit.control.gains`).
 
+use std::sync::Arc;
+
 use pyo3::prelude::*;
 
 use armkit::control::{
-    self, AntiWindup, ComputedTorque, Decentralized, InverseDynamicsFeedForward, JointGains, JointReference, Pd,
-    PdGravity, Pid, PidOptions,
+    self, AntiWindup, ComputedTorque, Controller, Decentralized, InverseDynamicsFeedForward, JointGains,
+    JointReference, Pd, PdGravity, Pid, PidOptions,
 };
 use armkit::math::{DMat, DVec, Real};
+use armkit::Model;
 
 use crate::control::{gain_matrix, joint_reference, number, numeric_array, Law, PyController};
 use crate::convert;
@@ -79,17 +82,25 @@ fn pid_options(
     })
 }
 
-/// The PD-shaped laws' shared arguments: `(kp, kd, reference)` read for `robot`.
-fn pd_args(
+/// The body of the PD-shaped laws' constructors (`PD`, `PDGravity`, `ComputedTorque`,
+/// `InverseDynamicsFeedForward`): `kp`, `kd` and `reference` read for `robot`, the core law from `make`,
+/// and the pickling recipe.
+fn pd_shaped<L: Controller + 'static>(
     robot: &Bound<'_, Robot>,
     kp: &Bound<'_, PyAny>,
     kd: &Bound<'_, PyAny>,
     reference: Option<&Bound<'_, PyAny>>,
-) -> PyResult<(std::sync::Arc<armkit::Model>, DMat, DMat, Option<JointReference>)> {
+    make: fn(Arc<Model>, DMat, DMat, Option<JointReference>) -> armkit::Result<L>,
+) -> PyResult<PyController> {
     let model = robot.borrow().model_arc();
     let nq = model.nq;
-    let (kp, kd) = (gain_matrix(kp, nq, "kp")?, gain_matrix(kd, nq, "kd")?);
-    Ok((model, kp, kd, reference_of(reference, nq)?))
+    let (kp_m, kd_m) = (gain_matrix(kp, nq, "kp")?, gain_matrix(kd, nq, "kd")?);
+    let law = make(model, kp_m, kd_m, reference_of(reference, nq)?).py()?;
+    PyController::build(
+        robot,
+        Law::Joint(Box::new(law)),
+        &[("kp", Some(kp)), ("kd", Some(kd)), ("reference", reference)],
+    )
 }
 
 /// PD control `u = Kp (q_d - q) + Kd (qd_d - qd)` (N m).
@@ -111,10 +122,7 @@ impl PyPd {
         kd: &Bound<'_, PyAny>,
         reference: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let (model, kp_m, kd_m, r) = pd_args(robot, kp, kd, reference)?;
-        let law = Law::Joint(Box::new(Pd::new(model, kp_m, kd_m, r).py()?));
-        let base = PyController::build(robot, law, &[("kp", Some(kp)), ("kd", Some(kd)), ("reference", reference)])?;
-        Ok(PyClassInitializer::from(base).add_subclass(PyPd))
+        Ok(PyClassInitializer::from(pd_shaped(robot, kp, kd, reference, Pd::new)?).add_subclass(PyPd))
     }
 }
 
@@ -135,10 +143,7 @@ impl PyPdGravity {
         kd: &Bound<'_, PyAny>,
         reference: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let (model, kp_m, kd_m, r) = pd_args(robot, kp, kd, reference)?;
-        let law = Law::Joint(Box::new(PdGravity::new(model, kp_m, kd_m, r).py()?));
-        let base = PyController::build(robot, law, &[("kp", Some(kp)), ("kd", Some(kd)), ("reference", reference)])?;
-        Ok(PyClassInitializer::from(base).add_subclass(PyPdGravity))
+        Ok(PyClassInitializer::from(pd_shaped(robot, kp, kd, reference, PdGravity::new)?).add_subclass(PyPdGravity))
     }
 }
 
@@ -161,10 +166,8 @@ impl PyComputedTorque {
         kd: &Bound<'_, PyAny>,
         reference: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let (model, kp_m, kd_m, r) = pd_args(robot, kp, kd, reference)?;
-        let law = Law::Joint(Box::new(ComputedTorque::new(model, kp_m, kd_m, r).py()?));
-        let base = PyController::build(robot, law, &[("kp", Some(kp)), ("kd", Some(kd)), ("reference", reference)])?;
-        Ok(PyClassInitializer::from(base).add_subclass(PyComputedTorque))
+        Ok(PyClassInitializer::from(pd_shaped(robot, kp, kd, reference, ComputedTorque::new)?)
+            .add_subclass(PyComputedTorque))
     }
 }
 
@@ -186,10 +189,8 @@ impl PyInverseDynamicsFeedForward {
         kd: &Bound<'_, PyAny>,
         reference: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let (model, kp_m, kd_m, r) = pd_args(robot, kp, kd, reference)?;
-        let law = Law::Joint(Box::new(InverseDynamicsFeedForward::new(model, kp_m, kd_m, r).py()?));
-        let base = PyController::build(robot, law, &[("kp", Some(kp)), ("kd", Some(kd)), ("reference", reference)])?;
-        Ok(PyClassInitializer::from(base).add_subclass(PyInverseDynamicsFeedForward))
+        Ok(PyClassInitializer::from(pd_shaped(robot, kp, kd, reference, InverseDynamicsFeedForward::new)?)
+            .add_subclass(PyInverseDynamicsFeedForward))
     }
 }
 
@@ -386,7 +387,7 @@ pub fn _reflected_inertia<'py>(
 ) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
     let model = robot.model_arc();
     let q = match q.filter(|v| !v.is_none()) {
-        Some(v) => crate::control::single(v, model.nq, "q")?.as_slice().to_vec(),
+        Some(v) => convert::single_vec(v, "q", &[model.nq])?,
         None => model.neutral(),
     };
     let j = control::gains::reflected_inertia(&model, &q).py()?;
@@ -427,15 +428,8 @@ pub fn pd_equilibrium<'py>(
     let model = robot.model_arc();
     let nq = model.nq;
     let kp = gain_matrix(kp, nq, "kp")?;
-    let q_ref = convert::batch(q_ref, "q_ref", &[nq])?;
-    if q_ref.batched {
-        return Err(shape_err(format!("q_ref: expected shape ({nq},)")));
-    }
-    let q0 = q0.filter(|v| !v.is_none()).map(|v| convert::batch(v, "q0", &[nq])).transpose()?;
-    if q0.as_ref().is_some_and(|b| b.batched) {
-        return Err(shape_err(format!("q0: expected shape ({nq},)")));
-    }
-    let (qr, q0s) = (q_ref.as_slice().to_vec(), q0.as_ref().map(|b| b.as_slice().to_vec()));
+    let qr = convert::single_vec(q_ref, "q_ref", &[nq])?;
+    let q0s = q0.filter(|v| !v.is_none()).map(|v| convert::single_vec(v, "q0", &[nq])).transpose()?;
     let eq = py.detach(|| {
         crate::errors::catch_panic(|| control::pd_equilibrium(&model, &kp, &qr, q0s.as_deref(), tol, max_iter).py())
     })?;

@@ -3,23 +3,21 @@
 //! one typed subclass of [`PyController`] per law, its signature in `#[pyo3(signature = ...)]`. The
 //! keyword arguments every task-space law shares are read by [`TaskArgs::config`].
 
+use std::sync::Arc;
+
 use pyo3::prelude::*;
 
 use armkit::control::{
     Admittance, Damping, ForceFilter, ForceMotion, IKComputedTorque, Impedance, OperationalSpace, Posture, Projector,
-    TaskConfig, TaskSpacePD,
+    TaskConfig, TaskLaw, TaskSpacePD,
 };
 use armkit::math::{DMat, DVec, Mat3, Mat6, Real, Vec3, Vec6};
+use armkit::Model;
 
-use crate::control::{gain_matrix, number, pose_reference, single, Law, PyController};
+use crate::control::{gain_matrix, number, pose_reference, Law, PyController};
 use crate::convert;
 use crate::errors::{shape_err, value_err, IntoPyResult};
 use crate::robot::Robot;
-
-/// A vector argument of length `n`.
-fn vector(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<Real>> {
-    Ok(single(obj, n, what)?.as_slice().to_vec())
-}
 
 /// An optional finite number (`default` when absent; `TypeError` for text).
 fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: Real) -> PyResult<Real> {
@@ -36,8 +34,7 @@ fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: Real) -> PyResu
 }
 
 fn vec3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec3> {
-    let v = vector(obj, 3, what)?;
-    Ok(Vec3::new(v[0], v[1], v[2]))
+    Ok(Vec3::from_column_slice(convert::single(obj, what, &[3])?.as_slice()))
 }
 
 /// The axis mask: `None` (all six), `"position"`, `"orientation"`, or six booleans/0-1 values.
@@ -108,9 +105,61 @@ struct TaskArgs<'a, 'py> {
     euler_tolerance: Option<&'a Bound<'py, PyAny>>,
     force_filter: Option<&'a Bound<'py, PyAny>>,
     force_bias: Option<&'a Bound<'py, PyAny>>,
+    /// A motion law (takes `damping_max`, `damping_threshold`, `euler_tolerance`); else a force law
+    /// (takes `force_filter`, `force_bias`).
+    motion: bool,
 }
 
 impl<'a, 'py> TaskArgs<'a, 'py> {
+    /// The arguments every task-space law takes, in its signature's order.
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        reference: Option<&'a Bound<'py, PyAny>>,
+        frame: Option<&'a Bound<'py, PyAny>>,
+        orientation_error: &'a str,
+        mask: Option<&'a Bound<'py, PyAny>>,
+        posture: Option<&'a Bound<'py, PyAny>>,
+        posture_gain: Option<&'a Bound<'py, PyAny>>,
+        posture_damping: Option<&'a Bound<'py, PyAny>>,
+        projector: &'a str,
+    ) -> Self {
+        TaskArgs {
+            reference,
+            frame,
+            orientation_error,
+            mask,
+            posture,
+            posture_gain,
+            posture_damping,
+            projector,
+            damping_max: None,
+            damping_threshold: None,
+            euler_tolerance: None,
+            force_filter: None,
+            force_bias: None,
+            motion: false,
+        }
+    }
+
+    /// A motion law's singularity damping and Euler tolerance.
+    fn with_damping(
+        self,
+        damping_max: Option<&'a Bound<'py, PyAny>>,
+        damping_threshold: Option<&'a Bound<'py, PyAny>>,
+        euler_tolerance: Option<&'a Bound<'py, PyAny>>,
+    ) -> Self {
+        TaskArgs { damping_max, damping_threshold, euler_tolerance, motion: true, ..self }
+    }
+
+    /// A force law's F/T reading filter and bias.
+    fn with_force(
+        self,
+        force_filter: Option<&'a Bound<'py, PyAny>>,
+        force_bias: Option<&'a Bound<'py, PyAny>>,
+    ) -> Self {
+        TaskArgs { force_filter, force_bias, motion: false, ..self }
+    }
+
     /// The settings of the law for `robot`.
     fn config(&self, robot: &Robot) -> PyResult<TaskConfig> {
         let nq = robot.model().nq;
@@ -129,7 +178,7 @@ impl<'a, 'py> TaskArgs<'a, 'py> {
         cfg.euler_tolerance = float_or(self.euler_tolerance, "euler_tolerance", cfg.euler_tolerance)?;
         let projector: Projector = self.projector.parse().py()?;
         if let Some(p) = self.posture.filter(|p| !p.is_none()) {
-            let q0 = vector(p, nq, "posture")?;
+            let q0 = convert::single_vec(p, "posture", &[nq])?;
             let kp = match self.posture_gain.filter(|g| !g.is_none()) {
                 Some(g) => gain_matrix(g, nq, "posture_gain")?,
                 None => DMat::from_diagonal_element(nq, nq, 10.0),
@@ -143,13 +192,14 @@ impl<'a, 'py> TaskArgs<'a, 'py> {
         let mut filter =
             ForceFilter { cutoff: float_or(self.force_filter, "force_filter", 0.0)?, ..Default::default() };
         if let Some(b) = self.force_bias.filter(|b| !b.is_none()) {
-            filter.bias = Vec6::from_column_slice(&vector(b, 6, "force_bias")?);
+            filter.bias = Vec6::from_column_slice(convert::single(b, "force_bias", &[6])?.as_slice());
         }
         cfg.filter = filter;
         Ok(cfg)
     }
 
-    /// The shared keyword arguments for the pickling recipe, plus `extra`.
+    /// The shared keyword arguments for the pickling recipe (the optional groups when the law takes them),
+    /// plus `extra`.
     fn kwargs(
         &self,
         py: Python<'py>,
@@ -165,8 +215,33 @@ impl<'a, 'py> TaskArgs<'a, 'py> {
             ("posture_damping", self.posture_damping.cloned()),
             ("projector", Some(self.projector.into_pyobject(py)?.into_any())),
         ];
+        if self.motion {
+            out.extend([
+                ("damping_max", self.damping_max.cloned()),
+                ("damping_threshold", self.damping_threshold.cloned()),
+                ("euler_tolerance", self.euler_tolerance.cloned()),
+            ]);
+        } else {
+            out.extend([("force_filter", self.force_filter.cloned()), ("force_bias", self.force_bias.cloned())]);
+        }
         out.extend(extra.iter().map(|(k, v)| (*k, v.cloned())));
         Ok(Recipe(out))
+    }
+
+    /// The body of the three motion laws' constructors: `kp`, `kd` (default `2 sqrt(kp)`) on these
+    /// settings, the core law from `make`, and the pickling recipe.
+    fn motion_law<L: TaskLaw + 'static>(
+        &self,
+        robot: &Bound<'py, Robot>,
+        kp: &'a Bound<'py, PyAny>,
+        kd: Option<&'a Bound<'py, PyAny>>,
+        make: fn(Arc<Model>, TaskConfig, Mat6, Mat6) -> armkit::Result<L>,
+    ) -> PyResult<PyController> {
+        let cfg = self.config(&robot.borrow())?;
+        let kp_m = task_gain(kp, &cfg.mask, "kp")?;
+        let kd_m = task_gain_or(kd, &cfg.mask, "kd", Some(critical(&kp_m)))?;
+        let law = make(robot.borrow().model_arc(), cfg, kp_m, kd_m).py()?;
+        self.kwargs(robot.py(), &[("kp", Some(kp)), ("kd", kd)])?.build(robot, Law::Task(Box::new(law)))
     }
 }
 
@@ -247,34 +322,10 @@ impl PyTaskSpacePD {
         damping_threshold: Option<&Bound<'py, PyAny>>,
         euler_tolerance: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let args = TaskArgs {
-            reference,
-            frame,
-            orientation_error,
-            mask,
-            posture,
-            posture_gain,
-            posture_damping,
-            projector,
-            damping_max,
-            damping_threshold,
-            euler_tolerance,
-            force_filter: None,
-            force_bias: None,
-        };
-        let cfg = args.config(&robot.borrow())?;
-        let m = cfg.mask;
-        let kp_m = task_gain(kp, &m, "kp")?;
-        let kd_m = task_gain_or(kd, &m, "kd", Some(critical(&kp_m)))?;
-        let law = TaskSpacePD::new(robot.borrow().model_arc(), cfg, kp_m, kd_m).py()?;
-        let extra = [
-            ("kp", Some(kp)),
-            ("kd", kd),
-            ("damping_max", damping_max),
-            ("damping_threshold", damping_threshold),
-            ("euler_tolerance", euler_tolerance),
-        ];
-        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        let base =
+            TaskArgs::new(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector)
+                .with_damping(damping_max, damping_threshold, euler_tolerance)
+                .motion_law(robot, kp, kd, TaskSpacePD::new)?;
         Ok(PyClassInitializer::from(base).add_subclass(PyTaskSpacePD))
     }
 }
@@ -319,34 +370,10 @@ impl PyOperationalSpace {
         damping_threshold: Option<&Bound<'py, PyAny>>,
         euler_tolerance: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let args = TaskArgs {
-            reference,
-            frame,
-            orientation_error,
-            mask,
-            posture,
-            posture_gain,
-            posture_damping,
-            projector,
-            damping_max,
-            damping_threshold,
-            euler_tolerance,
-            force_filter: None,
-            force_bias: None,
-        };
-        let cfg = args.config(&robot.borrow())?;
-        let m = cfg.mask;
-        let kp_m = task_gain(kp, &m, "kp")?;
-        let kd_m = task_gain_or(kd, &m, "kd", Some(critical(&kp_m)))?;
-        let law = OperationalSpace::new(robot.borrow().model_arc(), cfg, kp_m, kd_m).py()?;
-        let extra = [
-            ("kp", Some(kp)),
-            ("kd", kd),
-            ("damping_max", damping_max),
-            ("damping_threshold", damping_threshold),
-            ("euler_tolerance", euler_tolerance),
-        ];
-        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        let base =
+            TaskArgs::new(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector)
+                .with_damping(damping_max, damping_threshold, euler_tolerance)
+                .motion_law(robot, kp, kd, OperationalSpace::new)?;
         Ok(PyClassInitializer::from(base).add_subclass(PyOperationalSpace))
     }
 }
@@ -392,34 +419,10 @@ impl PyIKComputedTorque {
         damping_threshold: Option<&Bound<'py, PyAny>>,
         euler_tolerance: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let args = TaskArgs {
-            reference,
-            frame,
-            orientation_error,
-            mask,
-            posture,
-            posture_gain,
-            posture_damping,
-            projector,
-            damping_max,
-            damping_threshold,
-            euler_tolerance,
-            force_filter: None,
-            force_bias: None,
-        };
-        let cfg = args.config(&robot.borrow())?;
-        let m = cfg.mask;
-        let kp_m = task_gain(kp, &m, "kp")?;
-        let kd_m = task_gain_or(kd, &m, "kd", Some(critical(&kp_m)))?;
-        let law = IKComputedTorque::new(robot.borrow().model_arc(), cfg, kp_m, kd_m).py()?;
-        let extra = [
-            ("kp", Some(kp)),
-            ("kd", kd),
-            ("damping_max", damping_max),
-            ("damping_threshold", damping_threshold),
-            ("euler_tolerance", euler_tolerance),
-        ];
-        let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
+        let base =
+            TaskArgs::new(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector)
+                .with_damping(damping_max, damping_threshold, euler_tolerance)
+                .motion_law(robot, kp, kd, IKComputedTorque::new)?;
         Ok(PyClassInitializer::from(base).add_subclass(PyIKComputedTorque))
     }
 }
@@ -477,21 +480,9 @@ impl PyDirectForce {
         posture_damping: Option<&Bound<'py, PyAny>>,
         decouple: bool,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let args = TaskArgs {
-            reference,
-            frame,
-            orientation_error,
-            mask,
-            posture,
-            posture_gain,
-            posture_damping,
-            projector,
-            damping_max: None,
-            damping_threshold: None,
-            euler_tolerance: None,
-            force_filter,
-            force_bias,
-        };
+        let args =
+            TaskArgs::new(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector)
+                .with_force(force_filter, force_bias);
         let cfg = args.config(&robot.borrow())?;
         let (kp_m, kd_m) = force_motion_gains(kp, kd, &cfg.mask)?;
         let (sel, f) = ForceMotion::direction(&vec3(direction, "direction")?, number(force, "force")?).py()?;
@@ -509,8 +500,6 @@ impl PyDirectForce {
             ("force_ki", force_ki),
             ("force_damping", force_damping),
             ("integral_limit", integral_limit),
-            ("force_filter", force_filter),
-            ("force_bias", force_bias),
             ("decouple", Some(&decouple_obj)),
         ];
         let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
@@ -569,21 +558,9 @@ impl PyHybridForceMotion {
         posture_damping: Option<&Bound<'py, PyAny>>,
         decouple: bool,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let args = TaskArgs {
-            reference,
-            frame,
-            orientation_error,
-            mask,
-            posture,
-            posture_gain,
-            posture_damping,
-            projector,
-            damping_max: None,
-            damping_threshold: None,
-            euler_tolerance: None,
-            force_filter,
-            force_bias,
-        };
+        let args =
+            TaskArgs::new(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector)
+                .with_force(force_filter, force_bias);
         let cfg = args.config(&robot.borrow())?;
         let (kp_m, kd_m) = force_motion_gains(kp, kd, &cfg.mask)?;
         let rot = match task_frame.filter(|t| !t.is_none()) {
@@ -631,8 +608,6 @@ impl PyHybridForceMotion {
             ("force_ki", force_ki),
             ("force_damping", force_damping),
             ("integral_limit", integral_limit),
-            ("force_filter", force_filter),
-            ("force_bias", force_bias),
             ("decouple", Some(&decouple_obj)),
         ];
         let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
@@ -682,21 +657,9 @@ impl PyImpedance {
         mask: Option<&Bound<'py, PyAny>>,
         posture_damping: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let args = TaskArgs {
-            reference,
-            frame,
-            orientation_error,
-            mask,
-            posture,
-            posture_gain,
-            posture_damping,
-            projector,
-            damping_max: None,
-            damping_threshold: None,
-            euler_tolerance: None,
-            force_filter,
-            force_bias,
-        };
+        let args =
+            TaskArgs::new(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector)
+                .with_force(force_filter, force_bias);
         let cfg = args.config(&robot.borrow())?;
         let m = cfg.mask;
         let k = task_gain(stiffness, &m, "stiffness")?;
@@ -706,13 +669,7 @@ impl PyImpedance {
         };
         let md = inertia.filter(|v| !v.is_none()).map(|v| task_gain(v, &m, "inertia")).transpose()?;
         let law = Impedance::new(robot.borrow().model_arc(), cfg, k, d, md).py()?;
-        let extra = [
-            ("stiffness", Some(stiffness)),
-            ("damping", damping),
-            ("inertia", inertia),
-            ("force_filter", force_filter),
-            ("force_bias", force_bias),
-        ];
+        let extra = [("stiffness", Some(stiffness)), ("damping", damping), ("inertia", inertia)];
         let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
         Ok(PyClassInitializer::from(base).add_subclass(PyImpedance))
     }
@@ -763,21 +720,9 @@ impl PyAdmittance {
         mask: Option<&Bound<'py, PyAny>>,
         posture_damping: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let args = TaskArgs {
-            reference,
-            frame,
-            orientation_error,
-            mask,
-            posture,
-            posture_gain,
-            posture_damping,
-            projector,
-            damping_max: None,
-            damping_threshold: None,
-            euler_tolerance: None,
-            force_filter,
-            force_bias,
-        };
+        let args =
+            TaskArgs::new(reference, frame, orientation_error, mask, posture, posture_gain, posture_damping, projector)
+                .with_force(force_filter, force_bias);
         let cfg = args.config(&robot.borrow())?;
         let m = cfg.mask;
         let k = task_gain(stiffness, &m, "stiffness")?;
@@ -794,8 +739,6 @@ impl PyAdmittance {
             ("kp", kp),
             ("kd", kd),
             ("compensate", Some(&compensate_obj)),
-            ("force_filter", force_filter),
-            ("force_bias", force_bias),
         ];
         let base = args.kwargs(robot.py(), &extra)?.build(robot, Law::Task(Box::new(law)))?;
         Ok(PyClassInitializer::from(base).add_subclass(PyAdmittance))

@@ -14,7 +14,11 @@
 //! numpy's row-major order.
 
 use nalgebra::{Dim, Matrix, RawStorage};
-use numpy::npyffi::{npy_intp, NPY_TYPES, PY_ARRAY_API};
+use std::sync::atomic::{AtomicPtr, Ordering};
+
+use numpy::npyffi::{
+    npy_intp, NpyTypes, PyArrayObject, NPY_ARRAY_ALIGNED, NPY_ARRAY_C_CONTIGUOUS, NPY_TYPES, PY_ARRAY_API,
+};
 use numpy::{PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyMemoryError, PyTypeError};
 use pyo3::prelude::*;
@@ -76,8 +80,64 @@ fn asarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
         .bind(py))
 }
 
+/// `obj` itself when it is an exact `numpy.ndarray` of native-order float64, aligned and C-contiguous: the
+/// per-call fast path, read from the array's struct (one pointer comparison for the type, no dtype
+/// object call).
+#[inline]
+fn exact_f64<'a, 'py>(obj: &'a Bound<'py, PyAny>) -> Option<&'a Bound<'py, PyArrayDyn<f64>>> {
+    static ARRAY_TYPE: AtomicPtr<pyo3::ffi::PyTypeObject> = AtomicPtr::new(std::ptr::null_mut());
+    let mut ty = ARRAY_TYPE.load(Ordering::Relaxed);
+    if ty.is_null() {
+        // SAFETY: numpy's C API table (loaded once by rust-numpy); the type object lives as long as numpy.
+        ty = unsafe { PY_ARRAY_API.get_type_object(obj.py(), NpyTypes::PyArray_Type) };
+        ARRAY_TYPE.store(ty, Ordering::Relaxed);
+    }
+    // SAFETY: `obj` is a live object; when its type is exactly ndarray its struct is a PyArrayObject
+    // whose descriptor is a live PyArray_Descr.
+    unsafe {
+        if pyo3::ffi::Py_TYPE(obj.as_ptr()) != ty {
+            return None;
+        }
+        let a = obj.as_ptr() as *const PyArrayObject;
+        let descr = &*(*a).descr;
+        let swapped = if cfg!(target_endian = "little") { b'>' } else { b'<' };
+        let native = descr.byteorder != swapped as std::ffi::c_char;
+        let flags = NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED;
+        (descr.type_num == NPY_TYPES::NPY_DOUBLE as std::ffi::c_int && native && (*a).flags & flags == flags)
+            .then(|| obj.cast_unchecked::<PyArrayDyn<f64>>())
+    }
+}
+
+/// True when every entry is finite, in one pass without a branch per entry (`0 v` is 0 for a finite
+/// `v` and NaN for an infinite or NaN one, and a NaN survives the sums).
+#[inline]
+pub fn all_finite(x: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = x.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            acc[k] += 0.0 * c[k];
+        }
+    }
+    let tail: f64 = chunks.remainder().iter().map(|v| 0.0 * v).sum();
+    acc[0] + acc[1] + acc[2] + acc[3] + tail == 0.0
+}
+
+/// The index of the first non-finite entry (`None` when all are finite: the common case is one pass).
+#[inline]
+pub fn first_non_finite(x: &[f64]) -> Option<usize> {
+    if all_finite(x) {
+        None
+    } else {
+        x.iter().position(|v| !v.is_finite())
+    }
+}
+
 /// `obj` as a C-contiguous float64 array: itself when it already is one, else a converted copy.
 pub fn f64_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if let Some(a) = exact_f64(obj) {
+        return Ok(a.clone());
+    }
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         if a.is_c_contiguous() {
             return Ok(a.clone());
@@ -133,9 +193,10 @@ pub fn batch<'py>(obj: &Bound<'py, PyAny>, what: &str, item_shape: &[usize]) -> 
     let array = f64_array(obj, what)?;
     let shape = array.shape();
     let k = item_shape.len();
-    let batched = if shape.len() == k && shape == item_shape {
+    let same = |a: &[usize]| a.len() == k && a.iter().zip(item_shape).all(|(x, y)| x == y);
+    let batched = if same(shape) {
         false
-    } else if shape.len() == k + 1 && &shape[1..] == item_shape {
+    } else if !shape.is_empty() && same(&shape[1..]) {
         true
     } else {
         let got = shape_str(&shape.iter().map(|x| x.to_string()).collect::<Vec<_>>());
@@ -147,14 +208,15 @@ pub fn batch<'py>(obj: &Bound<'py, PyAny>, what: &str, item_shape: &[usize]) -> 
     };
     let n = if batched { shape[0] } else { 1 };
     let item_len: usize = item_shape.iter().product();
-    // SAFETY: the array is C-contiguous float64 (checked, or produced by asarray); the slice is
-    // only used while `array` is alive.
-    let slice = unsafe { array.as_slice() }.map_err(|_| shape_err(format!("{what}: array is not contiguous")))?;
-    if let Some(bad) = slice.iter().position(|v| !v.is_finite()) {
+    let len = n * item_len;
+    // SAFETY: `f64_array` returns a C-contiguous float64 array (checked, or made by asarray) of `len`
+    // scalars; the slice is only used while `array` is alive.
+    let slice = unsafe { std::slice::from_raw_parts(array.data() as *const f64, len) };
+    if let Some(bad) = first_non_finite(slice) {
         let idx = unravel(bad, shape);
         return Err(non_finite_err(format!("{what} contains a non-finite value ({}) at index {idx}", slice[bad])));
     }
-    let (ptr, len) = (slice.as_ptr(), slice.len());
+    let ptr = slice.as_ptr();
     Ok(Batch { array, ptr, len, n, batched, item_len })
 }
 
@@ -274,7 +336,7 @@ fn output_dims(lead: Option<usize>, item_shape: &[usize]) -> ([usize; 8], usize)
 /// Checks a computed output: a non-finite value from finite inputs (an overflow, e.g. dynamics at
 /// `|q| >= 1e300`) is an `armkit.NonFiniteError` naming the item, never returned silently.
 pub fn check_finite_output(what: &str, out: &[f64], item_len: usize, batched: bool) -> PyResult<()> {
-    match out.iter().position(|v| !v.is_finite()) {
+    match first_non_finite(out) {
         None => Ok(()),
         Some(i) => {
             let at = if batched { format!(" at batch item {}", i / item_len.max(1)) } else { String::new() };

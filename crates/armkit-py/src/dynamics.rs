@@ -86,11 +86,17 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let nq = self.model().nq;
         match f_ext {
-            None => self.map(py, [(q, "q"), (qd, "qd"), (x, x_name)], &[nq], batch::MODERATE, |m, d, [q, qd, x], o| {
-                o.copy_from_slice(f(m, d, q, qd, x, &[]).as_slice());
-                Ok(())
-            }),
-            Some((frames, w)) => self.map(
+            None => self.map_overwrite(
+                py,
+                [(q, "q"), (qd, "qd"), (x, x_name)],
+                &[nq],
+                batch::MODERATE,
+                |m, d, [q, qd, x], o| {
+                    o.copy_from_slice(f(m, d, q, qd, x, &[]).as_slice());
+                    Ok(())
+                },
+            ),
+            Some((frames, w)) => self.map_overwrite(
                 py,
                 [(q, "q"), (qd, "qd"), (x, x_name), (&w, "f_ext")],
                 &[nq],
@@ -325,7 +331,7 @@ impl Robot {
     fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
-        self.map(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
             write_matrix(algo::mass_matrix(m, d, q), o);
             Ok(())
         })
@@ -346,7 +352,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
-        self.map(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
             write_matrix(algo::inverse_mass_matrix(m, d, q), o);
             Ok(())
         })
@@ -364,7 +370,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (q, qd) = (self.joint_input(q, "q")?, self.joint_input(qd, "qd")?);
         let nq = self.model().nq;
-        self.map(py, [(&q, "q"), (&qd, "qd")], &[nq, nq], batch::MODERATE, |m, d, [q, qd], o| {
+        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[nq, nq], batch::MODERATE, |m, d, [q, qd], o| {
             write_matrix(algo::coriolis_matrix(m, d, q, qd), o);
             Ok(())
         })
@@ -376,7 +382,7 @@ impl Robot {
     fn gravity_torques<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
-        self.map(py, [(&q, "q")], &[nq], batch::MODERATE, |m, d, [q], o| {
+        self.map_overwrite(py, [(&q, "q")], &[nq], batch::MODERATE, |m, d, [q], o| {
             o.copy_from_slice(algo::gravity_torques(m, d, q).as_slice());
             Ok(())
         })
@@ -393,7 +399,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (q, qd) = (self.joint_input(q, "q")?, self.joint_input(qd, "qd")?);
         let nq = self.model().nq;
-        self.map(py, [(&q, "q"), (&qd, "qd")], &[nq], batch::MODERATE, |m, d, [q, qd], o| {
+        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[nq], batch::MODERATE, |m, d, [q, qd], o| {
             o.copy_from_slice(algo::nonlinear_effects(m, d, q, qd).as_slice());
             Ok(())
         })

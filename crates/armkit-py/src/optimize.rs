@@ -6,7 +6,7 @@ use armkit::math::DMat;
 use numpy::{PyArray1, PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::control::{gain_matrix, matrix_to_py, number, single, Law, PyController};
+use crate::control::{gain_matrix, matrix_to_py, number, Law, PyController};
 use crate::convert;
 use crate::errors::{catch_panic, shape_err, IntoPyResult};
 use crate::robot::Robot;
@@ -53,7 +53,7 @@ impl PyLqr {
     ) -> PyResult<PyClassInitializer<Self>> {
         let model = robot.borrow().model_arc();
         let nq = model.nq;
-        let q_ref = single(reference, nq, "reference")?.as_slice().to_vec();
+        let q_ref = convert::single_vec(reference, "reference", &[nq])?;
         let q_weight = gain_matrix(Q, 2 * nq, "Q")?;
         let r_weight = gain_matrix(R, nq, "R")?;
         let period = dt.filter(|v| !v.is_none()).map(|v| number(v, "dt")).transpose()?;

@@ -321,6 +321,16 @@ impl Robot {
     }
 }
 
+impl batch::Evaluator for Robot {
+    fn model(&self) -> &Model {
+        Robot::model(self)
+    }
+
+    fn with_data<R>(&self, f: impl FnOnce(&mut Data) -> R) -> R {
+        Robot::with_data(self, f)
+    }
+}
+
 /// The frame named by `frame` in `model` (see [`Robot::frame_arg`]).
 pub fn frame_index_in(model: &Model, frame: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
     let Some(frame) = frame.filter(|f| !f.is_none()) else { return Ok(model.end_effector) };

@@ -8,20 +8,11 @@ use pyo3::prelude::*;
 use armkit::math::Real;
 
 use crate::control::matrix_to_py;
-use crate::errors::{catch_panic, shape_err, value_err, IntoPyResult};
+use crate::errors::{catch_panic, value_err, IntoPyResult};
 use crate::robot::Robot;
 
 /// The pair `(A, B)` of `state_space`.
 type StateSpace<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>);
-
-/// One unbatched joint-space vector `(nq,)`.
-fn single(robot: &Robot, x: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Real>> {
-    let b = robot.joint_input(x, what)?;
-    if b.batched {
-        return Err(shape_err(format!("{what}: expected shape ({},), got a batch", robot.model().nq)));
-    }
-    Ok(b.as_slice().to_vec())
-}
 
 #[pymethods]
 impl Robot {
@@ -41,13 +32,13 @@ impl Robot {
     ) -> PyResult<StateSpace<'py>> {
         let model = self.model_arc();
         let nq = model.nq;
-        let q = single(self, q, "q")?;
+        let q = self.joint_vector(q, "q")?;
         let qd = match qd.filter(|v| !v.is_none()) {
-            Some(v) => single(self, v, "qd")?,
+            Some(v) => self.joint_vector(v, "qd")?,
             None => vec![0.0; nq],
         };
         let tau = match tau.filter(|v| !v.is_none()) {
-            Some(v) => single(self, v, "tau")?,
+            Some(v) => self.joint_vector(v, "tau")?,
             None => self.with_data(|d| armkit::algo::gravity_torques(&model, d, &q).as_slice().to_vec()),
         };
         let (a, b) = py.detach(|| catch_panic(|| armkit::control::state_space(&model, &q, &qd, &tau).py()))?;

@@ -1,9 +1,14 @@
-"""The references and control laws of `armkit demo`, written in Python (numpy over the `Robot`'s Rust
-kinematics and dynamics) as callables ``tau = law(t, q, qd, sensors)`` that `armkit.Simulation.run` calls at
-each control instant. The demo uses the built-in `armkit.control` classes when this build has them and
-these laws otherwise; each law's docstring gives its equation (Siciliano, Sciavicco, Villani, Oriolo,
-*Robotics: Modelling, Planning and Control*, Springer 2009: ch. 8.5 computed torque, 8.6 operational space,
-9.3 impedance, 9.4-9.6 force and hybrid force/motion; Khatib 1987 for the operational-space formulation).
+"""Teaching example: the references and control laws of `armkit demo` written again in plain numpy over the
+`Robot`'s kinematics and dynamics, as callables ``tau = law(t, q, qd, sensors)`` that `armkit.Simulation.run`
+calls at each control instant. The package runs the Rust laws of `armkit.control`; these are here to be read
+beside the textbook, each docstring giving its equation (Siciliano, Sciavicco, Villani, Oriolo, *Robotics:
+Modelling, Planning and Control*, Springer 2009: ch. 8.5 computed torque, 8.6 operational space, 9.3
+impedance, 9.4-9.6 force and hybrid force/motion; Khatib 1987 for the operational-space formulation).
+python/tests/test_demo_laws.py checks each law through the forward dynamics and against the built-in one.
+
+Run: ``python examples/teaching_laws.py`` drives the Panda's tool down the demo's straight descent with the
+numpy operational-space law and with `armkit.control.OperationalSpace`, and prints how far apart the two
+tool paths are.
 
 Conventions: world frame, 6-vectors ``[linear; angular]``, pose error ``e = [p_d - p; log(R_d R^T)]`` (the
 rotation vector of the orientation error, world axes), SI units.
@@ -11,6 +16,7 @@ rotation vector of the orientation error, world axes), SI units.
 
 import numpy as np
 
+import armkit
 from armkit import spatial
 
 __all__ = ["quintic_profile", "JointQuintic", "PoseLine", "pose_error", "ComputedTorqueLaw", "TaskLaw",
@@ -215,3 +221,40 @@ class HybridLaw:
         # Lambda^-1 does not couple it into the motion: x_ddot = S_m a_cmd + Lambda^-1 e_z (f_z + F_z).
         return (jac.T @ (lam @ (self.sm @ a_cmd) + f_cmd - self.sm @ wrench) + r.nonlinear_effects(q, qd)
                 + null_t @ u0)
+
+
+def compare_with_builtin(robot, kind):
+    """Drives ``robot``'s tool down the demo's straight descent with the numpy `TaskLaw` ``kind`` (``"osc"``,
+    ``"ik-ct"``) and with the built-in law the demo runs; returns ``(names, position gap (m), rotation gap)``,
+    the largest differences of the two simulated tool positions and rotation matrices. The null-space
+    postures of the two laws differ, which the task never feels."""
+    from armkit import demo
+
+    scene = demo.plan_scene(robot)
+    gains = demo.design_gains(robot, scene, 1e-3)
+    _, _, duration, builtin, _, _, _ = demo.build_phases(robot, scene, kind, gains)[1]
+    line = PoseLine(scene.pose(scene.pre), scene.pose(scene.approach), duration)
+    numpy_law = TaskLaw(robot, kind, gains.task_kp, gains.task_kd, line, scene.q_pre)
+    poses = []
+    for law in (numpy_law, builtin):
+        sim = armkit.Simulation(robot, dt=1e-3)
+        poses.append(sim.run(duration, controller=law, q0=scene.q_pre, qd0=np.zeros(robot.nq)).ee_pose)
+    gap_p = float(np.max(np.abs(poses[0][:, :3, 3] - poses[1][:, :3, 3])))
+    gap_r = float(np.max(np.abs(poses[0][:, :3, :3] - poses[1][:, :3, :3])))
+    return (numpy_law.name, builtin.name), gap_p, gap_r
+
+
+def main():
+    """Compares the numpy and the built-in task-space laws on the Panda (operational space; IK + computed torque
+    too outside fast mode)."""
+    import os
+
+    robot = armkit.models.load("panda")
+    for kind in ("osc",) if os.environ.get("ARMKIT_FAST") else ("osc", "ik-ct"):
+        names, gap_p, gap_r = compare_with_builtin(robot, kind)
+        print(f"{names[0]} vs {names[1]}: tool positions at most {gap_p * 1e3:.2e} mm apart, rotations {gap_r:.1e}")
+        assert gap_p < 2e-5 and gap_r < 2e-4, (gap_p, gap_r)
+
+
+if __name__ == "__main__":
+    main()
