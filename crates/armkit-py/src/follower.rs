@@ -11,7 +11,8 @@ use pyo3::types::PyAny;
 use armkit::math::Real;
 use armkit::trajectory::{JerkLimits, ScheduledTarget, TargetFollower, TargetMailbox};
 
-use crate::control::{single, Law, PyController};
+use crate::control::{Law, PyController};
+use crate::convert;
 use crate::errors::{catch_panic, shape_err, IntoPyResult};
 use crate::robot::Robot;
 use crate::trajectory::{limits, vector};
@@ -46,9 +47,9 @@ fn schedule_arg(obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<Vec<Schedu
             return Err(shape_err(format!("schedule: each entry is (t, q) or (t, q, qd), got {} items", parts.len())));
         }
         let t = crate::control::number(&parts[0], "schedule t")?;
-        let q = single(&parts[1], n, "schedule q")?.as_slice().to_vec();
+        let q = convert::single_vec(&parts[1], "schedule q", &[n])?;
         let qd = match parts.get(2) {
-            Some(v) if !v.is_none() => single(v, n, "schedule qd")?.as_slice().to_vec(),
+            Some(v) if !v.is_none() => convert::single_vec(v, "schedule qd", &[n])?,
             _ => vec![0.0; n],
         };
         out.push(ScheduledTarget { t, q, qd });
@@ -83,7 +84,7 @@ impl PyTargetFollower {
         let j = broadcast(limits(j_max, "j_max")?, n, "j_max")?;
         let lim: Vec<JerkLimits> = (0..n).map(|i| JerkLimits { v_max: v[i], a_max: a[i], j_max: j[i] }).collect();
         let start = match q0.filter(|o| !o.is_none()) {
-            Some(o) => Some(single(o, n, "q0")?.as_slice().to_vec()),
+            Some(o) => Some(convert::single_vec(o, "q0", &[n])?),
             None => None,
         };
         let sched = schedule_arg(schedule, n)?;
