@@ -232,12 +232,15 @@ def compare_with_builtin(robot, kind):
 
     scene = demo.plan_scene(robot)
     gains = demo.design_gains(robot, scene, 1e-3)
-    _, _, duration, builtin, _, _, _ = demo.build_phases(robot, scene, kind, gains)[1]
+    phases = demo.build_phases(robot, scene, kind, gains)
+    _, _, duration, builtin, _, _, _ = phases[1]
+    start = phases[0][2]  # the descent follows the joint-space phase on the demo's one clock
     line = PoseLine(scene.pose(scene.pre), scene.pose(scene.approach), duration)
-    numpy_law = TaskLaw(robot, kind, gains.task_kp, gains.task_kd, line, scene.q_pre)
+    numpy_law = TaskLaw(robot, kind, gains.task_kp, gains.task_kd, lambda t: line(t - start), scene.q_pre)
     poses = []
     for law in (numpy_law, builtin):
         sim = armkit.Simulation(robot, dt=1e-3)
+        sim.t = start
         poses.append(sim.run(duration, controller=law, q0=scene.q_pre, qd0=np.zeros(robot.nq)).ee_pose)
     gap_p = float(np.max(np.abs(poses[0][:, :3, 3] - poses[1][:, :3, 3])))
     gap_r = float(np.max(np.abs(poses[0][:, :3, :3] - poses[1][:, :3, :3])))
