@@ -24,7 +24,11 @@ def test_quick_run_prints_every_section():
         assert word in text, word
 
     kin = rows(results, "kin")
-    assert len(kin) == 6 and all(r["armkit_us"] > 0 for r in kin)
+    # fk + all frames, fk of one frame, the Jacobian and the Jacobian with reference="world", per robot; every
+    # per-call figure side by side with Pinocchio's (issue 15 item 3)
+    assert len(kin) == 8 and all(r["armkit_us"] > 0 and r["pin_us"] > 0 for r in kin)
+    assert {r["what"] for r in kin} == {"fk + all frames", "fk, one frame", "jacobian (world / LWA)",
+                                        "jacobian, reference="}
     # batches: armkit on 1 thread against the loop, and on 2 threads (its scaling)
     assert all(r["armkit_batch_ms"] > 0 and r["armkit_batch_2t_ms"] > 0 for r in kin if r["pin_batch_ms"])
     assert "armkit 1 thr" in text and "scaling" in text
@@ -53,5 +57,5 @@ def test_cli_writes_json(tmp_path, capsys):
     path = tmp_path / "bench.json"
     assert bench.main(["kin", "--quick", "--json", str(path)]) == 0
     js = json.loads(path.read_text())
-    assert js["quick"] is True and js["cores"] >= 1 and len(js["results"]) == 6
+    assert js["quick"] is True and js["cores"] >= 1 and len(js["results"]) == 8
     assert "fk + all frames" in capsys.readouterr().out

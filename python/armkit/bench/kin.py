@@ -15,7 +15,8 @@ def kin_cases(ctx):
         m, d, r, fid = arm.pin_model, arm.pin_data, arm.robot, arm.pin_frame_id
         lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         env = dict(r=r, pin=pin, m=m, d=d, fid=fid, lwa=lwa, q=arm.q[0], qd=arm.qd[0], qdd=arm.qdd[0],
-                   ffk=pin.framesForwardKinematics, jac=pin.computeFrameJacobian)
+                   ffk=pin.framesForwardKinematics, jac=pin.computeFrameJacobian,
+                   fk=pin.forwardKinematics, ufp=pin.updateFramePlacement)
 
         def pin_fk_loop(Q, m=m, d=d):
             ffk = pin.framesForwardKinematics
@@ -36,9 +37,14 @@ def kin_cases(ctx):
                                  f"fastest Python path) places all {m.nframes} of its frames ({nbody} BODY "
                                  "frames, one per link, and one per joint besides): Pinocchio does more work "
                                  "here; the native column times its BODY frames only (equal work)"]))
-        cases.append(Case(arm.name, "fk, one frame", "r.fk(q)", None, env, armkit_batch=r.fk,
-                          native=(("fk", "fk_frame"), None)))
+        cases.append(Case(arm.name, "fk, one frame", "r.fk(q)", "fk(m, d, q); ufp(m, d, fid)", env,
+                          armkit_batch=r.fk, native=(("fk", "fk_frame"), None),
+                          notes=["fk, one frame: Pinocchio's two calls forwardKinematics + updateFramePlacement "
+                                 "(it returns no array; armkit returns the (4, 4) pose)"]))
         cases.append(Case(arm.name, "jacobian (world / LWA)", "r.jacobian(q)", "jac(m, d, q, fid, lwa)", env,
                           armkit_batch=r.jacobian, pin_batch=pin_jac_loop,
                           native=(("jacobian", "frame_jacobian"), "computeFrameJacobian")))
+        cases.append(Case(arm.name, "jacobian, reference=", "r.jacobian(q, reference='world')",
+                          "jac(m, d, q, fid, lwa)", env, notes=["jacobian, reference=: the keyword given as a string "
+                                                                 "literal (armkit) against Pinocchio's enum"]))
     return cases
