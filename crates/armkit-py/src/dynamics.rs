@@ -86,17 +86,11 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let nq = self.model().nq;
         match f_ext {
-            None => self.map_overwrite(
-                py,
-                [(q, "q"), (qd, "qd"), (x, x_name)],
-                &[nq],
-                batch::MODERATE,
-                |m, d, [q, qd, x], o| {
-                    o.copy_from_slice(f(m, d, q, qd, x, &[]).as_slice());
-                    Ok(())
-                },
-            ),
-            Some((frames, w)) => self.map_overwrite(
+            None => self.map(py, [(q, "q"), (qd, "qd"), (x, x_name)], &[nq], batch::MODERATE, |m, d, [q, qd, x], o| {
+                o.copy_from_slice(f(m, d, q, qd, x, &[]).as_slice());
+                Ok(())
+            }),
+            Some((frames, w)) => self.map(
                 py,
                 [(q, "q"), (qd, "qd"), (x, x_name), (&w, "f_ext")],
                 &[nq],
@@ -331,7 +325,7 @@ impl Robot {
     fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
-        self.map_overwrite(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
+        self.map(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
             write_matrix(algo::mass_matrix(m, d, q), o);
             Ok(())
         })
@@ -352,7 +346,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
-        self.map_overwrite(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
+        self.map(py, [(&q, "q")], &[nq, nq], batch::MODERATE, |m, d, [q], o| {
             write_matrix(algo::inverse_mass_matrix(m, d, q), o);
             Ok(())
         })
@@ -370,7 +364,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (q, qd) = (self.joint_input(q, "q")?, self.joint_input(qd, "qd")?);
         let nq = self.model().nq;
-        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[nq, nq], batch::MODERATE, |m, d, [q, qd], o| {
+        self.map(py, [(&q, "q"), (&qd, "qd")], &[nq, nq], batch::MODERATE, |m, d, [q, qd], o| {
             write_matrix(algo::coriolis_matrix(m, d, q, qd), o);
             Ok(())
         })
@@ -382,7 +376,7 @@ impl Robot {
     fn gravity_torques<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
         let nq = self.model().nq;
-        self.map_overwrite(py, [(&q, "q")], &[nq], batch::MODERATE, |m, d, [q], o| {
+        self.map(py, [(&q, "q")], &[nq], batch::MODERATE, |m, d, [q], o| {
             o.copy_from_slice(algo::gravity_torques(m, d, q).as_slice());
             Ok(())
         })
@@ -399,7 +393,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (q, qd) = (self.joint_input(q, "q")?, self.joint_input(qd, "qd")?);
         let nq = self.model().nq;
-        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[nq], batch::MODERATE, |m, d, [q, qd], o| {
+        self.map(py, [(&q, "q"), (&qd, "qd")], &[nq], batch::MODERATE, |m, d, [q, qd], o| {
             o.copy_from_slice(algo::nonlinear_effects(m, d, q, qd).as_slice());
             Ok(())
         })

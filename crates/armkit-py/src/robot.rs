@@ -239,7 +239,8 @@ impl Robot {
     }
 
     /// Evaluates `f` over the items of joint-space inputs `xs` (see [`batch::run`]) into one new output
-    /// array of item shape `item_shape` (zero-initialised), batched when any input is.
+    /// array of item shape `item_shape`, batched when any input is. The output is not initialised: `f`
+    /// writes every scalar of its item (the per-call path saves the zeroing).
     pub fn map<'py, const K: usize, F>(
         &self,
         py: Python<'py>,
@@ -251,7 +252,7 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
     {
-        self.map_impl(py, xs, item_shape, min_parallel, false, false, f)
+        self.map_impl(py, xs, item_shape, min_parallel, false, f)
     }
 
     /// [`Robot::map`] for a quantity whose infinity is a right answer (a condition number at a
@@ -267,23 +268,7 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
     {
-        self.map_impl(py, xs, item_shape, min_parallel, false, true, f)
-    }
-
-    /// [`Robot::map`] into an uninitialised output, for closures that write every scalar of their item
-    /// (saves the zeroing on the per-call hot path).
-    pub fn map_overwrite<'py, const K: usize, F>(
-        &self,
-        py: Python<'py>,
-        xs: [(&Batch<'py>, &str); K],
-        item_shape: &[usize],
-        min_parallel: usize,
-        f: F,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
-    where
-        F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
-    {
-        self.map_impl(py, xs, item_shape, min_parallel, true, false, f)
+        self.map_impl(py, xs, item_shape, min_parallel, true, f)
     }
 
     fn map_impl<'py, const K: usize, F>(
@@ -292,7 +277,6 @@ impl Robot {
         xs: [(&Batch<'py>, &str); K],
         item_shape: &[usize],
         min_parallel: usize,
-        overwrite: bool,
         allow_infinity: bool,
         f: F,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
@@ -300,7 +284,7 @@ impl Robot {
         F: Fn(&Model, &mut Data, [&[f64]; K], &mut [f64]) -> armkit::Result<()> + Sync,
     {
         let (n, batched) = convert::common_batch(&xs)?;
-        let out = convert::array(py, batched.then_some(n), item_shape, !overwrite)?;
+        let out = convert::array(py, batched.then_some(n), item_shape, false)?;
         let stride: usize = item_shape.iter().product();
         // SAFETY: `out` is fresh and not yet visible to Python.
         let buf = unsafe { convert::output_slice(&out) };
@@ -780,7 +764,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let f = self.frame_arg(frame)?;
         let q = self.joint_input(q, "q")?;
-        self.map_overwrite(py, [(&q, "q")], &[4, 4], batch::CHEAP, |m, d, [q], o| {
+        self.map(py, [(&q, "q")], &[4, 4], batch::CHEAP, |m, d, [q], o| {
             algo::forward_kinematics(m, d, q);
             convert::write_se3(&algo::frame_placement(m, d, f), o);
             Ok(())
@@ -793,7 +777,7 @@ impl Robot {
     fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let q = self.joint_input(q, "q")?;
         let nf = self.model().frames.len();
-        self.map_overwrite(py, [(&q, "q")], &[nf, 4, 4], batch::CHEAP, |m, d, [q], o| {
+        self.map(py, [(&q, "q")], &[nf, 4, 4], batch::CHEAP, |m, d, [q], o| {
             algo::forward_kinematics_frames(m, d, q);
             for (x, out) in d.world_from_frame.iter().zip(o.chunks_exact_mut(16)) {
                 convert::write_se3(x, out);
@@ -819,7 +803,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let r = reference.0;
         let q = self.joint_input(q, "q")?;
-        self.map_overwrite(py, [(&q, "q")], &[6, self.model().nq], batch::CHEAP, |m, d, [q], o| {
+        self.map(py, [(&q, "q")], &[6, self.model().nq], batch::CHEAP, |m, d, [q], o| {
             algo::frame_jacobian(m, d, q, f, r);
             convert::write_matrix(&d.jacobian, o);
             Ok(())
@@ -842,7 +826,7 @@ impl Robot {
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
-        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[6, self.model().nq], batch::CHEAP, |m, d, [q, qd], o| {
+        self.map(py, [(&q, "q"), (&qd, "qd")], &[6, self.model().nq], batch::CHEAP, |m, d, [q, qd], o| {
             algo::frame_jacobian_dot(m, d, q, qd, f, r);
             convert::write_matrix(&d.jacobian_dot, o);
             Ok(())
@@ -865,7 +849,7 @@ impl Robot {
         let r = reference_arg(reference)?;
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
-        self.map_overwrite(py, [(&q, "q"), (&qd, "qd")], &[6], batch::CHEAP, |m, d, [q, qd], o| {
+        self.map(py, [(&q, "q"), (&qd, "qd")], &[6], batch::CHEAP, |m, d, [q, qd], o| {
             convert::write_motion(&algo::frame_velocity(m, d, q, qd, f, r), o);
             Ok(())
         })
@@ -890,7 +874,7 @@ impl Robot {
         let q = self.joint_input(q, "q")?;
         let qd = self.joint_input(qd, "qd")?;
         let qdd = self.joint_input(qdd, "qdd")?;
-        self.map_overwrite(py, [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")], &[6], batch::CHEAP, |m, d, [q, qd, qdd], o| {
+        self.map(py, [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")], &[6], batch::CHEAP, |m, d, [q, qd, qdd], o| {
             convert::write_motion(&algo::frame_acceleration(m, d, q, qd, qdd, f, r), o);
             Ok(())
         })
@@ -912,7 +896,7 @@ impl Robot {
         let f = self.frame_arg(frame)?;
         let e = euler_arg(euler)?;
         let q = self.joint_input(q, "q")?;
-        self.map_overwrite(py, [(&q, "q")], &[6, self.model().nq], batch::CHEAP, |m, d, [q], o| {
+        self.map(py, [(&q, "q")], &[6, self.model().nq], batch::CHEAP, |m, d, [q], o| {
             algo::analytic_jacobian(m, d, q, f, e)?;
             convert::write_matrix(&d.jacobian, o);
             Ok(())
