@@ -93,7 +93,7 @@ impl TargetMailbox {
     /// (nothing new, or a write in progress: try again at the next step).
     fn read(&self, seen: u64, q: &mut [Real], qd: &mut [Real]) -> Option<u64> {
         let s1 = self.seq.load(Ordering::Acquire);
-        if s1 % 2 == 1 || s1 <= seen {
+        if !s1.is_multiple_of(2) || s1 <= seen {
             return None;
         }
         let n = self.nq();
