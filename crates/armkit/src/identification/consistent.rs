@@ -188,10 +188,16 @@ pub fn solve(prob: &ConsistentProblem<'_>, max_iterations: usize) -> ConsistentS
     let mut cost = r.norm_squared();
     let mut mu = 1e-3;
     let mut iterations = 0;
+    let mut j = DMat::zeros(stacked.nrows(), np);
+    j.columns_mut(ni, np - ni).copy_from(&stacked.columns(ni, np - ni));
     while iterations < max_iterations {
         iterations += 1;
-        // J = [C; N] dp/dx; (J^T J + mu diag(J^T J)) dx = -J^T r
-        let j = &stacked * &dp;
+        // J = [C; N] dp/dx, dp/dx block diagonal (10 x 10 per body, identity for phi);
+        // (J^T J + mu diag(J^T J)) dx = -J^T r
+        for b in 0..nb {
+            let (s, blk) = (stacked.columns(10 * b, 10), dp.view((10 * b, 10 * b), (10, 10)));
+            j.columns_mut(10 * b, 10).gemm(1.0, &s, &blk, 0.0);
+        }
         let jtj = j.transpose() * &j;
         let g = j.transpose() * &r;
         let mut improved = false;

@@ -249,7 +249,7 @@ pub fn identify(
     }
 
     // 3. (two-step) weighted least squares
-    let fit = |w: &[Real]| -> Result<(Vec<Real>, Vec<Real>, DVec)> {
+    let fit = |w: &[Real]| -> Result<(Vec<Real>, Vec<Real>, DVec, (DMat, DVec))> {
         let mut aw = a.clone();
         let mut yw = y.clone();
         for r in 0..m * nq {
@@ -266,12 +266,12 @@ pub fn identify(
         })?;
         let mut res = &y - &a * DVec::from_column_slice(&beta);
         res.iter_mut().zip(&mask).for_each(|(r, k)| *r *= k);
-        Ok((beta, var, res))
+        Ok((beta, var, res, (g, b)))
     };
     let weights = match &opts.weights {
         Some(w) => w.clone(),
         None => {
-            let (_, _, res) = fit(&vec![1.0; nq])?;
+            let (_, _, res, _) = fit(&vec![1.0; nq])?;
             (0..nq)
                 .map(|k| {
                     let dof = (used[k] as Real - nb as Real / nq as Real).max(1.0);
@@ -285,20 +285,22 @@ pub fn identify(
                 .collect()
         }
     };
-    let (beta, var, res) = fit(&weights)?;
+    let (beta, var, res, normal) = fit(&weights)?;
     let dof = (used.iter().sum::<usize>() as Real - nb as Real).max(1.0);
     let s2 = (0..m * nq).map(|r| (weights[r % nq] * res[r]).powi(2)).sum::<Real>() / dof;
     let inflation = autocorrelation_inflation(res.as_slice(), m, nq);
     let std: Vec<Real> = var.iter().map(|v| (v * s2 * inflation).sqrt()).collect();
     let residual_rms: Vec<Real> =
         (0..nq).map(|k| ((0..m).map(|r| res[r * nq + k].powi(2)).sum::<Real>() / used[k] as Real).sqrt()).collect();
-    let condition_number = crate::identification::excitation::condition_number(&a);
+    // cond(A) = sqrt(lambda_max / lambda_min) of A^T A (57 x 57 for the Panda, against an SVD of the
+    // m nq x 57 regressor; squaring costs digits only beyond cond ~ 1e7)
+    let condition_number = gram_condition_number(&(a.transpose() * &a));
 
     // 4. full parameters
     let p0 = cols.nominal(model);
     let ni = Columns::inertial(model);
     let parameters = if opts.consistent {
-        consistent_parameters(&a, &y, &weights, &mask, &base, &p0, ni / 10, opts.regularization)?
+        consistent_parameters(&normal, &base, &p0, ni / 10, opts.regularization)?
     } else {
         // p0 + B^+ (beta - B p0)
         let bmap = &base.map;
@@ -360,26 +362,16 @@ fn autocorrelation_inflation(res: &[Real], m: usize, nq: usize) -> Real {
 /// Physically consistent `p`: `min |W (A B p - y)|^2 + lambda |V_0^T (p - p0)|^2` with each body's
 /// pseudo-inertia positive definite, `V_0` a basis of the null space of `B` (the directions the data do
 /// not see) and `lambda` `regularization` times the data term's mean curvature. The data term is reduced
-/// to `|L^T B p - L^-1 A^T W^2 y|^2` through the Cholesky factor `L L^T = A^T W^2 A` (equilibrated).
+/// to `|L^T B p - L^-1 A^T W^2 y|^2` through the Cholesky factor `L L^T = A^T W^2 A` (equilibrated);
+/// `normal` is `(A^T W^2 A, A^T W^2 y)` of the weighted fit.
 fn consistent_parameters(
-    a: &DMat,
-    y: &DVec,
-    weights: &[Real],
-    mask: &[Real],
+    normal: &(DMat, DVec),
     base: &BaseParameters,
     p0: &[Real],
     bodies: usize,
     regularization: Real,
 ) -> Result<Vec<Real>> {
-    let nq = weights.len();
-    let mut aw = a.clone();
-    let mut yw = y.clone();
-    for r in 0..a.nrows() {
-        aw.row_mut(r).scale_mut(weights[r % nq] * mask[r]);
-        yw[r] *= weights[r % nq] * mask[r];
-    }
-    let g = aw.transpose() * &aw;
-    let b = aw.transpose() * &yw;
+    let (g, b) = normal;
     let nb = g.nrows();
     let d: Vec<Real> = (0..nb).map(|i| 1.0 / g[(i, i)].max(Real::MIN_POSITIVE).sqrt()).collect();
     let gs = DMat::from_fn(nb, nb, |i, j| g[(i, j)] * d[i] * d[j]);
@@ -406,6 +398,18 @@ fn consistent_parameters(
     let null = null.rows(0, np - rank).into_owned();
     let prob = ConsistentProblem { bodies, c: &c, z: z.as_slice(), n: &null, p0 };
     Ok(consistent::solve(&prob, 200).p)
+}
+
+/// `sqrt(lambda_max / lambda_min)` of a symmetric positive semidefinite Gram matrix `A^T A`: the 2-norm
+/// condition number of `A` (infinite when singular).
+fn gram_condition_number(g: &DMat) -> Real {
+    let ev = g.clone().symmetric_eigenvalues();
+    let (max, min) = (ev.max(), ev.min());
+    if min > 0.0 && min.is_finite() && max.is_finite() {
+        (max / min).sqrt()
+    } else {
+        Real::INFINITY
+    }
 }
 
 /// An orthonormal basis of `R^n` whose first rows are the rows of `vt` (`k x n`, orthonormal): the

@@ -103,17 +103,17 @@ pub fn bandwidth(x: &[Real], m: usize, fs: Real, f_max: Real, fraction: Real) ->
             *v -= first + (last - first) * i as Real / (nd - 1) as Real;
         }
         for (b, p) in power.iter_mut().enumerate().skip(1) {
-            // X(f_b) = sum_i x_i exp(-2 pi i b i / nd), by the rotation recurrence
+            // |X(f_b)|^2, X(f_b) = sum_i x_i exp(-2 pi i b i / nd), by Goertzel's recurrence
+            // s_i = x_i + 2 cos(w) s_{i-1} - s_{i-2}: |X|^2 = s_1^2 + s_2^2 - 2 cos(w) s_1 s_2 at the end
+            // (Goertzel, "An algorithm for the evaluation of finite trigonometric series", 1958)
             let w = 2.0 * std::f64::consts::PI * b as Real / nd as Real;
-            let (s1, c1) = w.sin_cos();
-            let (mut c, mut s, mut re, mut im) = (1.0, 0.0, 0.0, 0.0);
+            let k = 2.0 * w.cos();
+            let (mut s1, mut s2) = (0.0, 0.0);
             for &v in &sig {
-                re += v * c;
-                im -= v * s;
-                (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
+                (s1, s2) = (v + k * s1 - s2, s1);
             }
             let f = b as Real * df;
-            *p += f * f * (re * re + im * im);
+            *p += f * f * (s1 * s1 + s2 * s2 - k * s1 * s2).max(0.0);
         }
     }
     let total: Real = power.iter().sum();
