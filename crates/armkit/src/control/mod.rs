@@ -11,6 +11,12 @@
 //! References are a constant or a trajectory: [`JointReference`] in joint space, [`PoseReference`] in
 //! task space.
 //!
+//! The model-based laws (PD + gravity, computed torque, inverse-dynamics feed-forward, every task-space and
+//! interaction law) compensate the joint friction of the model they believe, when it has any:
+//! `tau_f(qd) = D qd + F_c tanh(qd / v_s)` ([`add_friction_compensation`], `D` = `model.damping`, `F_c` =
+//! `model.friction`, `v_s` = [`FRICTION_VELOCITY`], the simulator's regularised sign). To leave it out,
+//! give the controller a model whose `damping` and `friction` are zero.
+//!
 //! Layout:
 //! - [`joint`]: one generic [`JointController`] over a [`JointLaw`]: [`Pd`], [`PdGravity`], [`Pid`],
 //!   [`Decentralized`], [`ComputedTorque`], [`InverseDynamicsFeedForward`]; gain design ([`gains`]) and the
@@ -40,9 +46,33 @@ pub use task::{
 };
 
 use crate::math::{Real, Vec6};
+use crate::model::Model;
 use crate::spatial::Se3;
 use crate::trajectory::{CartesianSample, CartesianTrajectory, JointTrajectory};
 use crate::Result;
+
+/// The velocity scale `v_s` (rad/s or m/s) of the regularised Coulomb sign `tanh(qd / v_s)` used by the
+/// controllers' friction compensation: the simulator's default `JointEffects::friction_velocity`, so that a
+/// controller that believes the true model cancels the simulated friction exactly.
+pub const FRICTION_VELOCITY: Real = 0.01;
+
+/// Adds the believed model's joint friction torque at the velocity `qd` to `tau` (both `nq`):
+/// `tau_k += D_k qd_k + F_k tanh(qd_k / v_s)` with `D = model.damping` (N m s/rad), `F = model.friction`
+/// (N m) and `v_s` = [`FRICTION_VELOCITY`]; within 1 % of `F_k sign(qd_k)` for `|qd_k| > 2.65 v_s`. This is
+/// the torque the motors must add to cancel the friction `-D qd - F tanh(qd / v_s)` that the simulator
+/// applies. A model without friction adds nothing. Allocates nothing.
+pub fn add_friction_compensation(model: &Model, qd: &[Real], tau: &mut [Real]) {
+    for (k, (t, &v)) in tau.iter_mut().zip(qd).enumerate() {
+        let (d, f) = (model.damping[k], model.friction[k]);
+        // tau_f = D qd + F_c tanh(qd / v_s)
+        if d != 0.0 {
+            *t += d * v;
+        }
+        if f != 0.0 {
+            *t += f * (v / FRICTION_VELOCITY).tanh();
+        }
+    }
+}
 
 /// A six-axis force/torque sensor reading.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -130,6 +160,14 @@ pub trait Controller: Send + std::fmt::Debug + dyn_clone::DynClone {
     /// refuses such a controller up front).
     fn needs_ft_sensor(&self) -> bool {
         false
+    }
+    /// Makes the reference of the following `compute` calls the sample `(q_d, qd_d, qdd_d)` (`nq` each)
+    /// instead of the law's own reference, for a reference source that wraps the law (e.g.
+    /// [`crate::trajectory::follower::TargetFollower`]). Allocates nothing. The default is
+    /// `Error::Invalid`: a law that follows no joint reference (task-space laws, LQR).
+    fn set_joint_reference(&mut self, q_d: &[Real], qd_d: &[Real], qdd_d: &[Real]) -> Result<()> {
+        let _ = (q_d, qd_d, qdd_d);
+        Err(crate::Error::invalid(self.name(), "this law takes no joint-space reference from a reference source"))
     }
 }
 
