@@ -99,13 +99,18 @@ class ForceTorqueSensor:
     on the tool (contacts and disturbances, `Pulse` / `WrenchFunction`, on the bodies at or beyond the
     sensor), in the sensor frame, moment about its
     origin; plus ``bias`` (6,), Gaussian noise of std ``noise_std`` (scalar or (6,), seeded by ``seed``),
-    then a first-order low-pass filter of cutoff ``cutoff_hz`` (None: no filter)."""
+    then a first-order low-pass filter of cutoff ``cutoff_hz`` (None: no filter). ``load``: the tool it
+    carries, ``(mass, com (3,), inertia (3, 3) about the centre of mass)`` in the sensor frame; the sensor
+    then also reads the tool's weight and inertial wrench, ``-(L a_s + v_s x* L v_s)``, with the last
+    step's acceleration (a one-step latency). The simulated robot must carry the same tool
+    (``robot.with_payload(mass, com, inertia, frame=frame)``)."""
 
     frame: Union[str, int, None] = None
     bias: object = (0.0,) * 6
     noise_std: object = 0.0
     cutoff_hz: Optional[float] = None
     seed: int = 0
+    load: object = None
 
 
 @dataclass

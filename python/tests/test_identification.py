@@ -325,40 +325,92 @@ def test_identify_rejects_bad_data():
         ident.identify(robot, t=t ** 2, q=q, tau=tau)
 
 
-def test_payload_from_a_simulated_force_torque_log():
-    """A 1.5 kg tool with an offset centre of mass on the Panda's flange: the sensor log is the wrench
-    Pinocchio's RNEA transmits to the tool's body (the model with the tool minus the model without),
-    along a simulated excitation, with sensor noise."""
-    pin = _pin()
+TOOL_MASS, TOOL_COM = 1.5, np.array([0.03, -0.02, 0.09])
+TOOL_INERTIA = np.array([[0.004, 0.0003, 0.0], [0.0003, 0.005, 0.0002], [0.0, 0.0002, 0.003]])
+FT_NOISE = [0.2, 0.2, 0.2, 0.01, 0.01, 0.01]
+
+
+def _tool_setup():
+    """The embedded Panda URDF, its flange frame, the robot carrying the 1.5 kg tool, and an excitation."""
     path = os.path.join(MODELS, "panda.urdf")
     robot = armkit.Robot.from_urdf(path)
     frame = "panda_link8" if "panda_link8" in robot.frame_names else robot.end_effector
-    mass, com = 1.5, np.array([0.03, -0.02, 0.09])
-    inertia = np.array([[0.004, 0.0003, 0.0], [0.0003, 0.005, 0.0002], [0.0, 0.0002, 0.003]])
-    loaded = robot.with_payload(mass, com, inertia, frame=frame)
-    assert np.isclose(loaded.total_mass, robot.total_mass + mass)
+    loaded = robot.with_payload(TOOL_MASS, TOOL_COM, TOOL_INERTIA, frame=frame)
+    assert np.isclose(loaded.total_mass, robot.total_mass + TOOL_MASS)
     traj = ident.excitation_trajectory(robot, duration=8.0, seed=2, iterations=10, friction=False)
-    sim = armkit.Simulation(loaded, dt=1e-3, integrator="rk4", saturate=False)
-    log = sim.run(traj.duration, armkit.control.ComputedTorque(loaded, kp=400.0, kd=40.0, reference=traj),
-                  q0=traj(0.0)[0])
-    # Pinocchio: the payload as an extra inertia on the flange's joint
+    return path, robot, frame, loaded, traj
+
+
+def _pin_tool_wrench(path, frame, q, qd, qdd):
+    """Pinocchio: the wrench the tool exerts on the flange (sensor axes, moment about its origin), the
+    negated difference of RNEA's transmitted wrench on the flange's joint with and without the tool."""
+    pin = _pin()
     model = pin.buildModelFromUrdf(path)
     fid = model.getFrameId(frame)
     jid = model.frames[fid].parentJoint
     joint_from_frame = model.frames[fid].placement
     with_tool = pin.Model(model)
-    tool = pin.Inertia(mass, com, inertia)
+    tool = pin.Inertia(TOOL_MASS, TOOL_COM, TOOL_INERTIA)
     with_tool.inertias[jid] = with_tool.inertias[jid] + joint_from_frame.act(tool)
     d0, d1 = model.createData(), with_tool.createData()
-    rng = np.random.default_rng(3)
-    wrench = np.empty((len(log.t), 6))
-    for i in range(len(log.t)):
-        pin.rnea(model, d0, log.q[i], log.qd[i], log.qdd[i])
-        pin.rnea(with_tool, d1, log.q[i], log.qd[i], log.qdd[i])
-        f_joint = d1.f[jid] - d0.f[jid]  # the payload's wrench requirement, joint frame (last joint)
-        f_frame = joint_from_frame.actInv(f_joint)
+    wrench = np.empty((len(q), 6))
+    for i in range(len(q)):
+        pin.rnea(model, d0, q[i], qd[i], qdd[i])
+        pin.rnea(with_tool, d1, q[i], qd[i], qdd[i])
+        f_frame = joint_from_frame.actInv(d1.f[jid] - d0.f[jid])
         wrench[i] = -np.concatenate([f_frame.linear, f_frame.angular])
-    wrench += rng.normal(scale=[0.2, 0.2, 0.2, 0.01, 0.01, 0.01], size=wrench.shape)
+    return wrench
+
+
+def _run_tool(loaded, traj, duration, sensor=None):
+    sim = armkit.Simulation(loaded, dt=1e-3, integrator="rk4", saturate=False, sensor=sensor)
+    return sim.run(duration, armkit.control.ComputedTorque(loaded, kp=400.0, kd=40.0, reference=traj),
+                   q0=traj(0.0)[0])
+
+
+def test_simulated_sensor_reads_the_tools_inertial_wrench():
+    """armkit.Simulation's F/T sensor carrying the tool reads what Pinocchio's RNEA says the tool exerts,
+    at the row's state and the previous row's acceleration (the sensor's documented one-step latency)."""
+    path, robot, frame, loaded, traj = _tool_setup()
+    sensor = armkit.sim.ForceTorqueSensor(frame=frame, load=(TOOL_MASS, TOOL_COM, TOOL_INERTIA))
+    log = _run_tool(loaded, traj, 0.5, sensor)
+    qdd_prev = np.vstack([np.zeros((1, robot.nq)), log.qdd[:-1]])
+    expected = _pin_tool_wrench(path, frame, log.q, log.qd, qdd_prev)
+    err = np.abs(log.ft - expected).max()
+    print(f"sensor vs Pinocchio: max {err:.2e} (wrench up to {np.abs(expected).max():.1f})")
+    assert err < 1e-9 * np.abs(expected).max()
+    # the first row is at rest (the excitation starts at rest, no previous acceleration): the weight m g
+    assert np.allclose(log.qd[0], 0.0) and np.isclose(np.linalg.norm(log.ft[0, :3]), TOOL_MASS * 9.81, rtol=1e-6)
+    with pytest.raises(armkit.ArmkitError, match="load"):
+        _run_tool(loaded, traj, 0.01, armkit.sim.ForceTorqueSensor(frame=frame, load=(-1.0, TOOL_COM, TOOL_INERTIA)))
+
+
+def test_payload_from_the_simulators_force_torque_log():
+    """A 1.5 kg tool with an offset centre of mass on the Panda's flange, identified from the F/T log of
+    armkit.Simulation (a sensor carrying the tool, with noise), and encoder noise."""
+    _, robot, frame, loaded, traj = _tool_setup()
+    sensor = armkit.sim.ForceTorqueSensor(frame=frame, noise_std=FT_NOISE, seed=5,
+                                          load=(TOOL_MASS, TOOL_COM, TOOL_INERTIA))
+    log = _run_tool(loaded, traj, traj.duration, sensor)
+    rng = np.random.default_rng(4)
+    q_meas = log.q + ENCODER_NOISE * rng.standard_normal(log.q.shape)
+    est = ident.identify_payload(robot, log.t, q_meas, log.ft, frame=frame)
+    print(f"payload (Simulation's sensor): mass {est.mass:.4f} kg, com error "
+          f"{1e3 * np.linalg.norm(est.com - TOOL_COM):.3f} mm")
+    assert abs(est.mass - TOOL_MASS) < 0.01 * TOOL_MASS
+    assert np.linalg.norm(est.com - TOOL_COM) < 1e-3
+
+
+def test_payload_from_a_simulated_force_torque_log():
+    """The same tool from a sensor log computed by Pinocchio's RNEA (the wrench transmitted to the tool's
+    body, the model with the tool minus the model without) along a simulated excitation, with sensor
+    noise."""
+    path, robot, frame, loaded, traj = _tool_setup()
+    mass, com = TOOL_MASS, TOOL_COM
+    log = _run_tool(loaded, traj, traj.duration)
+    rng = np.random.default_rng(3)
+    wrench = _pin_tool_wrench(path, frame, log.q, log.qd, log.qdd)
+    wrench += rng.normal(scale=FT_NOISE, size=wrench.shape)
     q_meas = log.q + ENCODER_NOISE * rng.standard_normal(log.q.shape)
     est = ident.identify_payload(robot, log.t, q_meas, wrench, frame=frame)
     print(f"payload: mass {est.mass:.4f} kg, com error {1e3 * np.linalg.norm(est.com - com):.3f} mm")

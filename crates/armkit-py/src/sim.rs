@@ -106,7 +106,22 @@ fn sensor(robot: &Robot, obj: &Bound<'_, PyAny>) -> PyResult<ForceTorqueSensor> 
     };
     let cutoff: Option<Real> = attr(obj, "cutoff_hz", "ForceTorqueSensor")?;
     let seed: u64 = attr(obj, "seed", "ForceTorqueSensor")?;
-    ForceTorqueSensor::new(frame).with(bias, noise, cutoff.unwrap_or(0.0), seed).py()
+    let s = ForceTorqueSensor::new(frame).with(bias, noise, cutoff.unwrap_or(0.0), seed).py()?;
+    // the tool it carries: (mass, com (3,), inertia (3, 3) about the centre of mass), sensor axes
+    match obj.getattr("load").ok().filter(|l| !l.is_none()) {
+        None => Ok(s),
+        Some(load) => {
+            let (mass, com, inertia): (Real, Bound<'_, PyAny>, Bound<'_, PyAny>) = load
+                .extract()
+                .map_err(|_| value_err("ForceTorqueSensor.load: expected (mass, com (3,), inertia (3, 3))"))?;
+            let com = vec3(&com, "ForceTorqueSensor.load com")?;
+            let i = convert::batch(&inertia, "ForceTorqueSensor.load inertia", &[3, 3])?;
+            if i.batched {
+                return Err(shape_err("ForceTorqueSensor.load inertia: expected (3, 3)"));
+            }
+            s.with_load(mass, com, armkit::math::Mat3::from_row_slice(i.as_slice())).py()
+        }
+    }
 }
 
 fn disturbance(robot: &Robot, obj: &Bound<'_, PyAny>, slot: &ErrorSlot) -> PyResult<Disturbance> {

@@ -1,16 +1,18 @@
 //! Stage 3, sense: the force/torque sensor reads `y = [R^T f; R^T n_o] + bias + noise`, low-passed
 //! ([`sense`]). The six-axis force/torque sensor: the wrench the environment exerts on the tool (the contact forces
 //! on the bodies at or beyond the sensor), in the sensor frame, with bias, seeded Gaussian noise and a
-//! first-order low-pass filter. Also the small deterministic random generator behind the noise.
+//! first-order low-pass filter. A sensor that carries a tool (`load`) also reads the tool's weight and
+//! inertial wrench. Also the small deterministic random generator behind the noise.
 
 use super::data::SimData;
 use super::model::SimModel;
 use crate::algo::{self, ExternalWrench};
 use crate::control::ForceTorqueReading;
 use crate::data::Data;
-use crate::math::{Real, Vec3, Vec6};
+use crate::math::{Mat3, Real, Vec3, Vec6};
 use crate::model::Model;
 use crate::sim::contact::ContactForce;
+use crate::spatial::{Inertia, Motion};
 use crate::{Error, Result};
 
 /// A deterministic pseudo-random generator (SplitMix64, Steele, Lea and Flood 2014), with standard
@@ -66,6 +68,10 @@ pub struct ForceTorqueSensor {
     pub cutoff_hz: Real,
     /// The noise generator's seed.
     pub seed: u64,
+    /// The inertia the sensor carries (a tool, a payload: what is rigidly mounted beyond it), about the
+    /// sensor's origin in its axes; zero by default. The simulated robot must carry it too (its model
+    /// built with `identification::with_payload` on the sensor's frame): the sensor only reads it.
+    pub load: Inertia,
 }
 
 /// The running state of a force/torque sensor (its noise sequence and filter), in [`super::SimData`]:
@@ -87,7 +93,43 @@ impl SensorState {
 impl ForceTorqueSensor {
     /// An ideal sensor on `frame`: no bias, no noise, no filter.
     pub fn new(frame: usize) -> Self {
-        ForceTorqueSensor { frame, bias: Vec6::zeros(), noise_std: Vec6::zeros(), cutoff_hz: 0.0, seed: 0 }
+        ForceTorqueSensor {
+            frame,
+            bias: Vec6::zeros(),
+            noise_std: Vec6::zeros(),
+            cutoff_hz: 0.0,
+            seed: 0,
+            load: Inertia::zero(),
+        }
+    }
+
+    /// The sensor carrying a load of mass `mass` (>= 0) with its centre of mass at `com` and rotational
+    /// inertia `inertia` about it (symmetric, physical), both in the sensor frame's axes.
+    pub fn with_load(mut self, mass: Real, com: Vec3, inertia: Mat3) -> Result<Self> {
+        if !(mass.is_finite() && mass >= 0.0) || com.iter().chain(inertia.iter()).any(|v| !v.is_finite()) {
+            return Err(Error::invalid("sensor load", format!("mass {mass} must be >= 0 and every value finite")));
+        }
+        let load = Inertia::from_com(mass, com, inertia);
+        if mass > 0.0 && !load.is_physical() {
+            return Err(Error::invalid(
+                "sensor load",
+                "the inertia is not physical (symmetric, PSD, triangle inequality)",
+            ));
+        }
+        self.load = if mass > 0.0 { load } else { Inertia::zero() };
+        Ok(self)
+    }
+
+    /// The wrench the load exerts on the sensor, `-(L a_s + v_s x* L v_s)` (sensor axes, moment about its
+    /// origin; at rest its weight `m g` and `c x m g`), with `v_s`, `a_s` the sensor frame's twist and
+    /// acceleration (gravity as the base's fictitious acceleration `-g`) from its joint's `data.v`,
+    /// `data.a` (joint frame).
+    pub fn load_wrench(&self, model: &Model, data: &Data) -> Vec6 {
+        let fr = &model.frames[self.frame];
+        let (v, a) = (data.v[fr.joint], data.a[fr.joint]);
+        let (v, a) = (fr.joint_from_frame.inv_act_motion(&v), fr.joint_from_frame.inv_act_motion(&a));
+        let f = self.load.mul_motion(&a) + v.cross_force(&self.load.mul_motion(&v));
+        -f.to_vec()
     }
 
     /// The sensor with bias, noise and filter (checked: finite, `noise_std >= 0`, `cutoff_hz >= 0`).
@@ -174,6 +216,10 @@ impl ForceTorqueSensor {
 /// Stage 3 at the step's state: the sensor (when mounted) samples the true wrench of the contacts and
 /// disturbances of stage 2 on the tool into `sensors.ft`, advancing `sensor_state`. Without contacts
 /// stage 2 computed no kinematics, so the sensor's placement is computed here (`kin` at the state).
+///
+/// A sensor with a load adds [`ForceTorqueSensor::load_wrench`] at the state's `(q, qd)` and the last
+/// step's acceleration `data.qdd` (the acceleration of this step is not known before the controller has
+/// read the sensor: a one-step latency in the inertial part; zero before the first step).
 pub fn sense(model: &SimModel, data: &mut SimData) {
     let (Some(s), Some(state)) = (model.sensor(), data.sensor_state.as_mut()) else {
         return;
@@ -183,7 +229,19 @@ pub fn sense(model: &SimModel, data: &mut SimData) {
         algo::forward_velocity(robot, &mut data.kin, &data.q, &data.qd);
     }
     let f = &data.forces;
-    let w = s.true_wrench(robot, &data.kin, &f.contacts, &f.wrenches[f.contacts.len()..]);
+    let mut w = s.true_wrench(robot, &data.kin, &f.contacts, &f.wrenches[f.contacts.len()..]);
+    if s.load.mass > 0.0 {
+        // a_i = X_i^-1 a_p + S_i qdd_i + v_i x S_i qd_i, a_0 = -g (RNEA's forward pass)
+        let kin = &mut data.kin;
+        algo::kinematics::joint_rates(robot, &data.qdd, &mut kin.qdd_joint);
+        kin.a[0] = Motion::new(-robot.gravity, Vec3::zeros());
+        for i in 1..robot.njoints() {
+            let sub = robot.kinds[i].motion_subspace();
+            let ap = kin.parent_from_joint[i].inv_act_motion(&kin.a[robot.parents[i]]);
+            kin.a[i] = ap + sub * kin.qdd_joint[i] + kin.v[i].cross_motion(&(sub * kin.qd_joint[i]));
+        }
+        w += s.load_wrench(robot, kin);
+    }
     let wrench = s.sample(state, &w, model.options().dt);
     data.sensors.ft = Some(ForceTorqueReading { frame: s.frame, wrench });
 }
