@@ -258,18 +258,38 @@ def test_consistent_identification_is_physical(experiment):
 
 
 def test_computed_torque_with_the_identified_model_tracks_like_the_true_one(experiment):
-    """Computed torque (``H_hat nu + h_hat``, no friction compensation) with each model as the hats, on the
-    true robot (with friction) along the validation trajectory."""
+    """Computed torque with each model as the hats, on the true robot (with friction) along the validation
+    trajectory. Inertial hats (issue 17's 1.3x): every believed model without friction, so computed torque
+    compensates none (``H_hat nu + h_hat``) and the models differ only in their inertias. With friction
+    compensation (``+ D qd + F tanh(qd / v_s)`` of the believed model): the identified model, friction
+    included, against the nominal URDF (no friction) and the exact model (whose tracking error is then only
+    the discretisation's)."""
+    import copy
+
     e = experiment
     traj = e["validate"]
+
+    def hats(robot, damping=None, friction=None):
+        r = copy.copy(robot)
+        r.damping = np.zeros(r.nq) if damping is None else damping
+        r.friction = np.zeros(r.nq) if friction is None else friction
+        return r
 
     def tracking(believed):
         log = _run(e["true"], traj, believed, kp=100.0, kd=20.0)
         return np.sqrt(np.mean((log.q - traj.sample(log.t)[0]) ** 2))
 
-    true_err, id_err, nominal_err = tracking(e["true"]), tracking(e["res"].robot), tracking(e["nominal"])
-    print(f"CT tracking RMS: true {true_err:.2e}, identified {id_err:.2e}, nominal {nominal_err:.2e} rad")
+    res = e["res"]
+    true_err, id_err, nominal_err = (tracking(hats(e["true"])), tracking(hats(res.robot)),
+                                     tracking(hats(e["nominal"])))
+    print(f"CT tracking RMS, inertial hats: true {true_err:.2e}, identified {id_err:.2e}, nominal "
+          f"{nominal_err:.2e} rad")
     assert id_err <= 1.3 * true_err
+    exact = tracking(hats(e["true"], DAMPING, COULOMB))
+    identified = tracking(res.robot)
+    print(f"CT tracking RMS with friction compensation: exact {exact:.2e}, identified {identified:.2e}, nominal "
+          f"(no friction) {nominal_err:.2e} rad")
+    assert identified < nominal_err / 3
 
 
 def _same_robot(a, b):
