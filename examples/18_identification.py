@@ -13,6 +13,7 @@ trajectory: the torque prediction of the nominal and identified models, and comp
     python examples/18_identification.py [OUT_DIR]
 """
 
+import copy
 import os
 import sys
 import tempfile
@@ -73,18 +74,32 @@ assert err_id < 0.02 and err_nom > 3 * err_id
 
 
 def tracking(believed):
-    """Computed torque with `believed` as the hats (H_hat nu + h_hat: friction is not compensated)."""
+    """Computed torque with `believed` as the hats (H_hat nu + h_hat, plus the believed model's friction)."""
     lg = run(validate, believed, kp=100.0, kd=20.0)
     return lg, np.sqrt(np.mean((lg.q - validate.sample(lg.t)[0]) ** 2))
 
 
-log_nom, e_nom = tracking(nominal)
-log_id, e_id = tracking(res.robot)
-log_true, e_true = tracking(true)
-print("claim: computed torque with the identified hats tracks like computed torque with the true model")
-print(f"  tracking RMS [rad]: nominal {e_nom:.2e}, identified {e_id:.2e}, true {e_true:.2e} (the uncompensated "
-      "friction dominates all three)")
+def hats(robot, with_friction=None):
+    """A copy of `robot` as computed torque's hats: without friction (none compensated), or with the
+    friction `(damping, coulomb)` given."""
+    r = copy.copy(robot)
+    r.damping, r.friction = with_friction if with_friction else (np.zeros(r.nq), np.zeros(r.nq))
+    return r
+
+
+log_nom, e_nom = tracking(hats(nominal))
+log_id, e_id = tracking(hats(res.robot))
+log_true, e_true = tracking(hats(true))
+print("claim: computed torque with the identified inertial hats tracks like computed torque with the true ones")
+print(f"  tracking RMS [rad], no friction compensated: nominal {e_nom:.2e}, identified {e_id:.2e}, true "
+      f"{e_true:.2e} (the uncompensated friction dominates all three)")
 assert e_id <= 1.3 * e_true
+_, f_id = tracking(res.robot)
+_, f_exact = tracking(hats(true, (damping, coulomb)))
+print("claim: with the identified friction compensated too, the identified model tracks far better than the URDF")
+print(f"  tracking RMS [rad]: identified with its friction {f_id:.2e}, nominal URDF (no friction) {e_nom:.2e}, "
+      f"exact model with the true friction {f_exact:.2e}")
+assert f_id < e_nom / 3
 
 try:
     import matplotlib
