@@ -249,7 +249,7 @@ pub fn identify(
     }
 
     // 3. (two-step) weighted least squares
-    let fit = |w: &[Real]| -> Result<(Vec<Real>, Vec<Real>, DVec, (DMat, DVec))> {
+    let fit = |w: &[Real]| -> Result<Fit> {
         let mut aw = a.clone();
         let mut yw = y.clone();
         for r in 0..m * nq {
@@ -399,6 +399,10 @@ fn consistent_parameters(
     let prob = ConsistentProblem { bodies, c: &c, z: z.as_slice(), n: &null, p0 };
     Ok(consistent::solve(&prob, 200).p)
 }
+
+/// A weighted fit: the estimate, the diagonal of `(A^T W^2 A)^-1`, the residual `y - A beta` (masked) and
+/// the normal equations `(A^T W^2 A, A^T W^2 y)`.
+type Fit = (Vec<Real>, Vec<Real>, DVec, (DMat, DVec));
 
 /// `sqrt(lambda_max / lambda_min)` of a symmetric positive semidefinite Gram matrix `A^T A`: the 2-norm
 /// condition number of `A` (infinite when singular).
