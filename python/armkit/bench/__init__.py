@@ -31,7 +31,9 @@ printed note), ``dyn`` (inverse/forward dynamics, mass matrix, gravity; Pinocchi
 ``pin.Convention.WORLD``; then the batch of inverse and forward dynamics on 1 and 2 threads against
 ``pin.rneaInParallel``/``pin.abaInParallel``),
 ``ik`` (``robot.ik`` against Pinocchio's textbook CLIK loop and, when ``roboticstoolbox`` is importable,
-the Robotics Toolbox's C++ ``ik_LM``: success rates and times per solve; ``ik_batch`` throughput).
+the Robotics Toolbox's C++ ``ik_LM``: success rates and times per solve; ``ik_batch`` throughput),
+``ident`` (``robot.regressor`` against ``pin.computeJointTorqueRegressor``, the regressor-to-RNEA time ratio
+natively and from Python, ``identification.identify`` on 10 s of 1 kHz data of the Panda).
 
 Sections are pluggable: ``SECTIONS[name]`` is a function ``(ctx) -> list[Case | Table]``; ``run`` times
 the ``Case`` objects itself, a ``Table`` holds figures the section measured (``ctx["repeat"]`` and the sizes
