@@ -436,3 +436,21 @@ def test_payload_from_a_simulated_force_torque_log():
     print(f"payload: mass {est.mass:.4f} kg, com error {1e3 * np.linalg.norm(est.com - com):.3f} mm")
     assert abs(est.mass - mass) < 0.01 * mass
     assert np.linalg.norm(est.com - com) < 1e-3
+
+
+def test_bench_section_ident_runs_and_reports_the_issues_figures():
+    """``python -m armkit.bench ident --quick`` end to end (a smoke test: timings never decide a test): the
+    regressor cases, the regressor/RNEA ratio table and the identify time."""
+    import io
+
+    _pin()
+    from armkit import bench
+
+    out = io.StringIO()
+    results = bench.run(["ident"], repeat=1, out=out, quick=True)
+    text = out.getvalue()
+    assert "regressor / RNEA" in text and "ident.identify" in text, text
+    ratio_rows = [r for r in results if r["table"] == "regressor / RNEA"]
+    assert {r["robot"] for r in ratio_rows} == {"panda", "ur5"} and all(r["py_x"] > 0 for r in ratio_rows)
+    (ident_row,) = [r for r in results if r["table"] == "identify"]
+    assert ident_row["samples"] == 2001 and ident_row["base"] == 57 and ident_row["median_ms"] > 0
