@@ -21,6 +21,7 @@ pub mod errors;
 pub mod identification;
 pub mod ik;
 pub mod lock;
+pub mod mpc;
 pub mod optimize;
 pub mod pickle;
 pub mod robot;
@@ -51,6 +52,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     identification::register(m)?;
     optimize::register(m)?;
+    mpc::register(m)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
     Ok(())

@@ -23,6 +23,7 @@
 pub mod interaction;
 pub mod joint;
 pub mod lqr;
+pub mod mpc;
 pub mod task;
 
 use std::sync::Arc;
@@ -33,6 +34,7 @@ pub use joint::equilibrium::{closed_loop_matrix, closed_loop_poles, pd_equilibri
 pub use joint::pid::{AntiWindup, Pid, PidLaw, PidOptions};
 pub use joint::{gains, ComputedTorque, InverseDynamicsFeedForward, JointController, JointLaw, Pd, PdGravity};
 pub use lqr::Lqr;
+pub use mpc::{Mpc, MpcStats};
 pub use task::orientation::{self, OrientationError};
 pub use task::{
     Damping, ForceFilter, IKComputedTorque, OperationalSpace, Posture, Projector, TaskConfig, TaskCore, TaskExtras,
