@@ -817,7 +817,7 @@ def _ddp(
 class _MPC(Controller):
     def __new__(
         cls, robot: Robot, costs: Any, horizon: int, dt: float, iterations: int = 1, rate: float = 100.0,
-        tau_limits: Any = True, first_iterations: int = 50,
+        tau_limits: Any = ..., first_iterations: int = 50,
     ) -> _MPC: ...
 
 def _mpc_stats(ctrl: _MPC) -> Dict[str, Any]: ...

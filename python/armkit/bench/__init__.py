@@ -40,13 +40,14 @@ average); ``--quick`` runs tiny sizes once, a smoke test whose figures are not m
 """
 
 
-from armkit.bench import common, control, deriv, dyn, ik, kin, sim
+from armkit.bench import common, control, deriv, dyn, ik, kin, optimize, sim
 from armkit.bench.common import *  # noqa: F401,F403
 from armkit.bench.common import json, run, sys
 
 #: name -> ``(ctx) -> list[Case | Table]``; ``run`` times the cases of the sections it is given.
 SECTIONS = {"kin": kin.kin_cases, "dyn": dyn.dyn_cases, "ik": ik.ik_cases, "control": control.control_cases,
-            "sim": sim.sim_cases, "deriv": deriv.deriv_cases}
+            "sim": sim.sim_cases, "deriv": deriv.deriv_cases,
+            "optimize": optimize.optimize_cases}
 
 
 def _trajectory_cases(ctx):

@@ -42,7 +42,7 @@ def panda_path():
 
 
 def pin_panda(path):
-    """Pinocchio's Panda with both finger joints locked at 0."""
+    """Pinocchio's Panda from the URDF at `path` with both finger joints locked at 0."""
     import pinocchio as pin
 
     full = pin.buildModelFromUrdf(path)
@@ -51,7 +51,8 @@ def pin_panda(path):
 
 
 def reach_target(model):
-    """The target ``(position (3,), rotation (3, 3))`` of the reach, from Pinocchio's tool pose at `Q0`."""
+    """The target ``(position (3,), rotation (3, 3))`` of the reach, from the tool pose of the Pinocchio
+    `model` at `Q0`."""
     import pinocchio as pin
 
     data = model.createData()
@@ -78,7 +79,7 @@ def armkit_costs(model):
 
 
 def mpc_costs(model):
-    """The reach's cost terms for ``armkit.control.MPC``: the running tool terms 100x heavier than in
+    """The reach's cost terms (targets from the Pinocchio `model`) for ``armkit.control.MPC``: the running tool terms 100x heavier than in
     `armkit_costs` and the state term on the velocities only, so that a plan that reaches only at the end
     of its (receding) horizon is not optimal and nothing pulls the tool back towards `Q0`."""
     import pinocchio as pin
@@ -167,7 +168,8 @@ def crocoddyl_problem(model):
 
 
 def crocoddyl_solve(problem, model, iterations=200):
-    """Crocoddyl's box-FDDP from the static guess (the state at rest, the gravity torque at `Q0`)."""
+    """Crocoddyl's box-FDDP on `problem` (of the Pinocchio `model`) from the static guess (the state at rest,
+    the gravity torque at `Q0`), at most `iterations` iterations."""
     import crocoddyl
     import pinocchio as pin
 
@@ -204,6 +206,30 @@ def optimize_cases(ctx):
     rows.append(dict(solver="crocoddyl BoxFDDP*", cost=f"{solver.cost:.6f}", iters=solver.iter, ms=tc, x=tc / ta))
     note = (f"Panda reach, {HORIZON} knots of {DT * 1e3:.0f} ms, effort limits; median of {repeat} solves; "
             "x = Crocoddyl time / armkit time; *Crocoddyl's action model in Python (see the module docs)")
-    return [Table("DDP: Panda reach to a tool pose", note,
-                  [("solver", "solver", 20, "s"), ("cost", "cost", 12, "s"), ("iters", "iters", 6, "d"),
-                   ("ms", "solve", 14, "ms"), ("x", "ratio", 8, "x")], rows)]
+    tables = [Table("DDP: Panda reach to a tool pose", note,
+                    [("solver", "solver", 20, "s"), ("cost", "cost", 12, "s"), ("iters", "iters", 6, "d"),
+                     ("ms", "solve", 14, "ms"), ("x", "ratio", 8, "x")], rows)]
+    return tables + [mpc_table(robot, model, 0.3 if ctx.get("quick") else 1.5)]
+
+
+def mpc_table(robot, model, duration):
+    """The MPC update time (1 DDP iteration, warm-started, 100 knots) against its real-time budget, on the
+    armkit `robot` (costs from the Pinocchio `model`), in
+    `armkit.Simulation` at 1 kHz with the MPC re-solving at 100 Hz for `duration` seconds."""
+    from armkit.control import MPC
+
+    rows = []
+    import armkit
+
+    for rate, iterations in [(100.0, 1), (50.0, 2)]:
+        mpc = MPC(robot, costs=mpc_costs(model), horizon=HORIZON, dt=DT, iterations=iterations, rate=rate)
+        sim = armkit.Simulation(robot, dt=1e-3, damping=0.0, friction=0.0, limits=False, saturate=True)
+        sim.run(duration, controller=mpc, q0=Q0)
+        st = mpc.solve_stats
+        # the run's first solve (first_iterations from the static guess) is in both figures: it is the max
+        rows.append(dict(what=f"{rate:.0f} Hz, {iterations} it", mean=1e3 * st["mean"], max=1e3 * st["max"],
+                         budget=1e3 / rate, x=(1.0 / rate) / st["mean"] if st["mean"] > 0 else None))
+    return Table("MPC update in the loop", "ms per update (mean; max = the run's first, 50-iteration solve); "
+                 "x = budget / mean (> 1: faster than real time)",
+                 [("what", "rate, iterations", 18, "s"), ("mean", "mean", 12, "ms"), ("max", "max", 12, "ms"),
+                  ("budget", "budget", 12, "ms"), ("x", "x", 8, "x")], rows)

@@ -278,8 +278,10 @@ impl Ddp {
         &self.options
     }
 
-    /// Replaces the settings (reserves the cost history for the new budget).
+    /// Replaces the settings (reserves the cost history for the new budget; clears the last history).
     pub fn set_options(&mut self, options: DdpOptions) {
+        // (`reserve` counts from the length: clear first, so that a large enough capacity is kept as it is)
+        self.history.clear();
         self.history.reserve(options.max_iterations + 1);
         self.options = options;
     }
