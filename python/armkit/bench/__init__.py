@@ -40,13 +40,13 @@ average); ``--quick`` runs tiny sizes once, a smoke test whose figures are not m
 """
 
 
-from armkit.bench import common, control, deriv, dyn, ik, kin, optimize, sim
+from armkit.bench import common, control, deriv, dyn, ident, ik, kin, optimize, sim
 from armkit.bench.common import *  # noqa: F401,F403
 from armkit.bench.common import json, run, sys
 
 #: name -> ``(ctx) -> list[Case | Table]``; ``run`` times the cases of the sections it is given.
 SECTIONS = {"kin": kin.kin_cases, "dyn": dyn.dyn_cases, "ik": ik.ik_cases, "control": control.control_cases,
-            "sim": sim.sim_cases, "deriv": deriv.deriv_cases,
+            "sim": sim.sim_cases, "deriv": deriv.deriv_cases, "ident": ident.ident_cases,
             "optimize": optimize.optimize_cases}
 
 
@@ -62,6 +62,8 @@ common.SECTIONS = SECTIONS
 CONTROL_Q0 = control.CONTROL_Q0
 
 def main(argv=None):
+    """``python -m armkit.bench [SECTION ...] [--repeat N] [--json PATH] [--quick]``: runs the sections and
+    prints their tables. argv: the arguments (default ``sys.argv[1:]``)."""
     p = argparse.ArgumentParser(prog="python -m armkit.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("section", nargs="*", default=["all"], choices=[*SECTIONS, "all"],
                    help="sections to run (default: all)")
