@@ -44,10 +44,11 @@ costs = [
     ControlCost(reference=robot.gravity_torques(q0), weight=1e-3),
     JointLimitCost(weight=1e3, terminal_weight=1e3),
 ]
+mpc = control.MPC(robot, costs=costs, horizon=100, dt=0.01, iterations=1, rate=100.0)
 laws = {
     "PD + gravity": control.PDGravity(robot, kp=400.0, kd=40.0, reference=q_goal),
     "LQR": control.LQR(robot, reference=q_goal, Q=np.r_[np.full(nq, 1e4), np.full(nq, 1e2)], R=1.0),
-    "MPC": control.MPC(robot, costs=costs, horizon=100, dt=0.01, iterations=1, rate=100.0),
+    "MPC": mpc,
 }
 
 print("claim: the MPC reaches the pose with its torques inside the limits by planning with them; PD + gravity")
@@ -64,7 +65,7 @@ for name, law in laws.items():
 print(f"  {'law':14} {'reach 1 cm (s)':>15} {'final err (mm)':>15} {'max |tau_cmd|/limit':>20} {'saturated steps':>16}")
 for name, t_reach, e_end, peak, sat in rows:
     print(f"  {name:14} {t_reach:15.3f} {e_end:15.2f} {peak:20.2f} {sat:16d}")
-stats = laws["MPC"].solve_stats
+stats = mpc.solve_stats
 print(f"  MPC: {stats['solves']} updates, mean {1e3 * stats['mean']:.2f} ms per update against a 10 ms budget "
       f"(max {1e3 * stats['max']:.1f} ms: the first, 50-iteration solve)")
 mpc_row = rows[2]

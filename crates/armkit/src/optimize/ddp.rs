@@ -300,14 +300,11 @@ impl Ddp {
         for (i, u) in self.us.iter_mut().enumerate() {
             u.copy_from_slice(&us[i * nu..(i + 1) * nu]);
         }
-        match xs {
-            Some(xs) => {
-                crate::error::check_vector("warm-start states", xs, (t + 1) * nx)?;
-                for (i, x) in self.xs.iter_mut().enumerate() {
-                    x.copy_from_slice(&xs[i * nx..(i + 1) * nx]);
-                }
+        if let Some(xs) = xs {
+            crate::error::check_vector("warm-start states", xs, (t + 1) * nx)?;
+            for (i, x) in self.xs.iter_mut().enumerate() {
+                x.copy_from_slice(&xs[i * nx..(i + 1) * nx]);
             }
-            None => {}
         }
         if let Some(gains) = gains {
             if xs.is_none() {

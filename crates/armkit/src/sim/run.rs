@@ -155,7 +155,7 @@ pub fn run_phases_into(
             let plan = StepPlan {
                 index: index as u64,
                 control: local.is_multiple_of(control_every),
-                record: index.is_multiple_of(record_every).then(|| Recorder {
+                record: index.is_multiple_of(record_every).then_some(Recorder {
                     log: &mut *log,
                     phase: phase_index as u32,
                     derive,

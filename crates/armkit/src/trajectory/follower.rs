@@ -75,7 +75,7 @@ impl TargetMailbox {
         // Writer: even -> odd (exclusive), store, odd -> even.
         let s = loop {
             let s = self.seq.load(Ordering::Relaxed);
-            if s % 2 == 0 && self.seq.compare_exchange_weak(s, s + 1, Ordering::Acquire, Ordering::Relaxed).is_ok() {
+            if s.is_multiple_of(2) && self.seq.compare_exchange_weak(s, s + 1, Ordering::Acquire, Ordering::Relaxed).is_ok() {
                 break s;
             }
             std::hint::spin_loop();
