@@ -12,7 +12,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::control::{gain_matrix, matrix_to_py, number, numeric_array, single, Law, PyController};
+use crate::control::{gain_matrix, matrix_to_py, number, numeric_array, Law, PyController};
 use crate::convert;
 use crate::errors::{catch_panic, shape_err, value_err, IntoPyResult};
 use crate::robot::{frame_index_in, Robot};
@@ -59,7 +59,7 @@ impl PyLqr {
     ) -> PyResult<PyClassInitializer<Self>> {
         let model = robot.borrow().model_arc();
         let nq = model.nq;
-        let q_ref = single(reference, nq, "reference")?.as_slice().to_vec();
+        let q_ref = convert::single_vec(reference, "reference", &[nq])?;
         let q_weight = gain_matrix(Q, 2 * nq, "Q")?;
         let r_weight = gain_matrix(R, nq, "R")?;
         let period = dt.filter(|v| !v.is_none()).map(|v| number(v, "dt")).transpose()?;
