@@ -22,6 +22,7 @@ pub mod follower;
 pub mod identification;
 pub mod ik;
 pub mod lock;
+pub mod mpc;
 pub mod optimize;
 pub mod pickle;
 pub mod robot;
@@ -53,6 +54,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     identification::register(m)?;
     optimize::register(m)?;
+    mpc::register(m)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
     Ok(())
