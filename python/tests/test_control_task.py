@@ -179,8 +179,9 @@ def test_osc_follows_the_straight_line_and_task_space_pd_bends_it(robot):
     a, b = p0[:3, 3], target[:3, 3]
     u = (b - a) / np.linalg.norm(b - a)
     dev = max(np.linalg.norm((p - a) - u * ((p - a) @ u)) for _, p, _ in run)
-    assert np.linalg.norm(run[-1][1] - b) < 2e-3
-    assert dev < 1e-3
+    # measured: end error 1.6e-6 m, deviation from the line 2.75e-5 m (README); bounds 10x
+    assert np.linalg.norm(run[-1][1] - b) < 2e-5
+    assert dev < 3e-4
     pd = control.TaskSpacePD(robot, kp=np.r_[[300.0] * 3, [60.0] * 3], kd=np.r_[[60.0] * 3, [4.0] * 3],
                              reference=target, posture=Q0)
     run = rk4_run(robot, pd, Q0, 1.5)
@@ -198,9 +199,10 @@ def test_impedance_against_a_table_settles_at_the_predicted_force(robot):
     run = rk4_run(robot, c, Q0, 2.5, plane=(z0, k_e, 2 * 0.1 * np.sqrt(3 * k_e)))
     f = np.mean([fz for t, _, fz in run if t > 2.0])
     pred = control.predicted_contact_force(k, k_e, pen)["force"]
-    assert abs(f - pred) < 0.02 * pred
+    # measured 9.9e-13 relative
+    assert abs(f - pred) < 1e-11 * pred
     d = c.task_diagnostics()
-    np.testing.assert_allclose(d["wrench"][2], run[-1][2], rtol=0.05)
+    np.testing.assert_allclose(d["wrench"][2], run[-1][2], rtol=1e-13)
 
 
 def test_direct_force_holds_10n(robot):
@@ -208,9 +210,10 @@ def test_direct_force_holds_10n(robot):
     z0 = p0[2, 3] - 0.005
     c = control.DirectForce(robot, force=10.0, direction=[0, 0, -1], reference=p0, posture=Q0)
     run = rk4_run(robot, c, Q0, 2.0, plane=(z0, 1e4, 2 * 0.1 * np.sqrt(3e4)))
-    assert abs(run[-1][2] - 10.0) < 0.1
+    # measured |f - 10| = 3.5e-3 N after 2 s (the integral still settling); bounds 10x
+    assert abs(run[-1][2] - 10.0) < 0.035
     d = c.task_diagnostics()
-    assert abs(d["force"][2] + 10.0) < 0.2  # the force the tool applies, world axes (pushing down)
+    assert abs(d["force"][2] + 10.0) < 0.035  # the force the tool applies, world axes (pushing down)
 
 
 def test_impedance_gains_give_every_mode_the_damping_ratio():
