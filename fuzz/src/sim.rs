@@ -24,14 +24,19 @@ pub fn run(bytes: &[u8]) {
     let Some(model) = robot(&mut g) else { return };
     let nq = model.nq;
     let mut sim = Simulation::new(model.clone());
+    let integrator = INTEGRATORS[g.below(4)];
     let options = SimOptions {
         dt: if g.flag() { 1e-3 } else { g.real(1e-5, 0.02) },
-        integrator: INTEGRATORS[g.below(4)],
+        integrator,
         rtol: if g.flag() { 1e-8 } else { g.real(1e-12, 1e-3) },
         atol: if g.flag() { 1e-10 } else { g.real(1e-14, 1e-3) },
         control_every: if g.below(8) == 0 { g.below(4) } else { 1 },
         max_velocity: if g.below(8) == 0 { g.real(0.0, 100.0) } else { 1e4 },
     };
+    let trace = crate::gen::tracing();
+    if trace {
+        eprintln!("robot {} (nq {nq}), {options:?}", model.name);
+    }
     let _ = sim.set_options(options);
     if g.flag() {
         let mut fx = sim.effects().clone();
@@ -87,13 +92,22 @@ pub fn run(bytes: &[u8]) {
         None
     };
     let duration = g.real(0.0, 0.3);
+    if trace {
+        eprintln!("q0 {q0:?}, reset {reset:?}, duration {duration}, {:?}, controller {:?}", sim.effects(), ctrl.as_ref().map(|c| c.name()));
+    }
     let record_every = if g.below(8) == 0 { g.below(4) } else { 1 + g.below(3) };
     if reset.is_ok() {
         if let Ok(steps) = sim.steps_for(duration) {
-            if steps <= MAX_RUN_STEPS {
+            // RK45 on a hostile scenario (a 1e12 N m friction, a 1e300 stiffness) may take its full
+            // RK45_MAX_SUBSTEPS per step (bounded, but ~1 s per step): one step shows it ends
+            let limit = if integrator == Integrator::Rk45 && !g.plausible { 1 } else { MAX_RUN_STEPS };
+            if steps <= limit {
                 let content = if g.flag() { LogContent::Full } else { LogContent::State };
                 if let Ok(mut log) = sim.new_log_with(steps, record_every.max(1), ctrl.as_deref(), content) {
                     let out = sim.run_into(&mut log, steps, ctrl.as_deref_mut(), record_every.max(1));
+                    if trace {
+                        eprintln!("run of {steps} steps -> {out:?}, {} rows", log.rows);
+                    }
                     let rows = log.rows;
                     assert_finite("log q", &log.q[..rows * nq]);
                     assert_finite("log qd", &log.qd[..rows * nq]);

@@ -9,7 +9,8 @@ Oracles (none reads armkit's orientation code): with `R_e = R_d R^T`,
   of R, wrapped to (-pi, pi];
 - the error rate: a central difference of the oracle's error along `q(t) = q + t qd` (for the world-axes
   errors at the reference, where their rate is exactly `-w`; for the Euler angles anywhere);
-- TaskSpacePD: `tau = g(q) + J^T W (Kp e + Kd e')`, `W = diag(I, T^-T)` for the Euler angles with `T`
+- TaskSpacePD: `tau = g(q) + D qd + F_c tanh(qd / 0.01) + J^T W (Kp e + Kd e')` (the URDF's friction),
+  `W = diag(I, T^-T)` for the Euler angles with `T`
   (w = T phi') from finite differences of scipy's rotations, the identity otherwise.
 """
 
@@ -137,7 +138,9 @@ def test_task_space_pd_torque_matches_an_independent_implementation(robot, Rotat
             W = np.block([[np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), np.linalg.inv(T).T]])
         else:
             edot, W = -v, np.eye(6)
-        expected = np.asarray(robot.gravity_torques(q)) + J.T @ W @ (kp @ e + kd @ edot)
+        # g plus the believed model's joint friction D qd + F_c tanh(qd / 0.01)
+        g = np.asarray(robot.gravity_torques(q)) + np.asarray(robot.damping) * qd + np.asarray(robot.friction) * np.tanh(qd / 0.01)
+        expected = g + J.T @ W @ (kp @ e + kd @ edot)
         c = control.TaskSpacePD(robot, kp=kp, kd=kd, reference=target, orientation_error=kind)
         ours = c.task_compute(0.0, q, qd)
         worst = max(worst, np.abs(ours - expected).max() / np.abs(expected).max())

@@ -4,7 +4,7 @@ numpy + Pinocchio implementation of the law as the course states it (Siciliano e
 `TaskSpacePD` with every orientation error is in test_claims_orientation.py.
 
 With `e = [p_d - p; 2 sign(w) vec(Q_d Q^-1)]` (quaternion error), `e' = -J qd` (constant reference),
-`Lambda = (J H^-1 J^T)^-1`, `h = C qd + g`, `F` the wrench the environment exerts on the tool (world axes,
+`Lambda = (J H^-1 J^T)^-1`, `h = C qd + g + D qd + F_c tanh(qd / 0.01)` (the URDF's friction), `F` the wrench the environment exerts on the tool (world axes,
 the sensor reading rotated to the world), Jacobians in LOCAL_WORLD_ALIGNED axes (no posture task):
 - Impedance with `M_d`: `u = J^T [Lambda (M_d^-1 (K e + D e' + F) - Jdot qd) - F] + h`;
 - Impedance without: `u = J^T [-Lambda Jdot qd + K e + D e'] + h`;
@@ -59,7 +59,8 @@ def terms(peer, q, qd, target):
     Jdot = pin.getFrameJacobianTimeVariation(model, data, fid, lwa)
     H = pin.crba(model, data, q)
     H = np.triu(H) + np.triu(H, 1).T
-    h = pin.nonLinearEffects(model, data, q, qd)
+    # the believed model compensates the URDF's joint friction D qd + F_c tanh(qd / 0.01)
+    h = pin.nonLinearEffects(model, data, q, qd) + model.damping * qd + model.friction * np.tanh(qd / 0.01)
     pin.framesForwardKinematics(model, data, q)
     pose = data.oMf[fid]
     dq = pin.Quaternion(target[:3, :3]) * pin.Quaternion(pose.rotation).conjugate()
