@@ -93,7 +93,11 @@ pub fn run(bytes: &[u8]) {
     };
     let duration = g.real(0.0, 0.3);
     if trace {
-        eprintln!("q0 {q0:?}, reset {reset:?}, duration {duration}, {:?}, controller {:?}", sim.effects(), ctrl.as_ref().map(|c| c.name()));
+        eprintln!(
+            "q0 {q0:?}, reset {reset:?}, duration {duration}, {:?}, controller {:?}",
+            sim.effects(),
+            ctrl.as_ref().map(|c| c.name())
+        );
     }
     let record_every = if g.below(8) == 0 { g.below(4) } else { 1 + g.below(3) };
     if reset.is_ok() {
