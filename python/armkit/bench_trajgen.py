@@ -45,7 +45,7 @@ def _toppra_solver(toppra, ss, wp, v, a, robot=None, tau=None, grid=100):
 
 
 def trajectory_cases(ctx):
-    """Cases of the section (see the module docstring)."""
+    """Cases of the section (see the module docstring); `ctx` is the run's context (sizes, ``quick``)."""
     from armkit.bench import Case
 
     import armkit

@@ -252,7 +252,7 @@ def lqr(a, b, q, r):
 def dlqr(a, b, q, r):
     """The discrete LQR of ``x+ = A x + B u`` with cost ``sum x^T Q x + u^T R u``.
 
-    Parameters as `lqr`. Returns ``(K, P)``: ``K = (R + B^T P B)^-1 B^T P A`` (m, n) of ``u = -K x`` and
+    ``a`` (n, n) and ``b`` (n, m) the system, ``q`` (n, n) and ``r`` (m, m) the weights, as for `lqr`. Returns ``(K, P)``: ``K = (R + B^T P B)^-1 B^T P A`` (m, n) of ``u = -K x`` and
     `P` (n, n) of `solve_discrete_are`. Raises `ArmkitError` when no stabilising solution exists.
     """
     import numpy as np

@@ -84,44 +84,8 @@ def _items():
 
 ITEMS = _items()
 
-# Items found by this walk that did not name every parameter when the test was written (other teams' areas:
-# the binding's functions and the benchmarks, the controllers, the simulator, the numpy laws that leave the
-# package). A new omission fails the test; these are reported until fixed (then delete the line).
-KNOWN = {
-    "armkit.bench.deriv.deriv_cases",
-    "armkit.optimize.dlqr",
-    "armkit.bench_trajgen.trajectory_cases",
-    "armkit.Robot.ik_batch",
-    "armkit._core.interpolate_rotation",
-    "armkit._core.log_se3",
-    "armkit._core.log_so3",
-    "armkit._core.matrix_to_quat",
-    "armkit._core.matrix_to_rotvec",
-    "armkit._core.matrix_to_rpy",
-    "armkit._core.matrix_to_zyz",
-    "armkit._core.nearest_rotation",
-    "armkit._core.quat_conjugate",
-    "armkit._core.quat_to_rotvec",
-    "armkit._core.unskew",
-    "armkit.bench.dyn.dyn_cases",
-    "armkit.bench.kin.kin_cases",
-    "armkit.bench.sim.sim_cases",
-    "armkit.control.Controller",
-    "armkit.control.interaction.Admittance",
-    "armkit.control.interaction.DirectForce",
-    "armkit.control.interaction.HybridForceMotion",
-    "armkit.control.interaction.Impedance",
-    "armkit.control.interaction.predicted_contact_force",
-    "armkit.control.joint.ComputedTorque",
-    "armkit.control.joint.Decentralized",
-    "armkit.control.joint.PDGravity",
-    "armkit.control.joint.PID",
-    "armkit.control.joint.pd_equilibrium",
-    "armkit.control.task.IKComputedTorque",
-    "armkit.control.task.OperationalSpace",
-    "armkit.control.task.TaskSpacePD",
-}
-
+# Public items that do not yet name every parameter (none: a new omission fails the test).
+KNOWN: set = set()  # every public item names its parameters (the list of omissions is empty)
 
 
 def test_the_walk_finds_the_package():

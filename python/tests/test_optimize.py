@@ -146,6 +146,15 @@ def test_ddp_rejects_bad_input(panda):
         ddp(robot, q0, z, 10, 0.01, good, warm_start=np.zeros((9, 7)))
     with pytest.raises(armkit.ArmkitError, match="diverged"):
         ddp(robot, q0, z, 10, 0.01, good, tau_limits=False, warm_start=np.full((10, 7), 1e200))
+    # Negative counts are an ArmkitError naming the count (pyo3's usize conversion raised OverflowError).
+    with pytest.raises(armkit.ArmkitError, match="horizon must be >= 0"):
+        ddp(robot, q0, z, -5, 0.01, good)
+    with pytest.raises(armkit.ArmkitError, match="iterations must be >= 0"):
+        ddp(robot, q0, z, 10, 0.01, good, iterations=-1)
+    for kw in (dict(horizon=-5), dict(iterations=-1), dict(first_iterations=-2)):
+        args = dict(horizon=10, iterations=1) | kw
+        with pytest.raises(armkit.ArmkitError, match=f"{next(iter(kw))} must be >= 0"):
+            armkit.control.MPC(robot, good, args.pop("horizon"), 0.01, **args)
 
 
 def test_mpc_reaches_the_pose_within_torque_limits_computed_torque_would_violate(panda):

@@ -413,3 +413,9 @@ pub fn read_se3(x: &[f64]) -> armkit::Result<Se3> {
     let m = armkit::math::Mat4::from_row_slice(&x[..16]);
     Se3::from_homogeneous(&m, 1e-6)
 }
+
+/// A count from Python (a number of knots, iterations, ...): a negative integer is an `ArmkitError` naming
+/// `what` (pyo3's own `usize` conversion would raise `OverflowError`).
+pub fn count(value: i64, what: &str) -> PyResult<usize> {
+    usize::try_from(value).map_err(|_| crate::errors::value_err(format!("{what} must be >= 0, got {value}")))
+}

@@ -160,10 +160,15 @@ impl Robot {
         })
     }
 
-    /// ik_batch(targets, seeds=None, frame=None, *, <the options of ik>) -> dict
+    /// ik_batch(targets, seeds=None, frame=None, *, mode="pose", position_tolerance=1e-6,
+    ///          rotation_tolerance=1e-6, max_time=None, max_restarts=1000, max_iterations=10000, rng_seed=0,
+    ///          weights=None, error_frame="world") -> dict
     ///
     /// `ik` for every transform of `targets` (n, 4, 4), in parallel with the GIL released; `seeds` is
-    /// (nq,) (shared) or (n, nq). Returns a dict of arrays: `q` (n, nq), `success` (n,) bool,
+    /// (nq,) (shared) or (n, nq). The options mean what they mean for `ik`: `mode` ("pose", "position",
+    /// "orientation"), `position_tolerance` (m) and `rotation_tolerance` (rad), the budget per target
+    /// (`max_iterations`, `max_restarts`, and a wall-clock `max_time` in seconds only when given), `weights`
+    /// (6 per-axis weights in `error_frame` axes, "world" or "local"). Returns a dict of arrays: `q` (n, nq), `success` (n,) bool,
     /// `iterations` (n,), `restarts` (n,), `position_error` (n,), `rotation_error` (n,). Target `i` uses
     /// `rng_seed + i`, so the result does not depend on the thread count.
     #[pyo3(signature = (targets, seeds=None, frame=None, *, mode="pose", position_tolerance=1e-6,

@@ -33,13 +33,16 @@ impl PyMpc {
     fn new<'py>(
         robot: &Bound<'py, Robot>,
         costs: &Bound<'py, PyAny>,
-        horizon: usize,
+        horizon: i64,
         dt: &Bound<'py, PyAny>,
-        iterations: usize,
+        iterations: i64,
         rate: f64,
         tau_limits: TauLimits<'py>,
-        first_iterations: usize,
+        first_iterations: i64,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let horizon = crate::convert::count(horizon, "horizon")?;
+        let iterations = crate::convert::count(iterations, "iterations")?;
+        let first_iterations = crate::convert::count(first_iterations, "first_iterations")?;
         let model = robot.borrow().model_arc();
         let cost_terms = costs_arg(&model, costs)?;
         let limits = tau_limits_arg(&model, &tau_limits)?;

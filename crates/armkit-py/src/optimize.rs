@@ -355,16 +355,18 @@ fn _ddp<'py>(
     robot: &Bound<'py, Robot>,
     q0: &Bound<'py, PyAny>,
     qd0: &Bound<'py, PyAny>,
-    horizon: usize,
+    horizon: i64,
     dt: &Bound<'py, PyAny>,
     costs: &Bound<'py, PyAny>,
     tau_limits: TauLimits<'py>,
-    iterations: usize,
+    iterations: i64,
     tolerance: &Bound<'py, PyAny>,
     warm_tau: Option<&Bound<'py, PyAny>>,
     warm_states: Option<&Bound<'py, PyAny>>,
     warm_gains: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let horizon = crate::convert::count(horizon, "horizon")?;
+    let iterations = crate::convert::count(iterations, "iterations")?;
     let model = robot.borrow().model_arc();
     let nq = model.nq;
     let mut x0 = convert::single_vec(q0, "q0", &[nq])?;

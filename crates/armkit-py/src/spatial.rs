@@ -116,7 +116,8 @@ fn rpy_to_matrix<'py>(py: Python<'py>, rpy: &Bound<'py, PyAny>) -> Out<'py> {
     })
 }
 
-/// matrix_to_rpy(R) -> (3,): `(roll, pitch, yaw)`, pitch in [-pi/2, pi/2]; roll = 0 at gimbal lock.
+/// matrix_to_rpy(r) -> (3,): `(roll, pitch, yaw)`, pitch in [-pi/2, pi/2]; roll = 0 at gimbal lock.
+/// `r`: a rotation matrix `(3, 3)` or a batch `(..., 3, 3)`.
 #[pyfunction]
 fn matrix_to_rpy<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, r, "R", &[3, 3], &[3], |x, o| {
@@ -135,7 +136,8 @@ fn zyz_to_matrix<'py>(py: Python<'py>, zyz: &Bound<'py, PyAny>) -> Out<'py> {
     })
 }
 
-/// matrix_to_zyz(R) -> (3,): `(a, b, c)` with `b` in [0, pi]; c = 0 when b is 0 or pi.
+/// matrix_to_zyz(r) -> (3,): `(a, b, c)` with `b` in [0, pi]; c = 0 when b is 0 or pi.
+/// `r`: a rotation matrix `(3, 3)` or a batch `(..., 3, 3)`.
 #[pyfunction]
 fn matrix_to_zyz<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, r, "R", &[3, 3], &[3], |x, o| {
@@ -168,7 +170,8 @@ fn rotvec_to_matrix<'py>(py: Python<'py>, w: &Bound<'py, PyAny>) -> Out<'py> {
     })
 }
 
-/// matrix_to_rotvec(R) -> (3,): the rotation vector, `|w|` in [0, pi] (the same as `log_so3`).
+/// matrix_to_rotvec(r) -> (3,): the rotation vector, `|w|` in [0, pi] (the same as `log_so3`).
+/// `r`: a rotation matrix `(3, 3)` or a batch `(..., 3, 3)`.
 #[pyfunction]
 fn matrix_to_rotvec<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, r, "R", &[3, 3], &[3], |x, o| {
@@ -207,7 +210,8 @@ fn quat_to_matrix<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> Out<'py> {
     })
 }
 
-/// matrix_to_quat(R) -> (4,): the unit quaternion `[w, x, y, z]` of `R`, canonical sign (`w >= 0`).
+/// matrix_to_quat(r) -> (4,): the unit quaternion `[w, x, y, z]` of `R`, canonical sign (`w >= 0`).
+/// `r`: a rotation matrix `(3, 3)` or a batch `(..., 3, 3)`.
 #[pyfunction]
 fn matrix_to_quat<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, r, "R", &[3, 3], &[4], |x, o| {
@@ -225,7 +229,8 @@ fn quat_multiply<'py>(py: Python<'py>, a: &Bound<'py, PyAny>, b: &Bound<'py, PyA
     })
 }
 
-/// quat_conjugate(quat) -> (4,): `[w, -x, -y, -z]`, the inverse rotation of a unit quaternion.
+/// quat_conjugate(q) -> (4,): `[w, -x, -y, -z]`, the inverse rotation of a unit quaternion.
+/// `q`: a quaternion `[w, x, y, z]` `(4,)` or a batch `(..., 4)`.
 #[pyfunction]
 fn quat_conjugate<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, q, "quat", &[4], &[4], |x, o| {
@@ -261,7 +266,8 @@ fn rotvec_to_quat<'py>(py: Python<'py>, w: &Bound<'py, PyAny>) -> Out<'py> {
     })
 }
 
-/// quat_to_rotvec(quat) -> (3,): the rotation vector (`|w|` in [0, pi]) of a quaternion.
+/// quat_to_rotvec(q) -> (3,): the rotation vector (`|w|` in [0, pi]) of a quaternion.
+/// `q`: a unit quaternion `[w, x, y, z]` `(4,)` or a batch `(..., 4)`.
 #[pyfunction]
 fn quat_to_rotvec<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, q, "quat", &[4], &[3], |x, o| {
@@ -270,7 +276,8 @@ fn quat_to_rotvec<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> Out<'py> {
     })
 }
 
-/// interpolate_rotation(Ra, Rb, t) -> (3, 3): the geodesic `Ra exp(t log(Ra^T Rb))` (slerp), `t` in [0, 1].
+/// interpolate_rotation(ra, rb, t) -> (3, 3): the geodesic `Ra exp(t log(Ra^T Rb))` (slerp), `t` in [0, 1].
+/// `ra`, `rb`: the end rotations, each a rotation matrix `(3, 3)` or a batch `(..., 3, 3)`; `t`: the fraction of the way from `ra` to `rb`.
 #[pyfunction]
 fn interpolate_rotation<'py>(py: Python<'py>, ra: &Bound<'py, PyAny>, rb: &Bound<'py, PyAny>, t: f64) -> Out<'py> {
     if !t.is_finite() {
@@ -282,7 +289,8 @@ fn interpolate_rotation<'py>(py: Python<'py>, ra: &Bound<'py, PyAny>, rb: &Bound
     })
 }
 
-/// nearest_rotation(M) -> (3, 3): the rotation closest to a 3x3 matrix in the Frobenius norm.
+/// nearest_rotation(m) -> (3, 3): the rotation closest to a 3x3 matrix in the Frobenius norm.
+/// `m`: any 3x3 matrix `(3, 3)` or a batch `(..., 3, 3)` (the polar factor of its SVD).
 #[pyfunction]
 fn nearest_rotation<'py>(py: Python<'py>, m: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, m, "M", &[3, 3], &[3, 3], |x, o| {
@@ -300,7 +308,8 @@ fn exp_so3<'py>(py: Python<'py>, w: &Bound<'py, PyAny>) -> Out<'py> {
     })
 }
 
-/// log_so3(R) -> (3,): the rotation vector `w`, `|w|` in [0, pi], with `exp_so3(w) = R`.
+/// log_so3(r) -> (3,): the rotation vector `w`, `|w|` in [0, pi], with `exp_so3(w) = R`.
+/// `r`: a rotation matrix `(3, 3)` or a batch `(..., 3, 3)`.
 #[pyfunction]
 fn log_so3<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, r, "R", &[3, 3], &[3], |x, o| {
@@ -337,7 +346,8 @@ fn exp_se3<'py>(py: Python<'py>, xi: &Bound<'py, PyAny>) -> Out<'py> {
     })
 }
 
-/// log_se3(T) -> (6,): the twist `[v; w]` with `exp_se3(xi) = T`, `|w| <= pi`.
+/// log_se3(t) -> (6,): the twist `[v; w]` with `exp_se3(xi) = T`, `|w| <= pi`.
+/// `t`: a homogeneous transform `(4, 4)` or a batch `(..., 4, 4)`.
 #[pyfunction]
 fn log_se3<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, t, "T", &[4, 4], &[6], |x, o| {
@@ -355,7 +365,8 @@ fn skew<'py>(py: Python<'py>, v: &Bound<'py, PyAny>) -> Out<'py> {
     })
 }
 
-/// unskew(S) -> (3,): the vector of the skew-symmetric part `(S - S^T) / 2` of a 3x3 matrix.
+/// unskew(s) -> (3,): the vector of the skew-symmetric part `(S - S^T) / 2` of a 3x3 matrix.
+/// `s`: a 3x3 matrix `(3, 3)` or a batch `(..., 3, 3)`.
 #[pyfunction]
 fn unskew<'py>(py: Python<'py>, s: &Bound<'py, PyAny>) -> Out<'py> {
     map1(py, s, "S", &[3, 3], &[3], |x, o| {

@@ -12,7 +12,7 @@ def dyn_cases(ctx):
     vs pin.computeGeneralizedGravity: per call, and a batch against a Python loop; then the batch of
     inverse (forward) dynamics against ``pin.rneaInParallel`` (``pin.abaInParallel``) on 1 and 2 threads,
     armkit on as many (``armkit.set_num_threads``). Pinocchio's batches take its own ``(nq, n)``
-    column-major layout, prepared outside the timing."""
+    column-major layout, prepared outside the timing. `ctx` is the run's context (``ctx["arms"]``, sizes)."""
     import pinocchio as pin
 
     cases, rows = [], []

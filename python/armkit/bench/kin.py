@@ -8,6 +8,8 @@ from armkit.bench.common import Case, Table
 
 
 def kin_cases(ctx):
+    """Section ``kin``: fk (all frames and one frame) and the jacobian (local/world, and the reference given as
+    a string) against Pinocchio, per call and a batch. `ctx` is the run's context (sizes, ``quick``, repeats)."""
     import pinocchio as pin
 
     cases = []

@@ -52,7 +52,7 @@ def _sim_pair_ms(fa, fb, repeat):
 
 def sim_cases(ctx):
     """armkit.Simulation against MuJoCo on the same Panda URDF (fingers locked), contacts and limits off,
-    no damping, dt = 1 ms, in microseconds per step. Each row says what it records:
+    no damping, dt = 1 ms, in microseconds per step (`ctx`: the run's context). Each row says what it records:
 
     - open loop, 1 thread: ``sim.run(record="state")`` (t, q, qd per step, the equal work) and the default
       full log (also qdd, torques, wrenches, sensor, ee pose and twist, energy per step) against

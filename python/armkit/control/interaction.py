@@ -85,7 +85,7 @@ def predicted_contact_force(stiffness, environment_stiffness, penetration, inert
     """The steady contact force of an impedance against a spring environment, and the contact mode.
 
     Along one axis, a controller of stiffness ``k`` whose reference is ``penetration`` (m) beyond the surface
-    of an environment of stiffness ``k_e`` (N/m) settles at ``F = k k_e / (k + k_e) * penetration`` (two
+    of an environment of stiffness ``environment_stiffness`` ``k_e`` (N/m) settles at ``F = k k_e / (k + k_e) * penetration`` (two
     springs in series). With ``inertia`` ``m`` (kg) the contact mode has ``omega = sqrt((k + k_e) / m)``
     (rad/s) and, with ``damping`` ``d``, the ratio ``d / (2 sqrt(m (k + k_e)))``. With ``dt`` as well the
     contact mode under a sampled controller (``k``, ``d`` held over each period ``dt``, the environment
