@@ -278,3 +278,37 @@ def test_stock_arms_with_joint_friction_pass_every_phase(name):
         assert dt == 1e-3 and note is None
     _, rows, _, _ = demo.run_demo(robot, scene, dt=dt, progress=False)
     assert [r["phase"] for r in rows if not r["pass"]] == [], [r["failed"] for r in rows]
+
+
+def test_an_arm_too_weak_to_hold_the_task_is_refused_in_one_line(tmp_path):
+    """example-robot-data's bravo7 (an underwater arm: joint2's effort limit is 9 N m) cannot hold any task
+    pose in air: the scene search used to pick one anyway and the run diverged or saturated. Now the search
+    screens every candidate by its static torques |g(q)| + |J^T F| (F the 10 N contact) against
+    STATIC_EFFORT_SHARE of the effort limits and the CLI refuses in one line, naming the joint and its limit
+    as the URDF gives it (read here by Pinocchio). The same URDF with ten times the effort limits is planned,
+    so the refusal is the effort, not the reach."""
+    pin = require("pinocchio")
+    import os
+
+    from conftest import require_erd
+
+    path = os.path.join(require_erd(), "bravo7_description/urdf/bravo7_no_ee.urdf")
+    assert os.path.exists(path), path
+    res = run_cli("--robot", path, "--out", str(tmp_path / "out"))
+    assert res.returncode == 2, res.stderr
+    (line,) = res.stderr.strip().splitlines()
+    m = re.search(r"joint (\w+) needs ([\d.]+) N m .* (\d+) % of its ([\d.]+) N m limit", line)
+    assert m and "effort limits" in line, line
+    model = pin.buildModelFromUrdf(path)
+    joint = m.group(1)
+    assert float(m.group(4)) == pytest.approx(model.effortLimit[model.joints[model.getJointId(joint)].idx_v])
+    assert float(m.group(2)) / float(m.group(4)) > demo.scene.STATIC_EFFORT_SHARE
+    strong = re.sub(r'effort="([\d.eE+-]+)"', lambda e: f'effort="{10 * float(e.group(1))}"', open(path).read())
+    robot, _ = demo.load_robot(str(_write(tmp_path / "strong.urdf", strong)), None)
+    scene = demo.plan_scene(robot)
+    assert len(scene.q_task) == 6
+
+
+def _write(path, text):
+    path.write_text(text)
+    return path

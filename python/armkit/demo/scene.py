@@ -24,6 +24,9 @@ PRE_HEIGHT = 0.12  # the pre-contact pose above the table (m)
 APPROACH_HEIGHT = 0.02  # where the task-space descent ends (m)
 RETRACT_M = 0.10  # the retract lifts the tool this far off the table (m)
 LIMIT_MARGIN = 0.05  # rad (or m): how far every IK solution of the task stays from the joint limits
+# The largest share of a joint's effort limit that holding a task pose may take: |g(q)| plus, in contact,
+# |J^T F| for the FORCE_N contact force (the rest is left to the motion and the controllers' corrections).
+STATIC_EFFORT_SHARE = 0.6
 
 
 class DemoError(Exception):
@@ -349,7 +352,7 @@ def plan_scene(robot, max_checks=40):
     shoulder = frames[min(1, len(frames) - 1)]
     tips = np.asarray(robot.fk(samples), dtype=float)[:, :3, 3]
     reach = float(np.max(np.linalg.norm(tips - shoulder, axis=1)))
-    tried, reached = 0, 0
+    tried, reached, weak = 0, 0, []
     for kind in KINDS:
         cands = _candidates(shoulder, reach, kind)
         tried += len(cands)
@@ -364,12 +367,21 @@ def plan_scene(robot, max_checks=40):
         for k in order[:max_checks]:
             contact, normal, rot, slide = cands[k]
             scene = Scene(robot, contact, normal, rot, slide, q0)
-            if _check(robot, scene, np.asarray(res["q"][k], dtype=float)):
+            why = _check(robot, scene, np.asarray(res["q"][k], dtype=float))
+            if why is None:
                 return scene
+            if isinstance(why, tuple):
+                weak.append(why)
     if reached == 0:
         raise DemoError(f"the tool frame {robot.end_effector} of {robot.name} reaches no table, wall or tilted "
                         f"table around the base within its joint limits (tried {tried} poses at 35-65 % of its "
                         "reach; choose another tool frame with --tip)")
+    if weak:
+        share, joint, need, limit = min(weak)
+        raise DemoError(f"{robot.name} cannot hold any reachable task pose within its effort limits: at best joint "
+                        f"{joint} needs {need:.3g} N m against gravity and the {FORCE_N:g} N contact, {100 * share:.0f} % "
+                        f"of its {limit:.3g} N m limit (the demo allows {100 * STATIC_EFFORT_SHARE:.0f} %; the URDF's "
+                        "effort limits are what it reads)")
     raise DemoError(f"the tool frame {robot.end_effector} of {robot.name} reaches {reached} contact poses but no "
                     "whole task (approach, slide, retract) within its joint limits without a jump between IK "
                     "branches or a joint-space path through the table (choose another tool frame with --tip)")
@@ -383,7 +395,9 @@ def _pose(rot, point):
 
 
 def _check(robot, scene, q_contact):
-    """Fills ``scene.q_task`` when every pose of the task is reachable continuously from the contact pose."""
+    """Fills ``scene.q_task`` and returns None when every pose of the task is reachable continuously from the
+    contact pose and can be held within ``STATIC_EFFORT_SHARE`` of every effort limit; otherwise returns False
+    (not reachable) or ``(share, joint, torque, limit)`` (reachable, but the robot is too weak to hold it)."""
     # Contact -> slide start -> approach -> pre (backwards), then contact -> slide end -> retract.
     pts = scene.points()
     back, fwd = [pts[2], pts[1], pts[0]], [pts[4], pts[5]]
@@ -409,5 +423,19 @@ def _check(robot, scene, q_contact):
     path = np.asarray(robot.fk(scene.q0 + s * (sols[0] - scene.q0)), dtype=float)[:, :3, 3]
     if np.min((path - scene.contact) @ scene.normal) < 0.02:
         return False
+    # Static torques: tau = g(q) - J^T F at the poses in contact (the table pushes the tool with F = FORCE_N n
+    # at slide start, contact and slide end), g(q) alone at the others; bounded by |g| + |J^T F| per joint.
+    limits = np.where(np.isfinite(robot.effort_limits), robot.effort_limits, np.inf)
+    wrench = np.concatenate([FORCE_N * np.asarray(scene.normal, dtype=float), np.zeros(3)])
+    need = np.zeros(robot.nq)
+    for i in range(6):
+        tau = np.abs(robot.gravity_torques(sols[i]))
+        if i in (2, 3, 4):
+            tau = tau + np.abs(robot.jacobian(sols[i], reference="world").T @ wrench)
+        need = np.maximum(need, tau)
+    share = need / limits
+    if np.max(share) > STATIC_EFFORT_SHARE:
+        k = int(np.argmax(share))
+        return float(share[k]), robot.joint_names[k], float(need[k]), float(limits[k])
     scene.q_task = [sols[i] for i in range(6)]
-    return True
+    return None
