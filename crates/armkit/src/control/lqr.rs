@@ -32,13 +32,25 @@ pub struct Lqr {
 
 /// The zero-order-hold discretisation `(A_d, B_d)` of `(A, B)` over `dt`: the blocks of
 /// `exp([[A, B], [0, 0]] dt) = [[A_d, B_d], [0, I]]`.
-pub fn zero_order_hold(a: &DMat, b: &DMat, dt: Real) -> (DMat, DMat) {
+///
+/// Errors: `Error::Invalid` ("dt") when `||[A B]||_inf dt` (the largest absolute row sum times `dt`) is above
+/// 700 or not finite: `exp` of such a matrix overflows `f64` (and with an infinite norm its scaling and
+/// squaring would never end).
+pub fn zero_order_hold(a: &DMat, b: &DMat, dt: Real) -> Result<(DMat, DMat)> {
     let (n, m) = b.shape();
+    let row_sum = |i: usize| a.row(i).iter().chain(b.row(i).iter()).map(|x| x.abs()).sum::<Real>();
+    let norm = (0..n).map(row_sum).fold(0.0, Real::max) * dt;
+    if !(norm.is_finite() && norm <= 700.0) {
+        return Err(Error::invalid(
+            "dt",
+            format!("{dt} s is too long for a zero-order hold of these dynamics (||[A B]|| dt = {norm:e} > 700)"),
+        ));
+    }
     let mut z = DMat::zeros(n + m, n + m);
     z.view_mut((0, 0), (n, n)).copy_from(&(a * dt));
     z.view_mut((0, n), (n, m)).copy_from(&(b * dt));
     let e = z.exp();
-    (e.view((0, 0), (n, n)).into_owned(), e.view((0, n), (n, m)).into_owned())
+    Ok((e.view((0, 0), (n, n)).into_owned(), e.view((0, n), (n, m)).into_owned()))
 }
 
 impl Lqr {
@@ -79,7 +91,7 @@ impl Lqr {
                 (k, p, acl)
             }
             Some(dt) => {
-                let (ad, bd) = zero_order_hold(&a, &b, dt);
+                let (ad, bd) = zero_order_hold(&a, &b, dt)?;
                 let (k, p) = dlqr_gain(&ad, &bd, q_weight, r_weight)?;
                 let acl = &ad - &bd * &k;
                 (k, p, acl)
