@@ -155,8 +155,11 @@ def test_interrupts_in_callbacks_propagate_as_themselves(panda, exc):
     "armkit.Simulation(P, integrator='rk4').run_batch(500.0, q0=np.zeros((4, 7)), record_every=10**6)",
 ])
 def test_ctrl_c_stops_a_long_built_in_run(call):
+    # The child restores Python's SIGINT handler: a process started in the background by a non-interactive
+    # shell (a CI runner's `cmd &`) inherits SIGINT ignored, and Python then installs no KeyboardInterrupt.
     code = textwrap.dedent(f"""
-        import numpy as np, armkit, time
+        import numpy as np, armkit, time, signal
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         P = armkit.models.load("panda")
         print("ready", flush=True)
         t0 = time.time()
