@@ -433,7 +433,8 @@ def _check(robot, scene, q_contact):
         if i in (2, 3, 4):
             tau = tau + np.abs(robot.jacobian(sols[i], reference="world").T @ wrench)
         need = np.maximum(need, tau)
-    share = need / limits
+    # a zero effort limit (some URDFs' placeholder) holds nothing: an infinite share, without numpy's warning
+    share = np.divide(need, limits, out=np.full(robot.nq, np.inf), where=limits > 0)
     if np.max(share) > STATIC_EFFORT_SHARE:
         k = int(np.argmax(share))
         return float(share[k]), robot.joint_names[k], float(need[k]), float(limits[k])
